@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(vvtlab VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(VVT_WERROR "Treat warnings as errors" OFF)
+option(VVT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(VVT_BUILD_TESTS "Build unit and integration tests" ON)
+option(VVT_BUILD_BENCH "Build benchmarks" ON)
+
+# Warnings for our own targets only (not for third-party headers, which come in as SYSTEM).
+add_library(vvt_warnings INTERFACE)
+target_compile_options(vvt_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wnon-virtual-dtor
+                                              -Wold-style-cast -Wcast-align -Wunused -Woverloaded-virtual)
+if(VVT_WERROR)
+  target_compile_options(vvt_warnings INTERFACE -Werror)
+endif()
+if(VVT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+add_subdirectory(api)
+add_subdirectory(server)
+
+if(VVT_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  add_subdirectory(tests)
+endif()

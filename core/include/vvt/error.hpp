@@ -1,0 +1,29 @@
+#pragma once
+// Errors raised by vvt_core. Numerics never return NaN to signal failure: they throw one of these,
+// with a message that says what went wrong and, where it helps, what to change.
+
+#include <stdexcept>
+#include <string>
+
+namespace vvt {
+
+// Inputs of the wrong shape or out of their domain (non-square A, negative period, ...).
+class InvalidArgument : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+// A well-formed problem that has no (reliable) numerical answer: no real matrix logarithm,
+// a Riccati equation with no stabilising solution, a singular or badly conditioned matrix, ...
+class NumericalError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Data that cannot support the requested estimate (no excitation, too few samples, ...).
+class DataError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+}  // namespace vvt

@@ -1,0 +1,26 @@
+#pragma once
+// SISO rational transfer functions, coefficients in descending powers of s (or z).
+
+#include <Eigen/Dense>
+
+#include "vvt/lti/state_space.hpp"
+
+namespace vvt::lti {
+
+struct TransferFunction {
+  Eigen::VectorXd num;  // b0 s^m + ... + bm
+  Eigen::VectorXd den;  // a0 s^n + ... + an, a0 != 0, m <= n (proper)
+  double ts = 0.0;      // as in StateSpace
+};
+
+// Strips leading zeros, checks properness and finiteness, scales den to be monic.
+TransferFunction normalized(const TransferFunction& tf);
+
+// Controllable canonical realization (order = degree of den).
+StateSpace to_state_space(const TransferFunction& tf);
+
+// SISO only. Denominator = characteristic polynomial of A (from its eigenvalues), numerator from
+// det(sI - A + B C) - det(sI - A) plus D: both polynomial coefficient sets come from matrix methods.
+TransferFunction to_transfer_function(const StateSpace& sys);
+
+}  // namespace vvt::lti

@@ -1,0 +1,17 @@
+#pragma once
+// The verbs of vvtctl. Each lives in its own <verb>_command.cpp. A command returns the process exit
+// code; it writes its result to stdout and a single-line reason to stderr on failure.
+
+#include <span>
+#include <string_view>
+
+namespace vvtctl {
+
+using Args = std::span<const std::string_view>;  // arguments after the verb
+
+int identify_command(Args args);
+int design_command(Args args);
+int analyze_command(Args args);
+int simulate_command(Args args);
+
+}  // namespace vvtctl

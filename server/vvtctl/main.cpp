@@ -1,0 +1,54 @@
+// vvtctl: the command-line client of vvtlab. Offline verbs run core jobs on files.
+
+#include <exception>
+#include <iostream>
+#include <string_view>
+#include <vector>
+
+#include "arguments.hpp"
+#include "commands.hpp"
+
+namespace {
+
+struct Verb {
+  std::string_view name;
+  int (*run)(vvtctl::Args);
+  std::string_view summary;
+};
+
+constexpr Verb kVerbs[] = {
+    {"identify", vvtctl::identify_command, "identify FILE.csv: closed-loop multirate q-Markov Cover"},
+    {"design", vvtctl::design_command, "design --model M.json --variant V: OCC / PI controller"},
+    {"analyze", vvtctl::analyze_command, "analyze --model M.json --controller C.json: loop analysis"},
+    {"simulate", vvtctl::simulate_command, "simulate --plan P: run the simulated phaser bench"},
+};
+
+void print_usage(std::ostream& out) {
+  out << "usage: vvtctl <verb> [options]\n\nverbs:\n";
+  for (const auto& verb : kVerbs) out << "  " << verb.summary << "\n";
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<std::string_view> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    print_usage(args.empty() ? std::cerr : std::cout);
+    return args.empty() ? 2 : 0;
+  }
+  for (const auto& verb : kVerbs) {
+    if (verb.name != args[0]) continue;
+    try {
+      return verb.run(vvtctl::Args(args).subspan(1));
+    } catch (const vvtctl::UsageError& e) {
+      std::cerr << "vvtctl " << verb.name << ": " << e.what() << "\n";
+      return 2;
+    } catch (const std::exception& e) {
+      std::cerr << "vvtctl " << verb.name << ": " << e.what() << "\n";
+      return 1;
+    }
+  }
+  std::cerr << "vvtctl: unknown verb '" << args[0] << "'\n";
+  print_usage(std::cerr);
+  return 2;
+}

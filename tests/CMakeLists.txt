@@ -1,0 +1,48 @@
+# Unit tests: one GoogleTest binary per core area / library, from tests/unit/<area>/*.cpp, so a
+# change in one area cannot break the build of another's tests.
+set(VVT_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" CACHE PATH
+    "Directory holding paper-numbers.json")
+set(VVT_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+
+function(vvt_unit_test_area area)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/*.cpp)
+  if(NOT sources)
+    return()
+  endif()
+  add_executable(test_${area} ${sources})
+  target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main vvt_warnings
+                                             vvt_test_support)
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+endfunction()
+
+add_library(vvt_test_support INTERFACE)
+target_include_directories(vvt_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(vvt_test_support INTERFACE nlohmann_json::nlohmann_json Eigen3::Eigen)
+target_compile_definitions(vvt_test_support INTERFACE
+  VVT_REFERENCE_DIR="${VVT_REFERENCE_DIR}" VVT_TEST_DATA_DIR="${VVT_TEST_DATA_DIR}"
+  VVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VVT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+vvt_unit_test_area(linalg vvt_linalg)
+vvt_unit_test_area(lti vvt_lti)
+vvt_unit_test_area(ident vvt_ident)
+vvt_unit_test_area(control vvt_control)
+vvt_unit_test_area(sim vvt_sim vvt_ident)
+vvt_unit_test_area(api vvt_api)
+
+# Command-line tests: run the real vvtctl binary (tests/unit/cli/*.cpp spawn it).
+vvt_unit_test_area(cli vvt_api)
+if(TARGET test_cli)
+  add_dependencies(test_cli vvtctl)
+  target_compile_definitions(test_cli PRIVATE VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
+endif()
+
+if(VVT_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench/*.cpp)
+  foreach(src ${bench_sources})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE vvt_core vvt_api benchmark::benchmark vvt_warnings
+                                          vvt_test_support)
+  endforeach()
+endif()
