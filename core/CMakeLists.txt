@@ -23,7 +23,7 @@ vvt_core_area(sim)
 target_link_libraries(vvt_lti PUBLIC vvt_linalg)
 target_link_libraries(vvt_ident PUBLIC vvt_lti)
 target_link_libraries(vvt_control PUBLIC vvt_lti)
-target_link_libraries(vvt_sim PUBLIC vvt_lti vvt_control)
+target_link_libraries(vvt_sim PUBLIC vvt_lti vvt_control vvt_ident)
 
 add_library(vvt_core INTERFACE)
 target_link_libraries(vvt_core INTERFACE vvt_linalg vvt_lti vvt_ident vvt_control vvt_sim)
