@@ -1,0 +1,74 @@
+#pragma once
+// Closed-loop multirate identification of the cam-phaser plant (algorithms.md §2–4):
+// fast-rate Markov parameters from a PRBS closed-loop experiment, q-Markov Cover realization with
+// order selection, conversion to the open-loop plant, ZOH d2c, optional resonance removal.
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Dense>
+
+#include "vvt/ident/multirate_record.hpp"
+#include "vvt/lti/state_space.hpp"
+#include "vvt/lti/transfer_function.hpp"
+
+namespace vvt::ident {
+
+enum class IdentifyMethod {
+  // r -> y closed loop by q-Markov Cover, then G = H (I - H)^-1 / kp (§4.1). Biased when the bench
+  // controller acts on the held slow measurement (the loop is then N-periodic).
+  indirect,
+  // Plant impulse response u -> y directly, PRBS reference as instrument (IV least squares over the
+  // actual output instants), then the same realization. Unbiased by the periodic loop.
+  direct,
+};
+
+const char* to_string(IdentifyMethod method);
+// "indirect" | "direct"; InvalidArgument otherwise.
+IdentifyMethod identify_method_from_string(const std::string& text);
+
+struct IdentifyOptions {
+  IdentifyMethod method = IdentifyMethod::direct;
+  int markov_count = 0;        // q, number of Markov parameters matched by the cover; 0 = choose
+  int order = 0;               // model order n (closed loop = open loop); 0 = largest eigenvalue gap
+  int max_auto_order = 8;      // upper bound for the automatic order choice
+  double kp = 0.1;             // bench P gain (V/deg), u = kp (r - y_held) + u_op
+  std::optional<double> remove_mode_hz;  // remove the resonant pair nearest this frequency (Hz)
+  // Nominal reference (deg) subtracted from r to get the PRBS excitation; unset = mean of r.
+  std::optional<double> reference_nominal;
+  double settle_s = 0.0;       // discard this much data at the start (transient)
+  int impulse_length = 0;      // fast lags estimated; 0 = choose from the record length
+  bool drift = false;          // add a linear drift term to the least-squares estimators
+};
+
+struct FitMetrics {
+  double closed_loop_output_nrmse = 0.0;  // simulated vs measured y at the output instants
+  double markov_nrmse = 0.0;              // model Markov parameters vs estimated ones (first q)
+  double eigenvalue_gap_ratio = 0.0;      // lambda_n / lambda_{n+1} (inf printed as 0 if n = all)
+  double max_pole_magnitude = 0.0;        // of the discrete open-loop model
+  std::string estimator;                  // "exact-correlation" | "least-squares" | "iv-least-squares"
+};
+
+struct IdentificationResult {
+  IdentifyMethod method = IdentifyMethod::direct;
+  lti::StateSpace open_loop;             // discrete, ts = input period (after resonance removal)
+  lti::StateSpace open_loop_continuous;  // ZOH d2c of open_loop
+  lti::TransferFunction open_loop_tf;    // continuous transfer function
+  lti::StateSpace open_loop_full;        // discrete, before resonance removal (== open_loop if none)
+  lti::StateSpace closed_loop;           // discrete r -> y (indirect: realized; direct: formed)
+  Eigen::VectorXd markov;                // estimated fast-rate Markov parameters h_0 ... h_{L-1}
+  Eigen::VectorXd model_markov;          // the realized model's h_0 ... h_{L-1} (same map as markov)
+  Eigen::VectorXd eigenvalues;           // of the data matrix D_q, descending (order selection)
+  int order = 0;                         // realized order (before resonance removal)
+  int q = 0;
+  double output_offset = 0.0;            // estimated y operating point (deg)
+  std::optional<double> removed_mode_hz;
+  FitMetrics fit;
+};
+
+// Throws DataError (too few samples, no excitation, unusable rate ratio, non-identifiable data) or
+// NumericalError (ill-conditioned realization, no real ZOH logarithm), each saying what is wrong.
+IdentificationResult identify(const MultirateRecord& record, const IdentifyOptions& options = {});
+
+}  // namespace vvt::ident
