@@ -1,0 +1,76 @@
+#pragma once
+// Runs a discrete SISO controller on the bench, one call per control tick (5 ms):
+//   u_rel = C x + D e,   u = clamp(u0 + u_rel, u_min, u_max),   x+ = A x + B e.
+// step() does no allocation and throws nothing; all checks happen in the constructor.
+//
+// Anti-windup (controllers with integral action, i.e. a pole at z = 1): conditional update. While
+// the output is saturated, the state update is skipped when it would push the unsaturated output
+// further beyond the active limit (C (x+ - x) of the same sign as the violation); otherwise it
+// proceeds. For a PI controller this is classic integrator clamping; for a general controller the
+// whole state is held, which keeps the integral from growing and leaves the controller exactly
+// where it was when the actuator comes back into range. Simple, parameter-free and valid for any
+// realization.
+//
+// Bumpless initialisation: initialize_bumpless(u) sets the state so that, with zero error, the
+// output equals the absolute command u now and stays there (an equilibrium x = A x with C x = u -
+// u0). That requires integral action; without it, the minimum-norm state with C x = u - u0 is used
+// (the output is continuous at the switch but decays afterwards) and false is returned.
+
+#include <Eigen/Dense>
+
+#include "vvt/control/controller.hpp"
+#include "vvt/lti/state_space.hpp"
+
+namespace vvt::control {
+
+enum class AntiWindup {
+  automatic,    // conditional update if the controller has integral action, none otherwise
+  conditional,  // always use the conditional update
+  none,         // never (pure linear controller followed by a clamp)
+};
+
+class ControllerExecutor {
+ public:
+  // `discrete_controller`: SISO, ts > 0. `u0`: operating-point offset in V (absolute command at
+  // zero controller output). Throws InvalidArgument on a bad controller, limits or u0.
+  ControllerExecutor(const lti::StateSpace& discrete_controller, const Limits& limits, double u0,
+                     AntiWindup anti_windup = AntiWindup::automatic);
+  ControllerExecutor(const Controller& controller, double u0,
+                     AntiWindup anti_windup = AntiWindup::automatic);
+
+  // One tick: error e = r - y (deg) -> saturated absolute command (V). Non-finite e is treated as 0
+  // (the caller's fallback guard decides what to do about bad measurements).
+  double step(double error);
+
+  void reset();                                // x = 0
+  bool initialize_bumpless(double command_v);  // see above; command is absolute (V)
+
+  double last_command() const { return last_command_; }          // saturated, absolute (V)
+  double last_unsaturated() const { return last_unsaturated_; }  // u0 + C x + D e
+  bool saturated() const { return saturated_; }
+  bool anti_windup_active() const { return anti_windup_; }
+  bool integral_action() const { return integral_action_; }
+  double u0() const { return u0_; }
+  double ts() const { return ts_; }
+  const Limits& limits() const { return limits_; }
+  const Eigen::VectorXd& state() const { return x_; }
+
+ private:
+  Eigen::MatrixXd a_;
+  Eigen::VectorXd b_, c_;  // b: column, c: row stored as a vector
+  double d_ = 0.0;
+  double ts_ = 0.0;
+  Limits limits_;
+  double u0_ = 0.0;
+  bool integral_action_ = false;
+  bool anti_windup_ = false;
+  bool has_equilibrium_direction_ = false;
+  Eigen::VectorXd equilibrium_direction_;  // x with x = A x and C x = 1 (if integral action)
+  Eigen::VectorXd min_norm_direction_;     // x with C x = 1 and minimum norm (if C != 0)
+  Eigen::VectorXd x_, x_next_;
+  double last_command_ = 0.0;
+  double last_unsaturated_ = 0.0;
+  bool saturated_ = false;
+};
+
+}  // namespace vvt::control

@@ -1,0 +1,75 @@
+#include "vvt/control/controller.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "vvt/error.hpp"
+
+namespace vvt::control {
+
+namespace {
+constexpr std::pair<ControllerKind, std::string_view> kKindNames[] = {
+    {ControllerKind::pi, "pi"},
+    {ControllerKind::occ, "occ"},
+    {ControllerKind::occ_integrator, "occ_integrator"},
+    {ControllerKind::occ_dual_input, "occ_dual_input"},
+    {ControllerKind::manual, "manual"},
+};
+}  // namespace
+
+std::string_view to_string(ControllerKind kind) {
+  for (const auto& [k, name] : kKindNames) {
+    if (k == kind) return name;
+  }
+  return "manual";
+}
+
+ControllerKind controller_kind_from_string(std::string_view name) {
+  for (const auto& [k, n] : kKindNames) {
+    if (n == name) return k;
+  }
+  throw InvalidArgument("unknown controller kind '" + std::string(name) +
+                        "' (expected pi, occ, occ_integrator, occ_dual_input or manual)");
+}
+
+void validate(const Limits& limits) {
+  if (!std::isfinite(limits.u_min) || !std::isfinite(limits.u_max) ||
+      !(limits.u_min < limits.u_max)) {
+    throw InvalidArgument(
+        "controller limits need finite u_min < u_max, got u_min = " + std::to_string(limits.u_min) +
+        ", u_max = " + std::to_string(limits.u_max));
+  }
+}
+
+bool has_integral_action(const lti::StateSpace& controller) {
+  if (controller.a.rows() == 0) return false;
+  const Eigen::VectorXcd eig = controller.a.eigenvalues();
+  const double scale = std::max(1.0, controller.a.norm());
+  // Eigenvalues of an integrator chain are only accurate to ~sqrt(eps); 1e-7 is well inside any
+  // real controller pole (the slowest designed poles are ~1e-2 rad/s).
+  const double tol = 1e-7 * scale;
+  const std::complex<double> target = controller.is_discrete() ? 1.0 : 0.0;
+  return std::any_of(eig.begin(), eig.end(),
+                     [&](const std::complex<double>& p) { return std::abs(p - target) < tol; });
+}
+
+void validate(const Controller& controller) {
+  validate(controller.limits);
+  lti::validate(controller.discrete);
+  if (!controller.discrete.is_discrete())
+    throw InvalidArgument("controller: the discrete part needs ts > 0");
+  if (!controller.discrete.is_siso())
+    throw InvalidArgument("controller: the discrete part must be SISO (error -> command)");
+  if (controller.has_continuous()) {
+    lti::validate(controller.continuous);
+    if (controller.continuous.is_discrete())
+      throw InvalidArgument("controller: the continuous part has ts > 0");
+    if (!controller.continuous.is_siso())
+      throw InvalidArgument("controller: the continuous part must be SISO");
+  }
+}
+
+}  // namespace vvt::control
