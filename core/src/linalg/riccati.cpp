@@ -1,0 +1,366 @@
+// CARE by the Hamiltonian matrix sign function, DARE by structure-preserving doubling, both refined
+// by Newton steps on the Lyapunov / Stein solver. See riccati.hpp for the equations and hypotheses.
+
+#include "vvt/linalg/riccati.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <sstream>
+#include <string>
+
+#include <Eigen/Eigenvalues>
+
+#include "vvt/linalg/lyapunov.hpp"
+
+namespace vvt::linalg {
+
+namespace {
+
+using Eigen::Index;
+using Eigen::MatrixXcd;
+using Eigen::MatrixXd;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+std::string shape(const MatrixXd& m) {
+  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
+}
+
+std::string format_complex(std::complex<double> z) {
+  std::ostringstream os;
+  os.precision(6);
+  os << z.real();
+  if (z.imag() != 0.0) os << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";
+  return os.str();
+}
+
+void check_shapes(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
+                  const char* eq) {
+  const std::string name(eq);
+  if (a.rows() != a.cols()) throw InvalidArgument(name + ": A must be square, got " + shape(a));
+  const Index n = a.rows();
+  if (n == 0) throw InvalidArgument(name + ": A is empty");
+  if (b.rows() != n || b.cols() == 0)
+    throw InvalidArgument(name + ": B must have " + std::to_string(n) + " rows, got " + shape(b));
+  if (q.rows() != n || q.cols() != n)
+    throw InvalidArgument(name + ": Q must be " + shape(a) + ", got " + shape(q));
+  if (r.rows() != b.cols() || r.cols() != b.cols()) {
+    throw InvalidArgument(name + ": R must be " + std::to_string(b.cols()) + "x" +
+                          std::to_string(b.cols()) + ", got " + shape(r));
+  }
+  if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
+    throw InvalidArgument(name + ": matrices contain non-finite entries");
+  }
+  const double qs = std::max(1.0, q.norm());
+  if ((q - q.transpose()).norm() > 1e-10 * qs)
+    throw InvalidArgument(name + ": Q must be symmetric");
+  Eigen::SelfAdjointEigenSolver<MatrixXd> qe(0.5 * (q + q.transpose()));
+  if (qe.eigenvalues().minCoeff() < -1e-10 * qs) {
+    throw InvalidArgument(name + ": Q must be positive semidefinite (smallest eigenvalue " +
+                          std::to_string(qe.eigenvalues().minCoeff()) + ")");
+  }
+  const double rs = std::max(1.0, r.norm());
+  if ((r - r.transpose()).norm() > 1e-10 * rs) {
+    throw RiccatiError(RiccatiFailure::r_not_positive_definite,
+                       name + ": R must be symmetric positive definite (it is not symmetric)");
+  }
+  Eigen::SelfAdjointEigenSolver<MatrixXd> re(0.5 * (r + r.transpose()));
+  if (!(re.eigenvalues().minCoeff() > 1e3 * kEps * re.eigenvalues().cwiseAbs().maxCoeff())) {
+    throw RiccatiError(RiccatiFailure::r_not_positive_definite,
+                       name + ": R must be positive definite (smallest eigenvalue " +
+                           std::to_string(re.eigenvalues().minCoeff()) + ")");
+  }
+}
+
+// Smallest singular value of [A - lambda I, B] (columns == true) or [A - lambda I; B] (rows).
+double pbh_sigma_min(const MatrixXd& a, std::complex<double> lambda, const MatrixXd& bn,
+                     bool columns) {
+  const Index n = a.rows();
+  MatrixXcd shifted = a.cast<std::complex<double>>();
+  shifted.diagonal().array() -= lambda;
+  MatrixXcd m;
+  if (columns) {
+    m.resize(n, n + bn.cols());
+    m << shifted, bn.cast<std::complex<double>>();
+  } else {
+    m.resize(n + bn.rows(), n);
+    m << shifted, bn.cast<std::complex<double>>();
+  }
+  Eigen::JacobiSVD<MatrixXcd> svd(m);
+  return svd.singularValues()(svd.singularValues().size() - 1);
+}
+
+// Checks stabilisability of (A, B), detectability of (A, Q) and the absence of uncontrollable or
+// unobservable modes on the boundary (Re = 0, or |z| = 1 when discrete), by PBH rank tests on the
+// modes that are not strictly stable.
+void check_hypotheses(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, bool discrete,
+                      const char* eq) {
+  const double scale = std::max(1.0, a.norm());
+  const double boundary_tol = 1e-9 * scale;
+  const double rank_tol = 1e-8 * scale;
+  const MatrixXd bn = b / std::max(b.norm(), std::numeric_limits<double>::min());
+  const MatrixXd qn = q / std::max(q.norm(), std::numeric_limits<double>::min());
+  const Eigen::VectorXcd eig = a.eigenvalues();
+  for (const auto& lambda : eig) {
+    const double distance = discrete ? std::abs(lambda) - 1.0 : lambda.real();  // > 0: unstable
+    const bool boundary = std::abs(distance) <= boundary_tol;
+    if (distance < -boundary_tol) continue;
+    const std::string where =
+        discrete ? (boundary ? "on the unit circle" : "outside the unit circle")
+                 : (boundary ? "on the imaginary axis" : "in the right half plane");
+    if (pbh_sigma_min(a, lambda, bn, true) <= rank_tol) {
+      throw RiccatiError(
+          boundary ? RiccatiFailure::boundary_eigenvalues : RiccatiFailure::not_stabilisable,
+          std::string(eq) + ": (A, B) " +
+              (boundary ? "has an uncontrollable mode" : "is not stabilisable: mode") + " at " +
+              format_complex(lambda) + " " + where +
+              (boundary ? " (eigenvalues of the Riccati pencil on the stability boundary)"
+                        : " is uncontrollable"));
+    }
+    if (q.norm() == 0.0 || pbh_sigma_min(a, lambda, qn, false) <= rank_tol) {
+      throw RiccatiError(
+          boundary ? RiccatiFailure::boundary_eigenvalues : RiccatiFailure::not_detectable,
+          std::string(eq) + ": (A, Q) " +
+              (boundary ? "has an unobservable mode" : "is not detectable: mode") + " at " +
+              format_complex(lambda) + " " + where +
+              (boundary ? " (eigenvalues of the Riccati pencil on the stability boundary)"
+                        : " is unobservable"));
+    }
+  }
+}
+
+struct Evaluation {
+  MatrixXd gain;
+  MatrixXd closed_loop;
+  double residual = 0.0;
+};
+
+Evaluation evaluate_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q,
+                         const Eigen::LLT<MatrixXd>& r_llt, const MatrixXd& g, const MatrixXd& x) {
+  Evaluation e;
+  e.gain = r_llt.solve(b.transpose() * x);
+  e.closed_loop = a - b * e.gain;
+  const MatrixXd ax = a.transpose() * x;
+  const MatrixXd xgx = x * g * x;
+  const MatrixXd res = ax + ax.transpose() - xgx + q;
+  e.residual = res.norm() /
+               std::max(q.norm() + 2 * ax.norm() + xgx.norm(), std::numeric_limits<double>::min());
+  return e;
+}
+
+Evaluation evaluate_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
+                         const MatrixXd& x) {
+  Evaluation e;
+  const MatrixXd bx = b.transpose() * x;
+  const MatrixXd s = r + bx * b;
+  const MatrixXd bxa = bx * a;
+  e.gain = s.llt().solve(bxa);
+  e.closed_loop = a - b * e.gain;
+  const MatrixXd axa = a.transpose() * x * a;
+  const MatrixXd corr = bxa.transpose() * e.gain;
+  const MatrixXd res = axa - x - corr + q;
+  e.residual = res.norm() / std::max(q.norm() + x.norm() + axa.norm() + corr.norm(),
+                                     std::numeric_limits<double>::min());
+  return e;
+}
+
+bool is_stable(const Eigen::VectorXcd& eig, bool discrete) {
+  for (const auto& p : eig) {
+    if (discrete ? !(std::abs(p) < 1.0) : !(p.real() < 0.0)) return false;
+  }
+  return true;
+}
+
+RiccatiError no_stabilising(const char* eq, const std::string& why) {
+  return RiccatiError(RiccatiFailure::no_convergence,
+                      std::string(eq) + ": no stabilising solution found (" + why + ")");
+}
+
+// Byers-type relative condition number of X with respect to (Q, A, G), from an estimate of
+// ||Omega^-1|| (Omega the closed-loop Lyapunov/Stein operator):
+//   (||Q|| + 2 ||A|| ||X|| + ||G|| ||X||^2) ||Omega^-1|| / ||X||.
+double relative_condition(double omega_inverse, const MatrixXd& q, const MatrixXd& a,
+                          const MatrixXd& g, const MatrixXd& x) {
+  const double xn = x.norm();
+  const double perturbation = q.norm() + 2 * a.norm() * xn + g.norm() * xn * xn;
+  return xn > 0.0 ? omega_inverse * perturbation / xn : omega_inverse;
+}
+
+void symmetrize(MatrixXd& x) {
+  x = 0.5 * (x + x.transpose()).eval();
+}
+
+}  // namespace
+
+const char* to_string(RiccatiFailure reason) {
+  switch (reason) {
+    case RiccatiFailure::r_not_positive_definite:
+      return "R not positive definite";
+    case RiccatiFailure::not_stabilisable:
+      return "not stabilisable";
+    case RiccatiFailure::not_detectable:
+      return "not detectable";
+    case RiccatiFailure::boundary_eigenvalues:
+      return "eigenvalues on the stability boundary";
+    case RiccatiFailure::no_convergence:
+      return "no convergence";
+  }
+  return "unknown";
+}
+
+RiccatiSolution solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
+                           const MatrixXd& r_in) {
+  check_shapes(a, b, q_in, r_in, "CARE");
+  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
+  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
+  check_hypotheses(a, b, q, false, "CARE");
+  const Index n = a.rows();
+  const Eigen::LLT<MatrixXd> r_llt(r);
+  MatrixXd g = b * r_llt.solve(b.transpose());
+  symmetrize(g);
+
+  // Matrix sign function of H = [A, -G; -Q, -A'] by the scaled Newton iteration.
+  MatrixXd z(2 * n, 2 * n);
+  z << a, -g, -q, -a.transpose();
+  RiccatiSolution out;
+  bool scaling = true, converged = false;
+  double previous_change = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < 100; ++it) {
+    Eigen::PartialPivLU<MatrixXd> lu(z);
+    double log_det = 0.0;
+    const auto& lu_matrix = lu.matrixLU();
+    for (Index i = 0; i < 2 * n; ++i) {
+      const double d = std::abs(lu_matrix(i, i));
+      if (!(d > 0.0)) {
+        throw RiccatiError(RiccatiFailure::boundary_eigenvalues,
+                           "CARE: the Hamiltonian is singular (eigenvalue at 0)");
+      }
+      log_det += std::log(d);
+    }
+    const double c = scaling ? std::exp(-log_det / static_cast<double>(2 * n)) : 1.0;
+    const MatrixXd next = 0.5 * (c * z + lu.inverse() / c);
+    const double change =
+        (next - z).norm() / std::max(next.norm(), std::numeric_limits<double>::min());
+    z = next;
+    out.iterations = it + 1;
+    if (!z.allFinite()) break;
+    if (change < 1e-2) scaling = false;
+    // Quadratic convergence: stop at rounding level, or when the change stops decreasing there.
+    if (change < 1e3 * kEps || (change < 1e-8 && change >= previous_change)) {
+      converged = true;
+      break;
+    }
+    previous_change = change;
+  }
+  if (!converged) throw no_stabilising("CARE", "the Hamiltonian sign iteration did not converge");
+
+  // Columns of [I; X] span null(sign(H) + I): [S12; S22 + I] X = -[S11 + I; S21].
+  MatrixXd lhs(2 * n, n), rhs(2 * n, n);
+  lhs << z.topRightCorner(n, n), z.bottomRightCorner(n, n) + MatrixXd::Identity(n, n);
+  rhs << z.topLeftCorner(n, n) + MatrixXd::Identity(n, n), z.bottomLeftCorner(n, n);
+  const Eigen::ColPivHouseholderQR<MatrixXd> qr(lhs);
+  if (qr.rank() < n) throw no_stabilising("CARE", "the stable invariant subspace is not a graph");
+  MatrixXd x = -qr.solve(rhs);
+  symmetrize(x);
+  if (!x.allFinite()) throw no_stabilising("CARE", "non-finite solution");
+
+  Evaluation ev = evaluate_care(a, b, q, r_llt, g, x);
+  if (!is_stable(ev.closed_loop.eigenvalues(), false))
+    throw no_stabilising("CARE", "closed loop not stable");
+  // Newton-Kleinman refinement: (A - BK)' X + X (A - BK) + Q + K' R K = 0.
+  for (int step = 0; step < 3 && ev.residual > 10 * kEps; ++step) {
+    const LyapunovSolution ly = solve_continuous_lyapunov(ev.closed_loop.transpose(),
+                                                          q + ev.gain.transpose() * r * ev.gain);
+    out.condition_estimate = ly.condition_estimate;
+    const Evaluation trial = evaluate_care(a, b, q, r_llt, g, ly.x);
+    if (!(trial.residual < ev.residual)) break;
+    x = ly.x;
+    ev = trial;
+    ++out.newton_steps;
+  }
+  if (out.condition_estimate == 0.0) {
+    out.condition_estimate =
+        solve_continuous_lyapunov(ev.closed_loop.transpose(), MatrixXd::Identity(n, n))
+            .condition_estimate;
+  }
+  out.condition_estimate = relative_condition(out.condition_estimate, q, a, g, x);
+  out.x = x;
+  out.gain = ev.gain;
+  out.residual = ev.residual;
+  out.closed_loop_eigenvalues = ev.closed_loop.eigenvalues();
+  if (!is_stable(out.closed_loop_eigenvalues, false))
+    throw no_stabilising("CARE", "closed loop not stable");
+  return out;
+}
+
+RiccatiSolution solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
+                           const MatrixXd& r_in) {
+  check_shapes(a, b, q_in, r_in, "DARE");
+  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
+  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
+  check_hypotheses(a, b, q, true, "DARE");
+  const Index n = a.rows();
+  const MatrixXd identity = MatrixXd::Identity(n, n);
+
+  // Structure-preserving doubling: H_k -> X quadratically.
+  MatrixXd ak = a;
+  MatrixXd gk = b * r.llt().solve(b.transpose());
+  MatrixXd hk = q;
+  symmetrize(gk);
+  RiccatiSolution out;
+  bool converged = false;
+  for (int it = 0; it < 100; ++it) {
+    const Eigen::PartialPivLU<MatrixXd> w(identity + gk * hk);
+    const MatrixXd w_a = w.solve(ak);
+    const MatrixXd w_g = w.solve(gk);
+    MatrixXd h_next = hk + ak.transpose() * hk * w_a;
+    MatrixXd g_next = gk + ak * w_g * ak.transpose();
+    ak = ak * w_a;
+    symmetrize(h_next);
+    symmetrize(g_next);
+    const double change = (h_next - hk).norm();
+    const double size = h_next.norm();
+    hk = std::move(h_next);
+    gk = std::move(g_next);
+    out.iterations = it + 1;
+    if (!hk.allFinite() || !gk.allFinite() || !ak.allFinite()) break;
+    if (change <= 1e2 * kEps * size || size == 0.0) {
+      converged = true;
+      break;
+    }
+  }
+  if (!converged) throw no_stabilising("DARE", "the doubling iteration did not converge");
+  MatrixXd x = hk;
+
+  Evaluation ev = evaluate_dare(a, b, q, r, x);
+  if (!is_stable(ev.closed_loop.eigenvalues(), true))
+    throw no_stabilising("DARE", "closed loop not stable");
+  // Hewer refinement: (A - BK)' X (A - BK) - X + Q + K' R K = 0.
+  for (int step = 0; step < 3 && ev.residual > 10 * kEps; ++step) {
+    const LyapunovSolution ly =
+        solve_discrete_lyapunov(ev.closed_loop.transpose(), q + ev.gain.transpose() * r * ev.gain);
+    out.condition_estimate = ly.condition_estimate;
+    const Evaluation trial = evaluate_dare(a, b, q, r, ly.x);
+    if (!(trial.residual < ev.residual)) break;
+    x = ly.x;
+    ev = trial;
+    ++out.newton_steps;
+  }
+  if (out.condition_estimate == 0.0) {
+    out.condition_estimate =
+        solve_discrete_lyapunov(ev.closed_loop.transpose(), identity).condition_estimate;
+  }
+  out.condition_estimate =
+      relative_condition(out.condition_estimate, q, a, b * r.llt().solve(b.transpose()), x);
+  out.x = x;
+  out.gain = ev.gain;
+  out.residual = ev.residual;
+  out.closed_loop_eigenvalues = ev.closed_loop.eigenvalues();
+  if (!is_stable(out.closed_loop_eigenvalues, true))
+    throw no_stabilising("DARE", "closed loop not stable");
+  return out;
+}
+
+}  // namespace vvt::linalg
