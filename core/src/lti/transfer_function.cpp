@@ -17,6 +17,47 @@ Eigen::VectorXd strip_leading_zeros(const Eigen::VectorXd& p) {
   return p.tail(p.size() - first);
 }
 
+// Coefficients (n+1, descending, leading one zero) of C adj(sI - A) B for a SISO system of order n.
+// Orthogonal reduction to controller-Hessenberg form: balance A (diagonal, exact), reflect B onto
+// beta e1, reduce A to upper Hessenberg H keeping e1 fixed. For upper Hessenberg H the first column
+// of adj(sI - H) is  adj_i1 = (h21 h32 ... h_{i,i-1}) det(sI - H[i+1.., i+1..]),  so
+//   C adj(sI - A) B = beta sum_i c_i (prod_{k<i} h_{k+1,k}) det(sI - H[i+1.., i+1..]).
+// Every term is a product of well-determined factors, unlike the rank-one identity
+// det(sI - A + BC) - det(sI - A), which cancels badly when ||BC|| >> ||A||.
+Eigen::VectorXd numerator_of_strictly_proper_part(const StateSpace& sys) {
+  const Eigen::Index n = sys.order();
+  const detail::Balanced bal = detail::balance(sys.a);
+  Eigen::VectorXd b = sys.b.col(0).cwiseQuotient(bal.scale);
+  Eigen::RowVectorXd c = sys.c.row(0).cwiseProduct(bal.scale.transpose());
+  Eigen::MatrixXd a = bal.a;
+  const double beta = b.norm();
+  Eigen::VectorXd num = Eigen::VectorXd::Zero(n + 1);
+  if (beta == 0.0 || c.norm() == 0.0) return num;
+  // Householder reflection P (symmetric, orthogonal) with P b = beta e1.
+  Eigen::VectorXd v = b;
+  v(0) -= beta;
+  if (v.squaredNorm() > 0.0) {
+    const Eigen::MatrixXd p =
+        Eigen::MatrixXd::Identity(n, n) - 2.0 * v * v.transpose() / v.squaredNorm();
+    a = p * a * p;
+    c = c * p;
+  }
+  // Householder Hessenberg reduction: Q = diag(1, Q2), so Q' (beta e1) = beta e1.
+  const Eigen::HessenbergDecomposition<Eigen::MatrixXd> hess(a);
+  const Eigen::MatrixXd h = hess.matrixH();
+  const Eigen::MatrixXd q = hess.matrixQ();
+  c = c * q;
+  double chain = beta;  // beta * h21 * ... * h_{i,i-1}
+  for (Eigen::Index i = 0; i < n && chain != 0.0; ++i) {
+    const Eigen::Index rest = n - 1 - i;
+    const Eigen::VectorXd trailing =
+        detail::characteristic_polynomial(h.bottomRightCorner(rest, rest));
+    num.tail(rest + 1) += (chain * c(i)) * trailing;
+    if (i + 1 < n) chain *= h(i + 1, i);
+  }
+  return num;
+}
+
 }  // namespace
 
 TransferFunction normalized(const TransferFunction& tf) {
@@ -80,12 +121,9 @@ TransferFunction to_transfer_function(const StateSpace& sys) {
     tf.den = Eigen::VectorXd::Ones(1);
     return tf;
   }
-  // den(s) = det(sI - A);  C adj(sI - A) B = det(sI - A + B C) - det(sI - A)  (rank-one update).
   tf.den = detail::characteristic_polynomial(sys.a);
-  const Eigen::VectorXd perturbed = detail::characteristic_polynomial(sys.a - sys.b * sys.c);
-  Eigen::VectorXd num = d * tf.den;
-  num.tail(n) += perturbed.tail(n) - tf.den.tail(n);
-  tf.num = strip_leading_zeros(num);
+  tf.num = strip_leading_zeros(d * tf.den + numerator_of_strictly_proper_part(sys));
+  return tf;
   return tf;
 }
 

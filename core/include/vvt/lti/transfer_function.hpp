@@ -19,8 +19,9 @@ TransferFunction normalized(const TransferFunction& tf);
 // Controllable canonical realization (order = degree of den).
 StateSpace to_state_space(const TransferFunction& tf);
 
-// SISO only. Denominator = characteristic polynomial of A (from its eigenvalues), numerator from
-// det(sI - A + B C) - det(sI - A) plus D: both polynomial coefficient sets come from matrix methods.
+// SISO only. Denominator = characteristic polynomial of A (from its real Schur form), numerator
+// C adj(sI - A) B + D den from the controller-Hessenberg form (orthogonal reduction; see
+// transfer_function.cpp): both polynomial coefficient sets come from matrix methods.
 TransferFunction to_transfer_function(const StateSpace& sys);
 
 }  // namespace vvt::lti
