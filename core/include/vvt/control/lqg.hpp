@@ -1,0 +1,58 @@
+#pragma once
+// LQG / H2 design with a strictly proper controller (algorithms.md §5.1-5.3).
+//
+// Plant (continuous, ts == 0):  x' = A x + B u + Dp w,  y = Cy x,  z = M x + Du u + v
+// Plant (discrete,   ts  > 0):  x+ = A x + B u + Dp w,  same outputs,  E ww' = Wp, E vv' = V
+// Controller (raw LQG sign):    xc' = Ac xc + F z,  u = G xc
+//   continuous: CARE for K (weight Cy' Q Cy, R), G = -R^-1 B'K; filter CARE for P, F = P M' V^-1
+//   discrete (one-step predictor): DAREs, G = -(R + B'KB)^-1 B'KA, F = A P M' (V + M P M')^-1
+//   Ac = A + B G - F M - F Du G (the observer uses z - Du u).
+// Closed-loop covariance X~ of [x; xc] from the Lyapunov / Stein equation of the closed loop;
+// Y = Cy X11 Cy', U = G X22 G'. (Y ignores Du: the performance output is Cy x.)
+// The error-form controller (e = r - z -> u) is (Ac, F, -G, 0).
+
+#include <Eigen/Dense>
+
+#include "vvt/lti/state_space.hpp"
+
+namespace vvt::control {
+
+struct LqgPlant {
+  Eigen::MatrixXd a, b;  // n x n, n x nu
+  Eigen::MatrixXd cy;    // performance outputs, ny x n
+  Eigen::MatrixXd m;     // measurements, nz x n
+  Eigen::MatrixXd dp;    // process-noise input, n x nw
+  Eigen::MatrixXd du;    // measurement feedthrough, nz x nu (empty = 0)
+  double ts = 0.0;       // 0: continuous
+};
+
+struct LqgWeights {
+  Eigen::MatrixXd q;   // ny x ny, on Cy (PSD)
+  Eigen::MatrixXd r;   // nu x nu (PD)
+  Eigen::MatrixXd wp;  // nw x nw process-noise intensity / covariance (PSD)
+  Eigen::MatrixXd v;   // nz x nz measurement-noise intensity / covariance (PD)
+};
+
+struct LqgDesign {
+  Eigen::MatrixXd ac, f, g;                // controller (raw LQG sign)
+  Eigen::MatrixXd k, p;                    // control and filter Riccati solutions
+  Eigen::MatrixXd closed_loop_a;           // [[A, B G], [F M, Ac + F Du G]]
+  Eigen::MatrixXd closed_loop_covariance;  // X~ (2n x 2n)
+  Eigen::MatrixXd y, u;                    // output and control covariances
+  double cost = 0.0;                       // tr(R U)
+  Eigen::VectorXcd closed_loop_poles;
+  double control_residual = 0.0, filter_residual = 0.0, covariance_residual = 0.0;
+  double ts = 0.0;
+
+  // (Ac, F, -G, 0) at ts: maps the error e = r - z to u.
+  lti::StateSpace error_form_controller() const;
+};
+
+// Throws InvalidArgument on shape errors, NumericalError with the reason (phrased for the design:
+// "(A, B) not stabilisable", "(A, M) not detectable", ...) when a Riccati equation has no
+// stabilising solution.
+LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& weights);
+
+void validate(const LqgPlant& plant);
+
+}  // namespace vvt::control
