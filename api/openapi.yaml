@@ -1,0 +1,606 @@
+openapi: 3.0.3
+info:
+  title: vvtlab design server
+  version: 0.1.0
+  description: |
+    REST API of vvt-server: experiments (CSV import and export), identification, design and
+    analysis jobs, models and model families, controllers, benches, tokens.
+    Every path below is served, and every served route is listed here (a test checks both).
+    Errors are application/problem+json (RFC 9457) with an extra member "field" naming the
+    offending input. Every /api/v1 resource needs "Authorization: Bearer <token>"; reading needs
+    the viewer role, writing operator, benches and tokens admin. Lists take ?limit= (1..1000,
+    default 100) and ?offset= and answer {"items", "total", "limit", "offset", "next"}.
+servers:
+  - url: /
+security:
+  - bearer: []
+paths:
+  /api/v1/health:
+    get:
+      summary: Liveness, database state and schema (migration) version
+      security: []
+      responses:
+        '200': {description: Healthy, content: {application/json: {schema: {$ref: '#/components/schemas/Health'}}}}
+        '503': {description: Database unavailable, content: {application/json: {schema: {$ref: '#/components/schemas/Health'}}}}
+  /metrics:
+    get:
+      summary: Prometheus metrics (requests by route and status, latency, jobs, database size)
+      security: []
+      responses:
+        '200': {description: Prometheus text exposition format, content: {text/plain: {schema: {type: string}}}}
+  /api/v1/openapi.yaml:
+    get:
+      summary: This document
+      security: []
+      responses:
+        '200': {description: OpenAPI 3 YAML, content: {application/yaml: {schema: {type: string}}}}
+
+  /api/v1/tokens:
+    get:
+      summary: List tokens (never their secrets); admin
+      parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+        '401': {$ref: '#/components/responses/Problem'}
+        '403': {$ref: '#/components/responses/Problem'}
+    post:
+      summary: Create a token; the secret is in the response only; admin
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name, role]
+              properties:
+                name: {type: string, maxLength: 100}
+                role: {type: string, enum: [viewer, operator, admin]}
+      responses:
+        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/tokens/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One token; admin
+      responses:
+        '200': {description: The token, content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Revoke a token; admin
+      responses:
+        '204': {description: Revoked}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+
+  /api/v1/benches:
+    get:
+      summary: List benches (agents) with their status
+      parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Register a bench; the response holds its agent token (shown once); admin
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name]
+              properties:
+                name: {type: string, maxLength: 100}
+                driver: {type: string, enum: [sim, udp, replay, real], default: sim}
+                description: {type: string}
+                operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+      responses:
+        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/benches/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One bench
+      responses:
+        '200': {description: The bench, content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Remove a bench without experiments or deployments; admin
+      responses:
+        '204': {description: Removed}
+        '409': {$ref: '#/components/responses/Problem'}
+
+  /api/v1/experiments:
+    get:
+      summary: List experiments
+      parameters:
+        - {$ref: '#/components/parameters/limit'}
+        - {$ref: '#/components/parameters/offset'}
+        - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Import an experiment CSV (design.md section 3)
+      parameters:
+        - {name: name, in: query, schema: {type: string, maxLength: 200}}
+        - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
+      requestBody:
+        required: true
+        content:
+          text/csv:
+            schema: {type: string, description: '"# key: value" metadata lines, header t,r,u,y[,y_t], one row per tick'}
+      responses:
+        '201': {description: Imported, content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/Problem'}
+        '415': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/experiments/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One experiment (without samples)
+      responses:
+        '200': {description: The experiment, content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Remove an experiment no model was identified from
+      responses:
+        '204': {description: Removed}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/experiments/{id}/samples:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: The samples as JSON arrays
+      responses:
+        '200':
+          description: Samples
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  experiment_id: {type: integer}
+                  input_period_s: {type: number}
+                  metadata: {type: object}
+                  t: {type: array, items: {type: number}}
+                  r: {type: array, items: {type: number}}
+                  u: {type: array, items: {type: number}}
+                  y_time: {type: array, items: {type: number}}
+                  y: {type: array, items: {type: number}}
+  /api/v1/experiments/{id}/samples.csv:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: The samples as an experiment CSV
+      responses:
+        '200': {description: Experiment CSV, content: {text/csv: {schema: {type: string}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+
+  /api/v1/models:
+    get:
+      summary: List models
+      parameters:
+        - {$ref: '#/components/parameters/limit'}
+        - {$ref: '#/components/parameters/offset'}
+        - {name: family_id, in: query, schema: {type: integer, minimum: 1}}
+        - {name: experiment_id, in: query, schema: {type: integer, minimum: 1}}
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Enter a model by hand (validated Model JSON)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [model]
+              properties:
+                name: {type: string}
+                kind: {type: string, enum: [open, closed], default: open}
+                family_id: {type: integer, minimum: 1}
+                operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+                model: {$ref: '#/components/schemas/ModelJson'}
+      responses:
+        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/models/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One model - the Model JSON of design.md section 3 plus id and its row fields
+      responses:
+        '200': {description: The model, content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Remove a model that no family or controller uses
+      responses:
+        '204': {description: Removed}
+        '409': {$ref: '#/components/responses/Problem'}
+
+  /api/v1/families:
+    get:
+      summary: List model families
+      parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Create a family
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name]
+              properties:
+                name: {type: string}
+                description: {type: string}
+      responses:
+        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/families/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One family with its models and operating points
+      responses:
+        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Remove an empty family
+      responses:
+        '204': {description: Removed}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/families/{id}/models:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Add a model to the family
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/ModelRef'}
+      responses:
+        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/families/{id}/models/{model_id}:
+    parameters:
+      - {$ref: '#/components/parameters/id'}
+      - {name: model_id, in: path, required: true, schema: {type: integer, minimum: 1}}
+    delete:
+      summary: Take a (non-nominal) model out of the family
+      responses:
+        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/families/{id}/nominal:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    put:
+      summary: Choose the nominal model (one of the family's)
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/ModelRef'}
+      responses:
+        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/families/{id}/bode:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: Bode magnitude (dB) and unwrapped phase (deg) of every model of the family
+      parameters:
+        - {name: f_lo_hz, in: query, schema: {type: number, default: 0.1}}
+        - {name: f_hi_hz, in: query, schema: {type: number, default: 50}}
+        - {name: points, in: query, schema: {type: integer, minimum: 2, maximum: 5000, default: 200}}
+      responses:
+        '200':
+          description: Bode data
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  family_id: {type: integer}
+                  nominal_model_id: {type: integer, nullable: true}
+                  frequencies_hz: {type: array, items: {type: number}}
+                  models:
+                    type: array
+                    items:
+                      type: object
+                      properties:
+                        model_id: {type: integer}
+                        magnitude_db: {type: array, items: {type: number}}
+                        phase_deg: {type: array, items: {type: number}}
+
+  /api/v1/controllers:
+    get:
+      summary: List controllers
+      parameters:
+        - {$ref: '#/components/parameters/limit'}
+        - {$ref: '#/components/parameters/offset'}
+        - {name: model_id, in: query, schema: {type: integer, minimum: 1}}
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Enter a controller by hand (exactly one of transfer_function, state_space, controller)
+      description: |
+        Input e = r - y (deg), output the actuator command (V) relative to the operating point.
+        A continuous controller is discretised (Tustin) at ts. With model_id the closed loop with
+        that model must be stable (422 otherwise).
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                name: {type: string}
+                model_id: {type: integer, minimum: 1}
+                ts: {type: number, default: 0.005}
+                limits: {$ref: '#/components/schemas/Limits'}
+                transfer_function:
+                  type: object
+                  additionalProperties: false
+                  required: [num, den]
+                  properties:
+                    num: {type: array, items: {type: number}}
+                    den: {type: array, items: {type: number}}
+                    ts: {type: number, default: 0}
+                state_space: {$ref: '#/components/schemas/ModelJson'}
+                controller: {$ref: '#/components/schemas/ControllerJson'}
+      responses:
+        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/controllers/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One controller - the Controller JSON of design.md section 3 plus id
+      responses:
+        '200': {description: The controller, content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+    delete:
+      summary: Remove a controller without deployments
+      responses:
+        '204': {description: Removed}
+        '409': {$ref: '#/components/responses/Problem'}
+
+  /api/v1/jobs:
+    get:
+      summary: List jobs
+      parameters:
+        - {$ref: '#/components/parameters/limit'}
+        - {$ref: '#/components/parameters/offset'}
+        - {name: status, in: query, schema: {type: string, enum: [queued, running, succeeded, failed, cancelled]}}
+        - {name: kind, in: query, schema: {type: string, enum: [identify, design, analyze]}}
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Submit a job (identify, design or analyze); it runs on a worker
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema: {$ref: '#/components/schemas/JobRequest'}
+      responses:
+        '202': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/jobs/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One job with status, progress, result links and error
+      responses:
+        '200': {description: The job, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+  /api/v1/jobs/{id}/cancel:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Cancel a queued or running job
+      responses:
+        '200': {description: The job, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/jobs/{id}/rerun:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Queue a new job with the same request (e.g. one a crash marked failed)
+      responses:
+        '202': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '409': {$ref: '#/components/responses/Problem'}
+
+components:
+  securitySchemes:
+    bearer: {type: http, scheme: bearer}
+  parameters:
+    id: {name: id, in: path, required: true, schema: {type: integer, minimum: 1}}
+    limit: {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
+    offset: {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
+  responses:
+    Problem:
+      description: An error (RFC 9457)
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    List:
+      description: One page of items
+      content:
+        application/json:
+          schema:
+            type: object
+            properties:
+              items: {type: array, items: {type: object}}
+              total: {type: integer}
+              limit: {type: integer}
+              offset: {type: integer}
+              next: {type: string, nullable: true}
+  schemas:
+    Problem:
+      type: object
+      properties:
+        type: {type: string}
+        title: {type: string}
+        status: {type: integer}
+        detail: {type: string}
+        instance: {type: string}
+        field: {type: string, description: The offending input (body member path, query parameter, header, CSV line)}
+    Health:
+      type: object
+      properties:
+        status: {type: string, enum: [ok, degraded]}
+        database: {type: string}
+        schema_version: {type: integer}
+        version: {type: string}
+        jobs: {type: object, properties: {queued: {type: integer}, running: {type: integer}}}
+    OperatingPoint:
+      type: object
+      additionalProperties: false
+      properties:
+        rpm: {type: number, nullable: true}
+        oil_psi: {type: number, nullable: true}
+        oil_temp_c: {type: number, nullable: true}
+    Limits:
+      type: object
+      additionalProperties: false
+      required: [u_min, u_max]
+      properties:
+        u_min: {type: number}
+        u_max: {type: number}
+    Token:
+      type: object
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        role: {type: string, enum: [viewer, operator, admin]}
+        created_at: {type: string}
+        revoked_at: {type: string, nullable: true}
+        token: {type: string, description: The secret; only in the response to POST}
+    Bench:
+      type: object
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        description: {type: string}
+        driver: {type: string}
+        status: {type: string, enum: [offline, online, busy]}
+        operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+        last_seen_at: {type: string, nullable: true}
+        created_at: {type: string}
+        agent_token: {type: string, description: Only in the response to POST}
+    Experiment:
+      type: object
+      properties:
+        id: {type: integer}
+        bench_id: {type: integer, nullable: true}
+        kind: {type: string, enum: [import, prbs, step]}
+        name: {type: string}
+        status: {type: string, enum: [pending, running, complete, failed]}
+        input_period_s: {type: number}
+        kp: {type: number, nullable: true}
+        operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+        metadata: {type: object}
+        config: {type: object}
+        tick_count: {type: integer}
+        measurement_count: {type: integer}
+        duration_s: {type: number}
+        created_at: {type: string}
+        links: {type: object}
+    ModelJson:
+      type: object
+      description: Model JSON of design.md section 3
+      properties:
+        domain: {type: string, enum: [discrete, continuous]}
+        ts: {type: number}
+        a: {type: array, items: {type: array, items: {type: number}}}
+        b: {type: array, items: {type: array, items: {type: number}}}
+        c: {type: array, items: {type: array, items: {type: number}}}
+        d: {type: array, items: {type: array, items: {type: number}}}
+        tf: {type: object, properties: {num: {type: array, items: {type: number}}, den: {type: array, items: {type: number}}}}
+    Model:
+      allOf:
+        - {$ref: '#/components/schemas/ModelJson'}
+        - type: object
+          properties:
+            id: {type: integer}
+            name: {type: string}
+            kind: {type: string, enum: [open, closed]}
+            source: {type: string, enum: [identified, entered]}
+            experiment_id: {type: integer, nullable: true}
+            family_id: {type: integer, nullable: true}
+            operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+            created_at: {type: string}
+    ModelRef:
+      type: object
+      additionalProperties: false
+      required: [model_id]
+      properties:
+        model_id: {type: integer, minimum: 1}
+    Family:
+      type: object
+      properties:
+        id: {type: integer}
+        name: {type: string}
+        description: {type: string}
+        nominal_model_id: {type: integer, nullable: true}
+        models: {type: array, items: {type: object}}
+        links: {type: object}
+    ControllerJson:
+      type: object
+      description: Controller JSON of design.md section 3
+      properties:
+        kind: {type: string, enum: [pi, occ, occ_integrator, occ_dual_input, manual]}
+        continuous: {$ref: '#/components/schemas/ModelJson'}
+        discrete: {$ref: '#/components/schemas/ModelJson'}
+        design: {type: object}
+        limits: {$ref: '#/components/schemas/Limits'}
+    Controller:
+      allOf:
+        - {$ref: '#/components/schemas/ControllerJson'}
+        - type: object
+          properties:
+            id: {type: integer}
+            name: {type: string}
+            source: {type: string, enum: [designed, entered]}
+            model_id: {type: integer, nullable: true}
+            created_at: {type: string}
+    JobRequest:
+      type: object
+      additionalProperties: false
+      required: [kind]
+      description: |
+        identify: experiment_id, optional family_id and name; params markov, order (integer or
+        "auto"), method (indirect|direct), kp, remove_mode_hz, reference_nominal, settle_s,
+        impulse_length, max_auto_order, drift.
+        design: model_id, optional name; params variant, wp, v, r, ybar, ... (as vvtctl design).
+        analyze: model_id, controller_id; params as vvtctl analyze.
+      properties:
+        kind: {type: string, enum: [identify, design, analyze]}
+        experiment_id: {type: integer, minimum: 1}
+        model_id: {type: integer, minimum: 1}
+        controller_id: {type: integer, minimum: 1}
+        family_id: {type: integer, minimum: 1}
+        name: {type: string}
+        params: {type: object}
+    Job:
+      type: object
+      properties:
+        id: {type: integer}
+        kind: {type: string, enum: [identify, design, analyze]}
+        status: {type: string, enum: [queued, running, succeeded, failed, cancelled]}
+        progress: {type: number, minimum: 0, maximum: 1}
+        request: {$ref: '#/components/schemas/JobRequest'}
+        result:
+          type: object
+          nullable: true
+          description: identify {"model_id"}, design {"controller_id"}, analyze {"metrics", ...}
+        error: {type: string, nullable: true}
+        rerun_of: {type: integer, nullable: true}
+        created_at: {type: string}
+        started_at: {type: string, nullable: true}
+        finished_at: {type: string, nullable: true}
+        cancel_requested: {type: boolean}
+        links: {type: object}

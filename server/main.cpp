@@ -1,0 +1,49 @@
+// vvt-server: the design server (REST API over SQLite, job runner, static dashboard).
+
+#include <cstdlib>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "application.hpp"
+#include "config.hpp"
+#include "http_listener.hpp"
+#include "migrations.hpp"
+
+int main(int argc, char** argv) {
+  using namespace vvt::server;
+  std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && (args[0] == "--help" || args[0] == "-h")) {
+    std::cout << config_usage();
+    return 0;
+  }
+  ServerConfig config;
+  try {
+    config = parse_config(args, [](const char* name) -> const char* { return std::getenv(name); });
+  } catch (const ConfigError& e) {
+    std::cerr << "vvt-server: " << e.what() << "\n" << config_usage();
+    return 2;
+  }
+  try {
+    Application app(config);
+    HttpListener listener(app, config.bind, config.port, config.max_body_bytes);
+    app.start_workers();
+    // Scripts and tests read this line to learn the port (with --port 0).
+    std::cout << "vvt-server listening on " << config.bind << ":" << listener.port()
+              << " (database " << config.db << ", schema version " << app.store().schema_version()
+              << ")" << std::endl;
+    listener.run(config.io_threads, [&app] {
+      std::cerr << "vvt-server: shutting down, waiting for running jobs" << std::endl;
+      app.stop_workers();
+    });
+    app.stop_workers();
+    std::cerr << "vvt-server: stopped" << std::endl;
+    return 0;
+  } catch (const MigrationError& e) {
+    std::cerr << "vvt-server: " << e.what() << "\n";
+    return 3;
+  } catch (const std::exception& e) {
+    std::cerr << "vvt-server: " << e.what() << "\n";
+    return 1;
+  }
+}

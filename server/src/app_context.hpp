@@ -1,0 +1,33 @@
+#pragma once
+// What route handlers share: the store, authentication, metrics, the job runner and the config.
+
+#include <string>
+
+#include "auth.hpp"
+#include "config.hpp"
+#include "job_runner.hpp"
+#include "metrics.hpp"
+#include "router.hpp"
+#include "store.hpp"
+
+namespace vvt::server {
+
+struct AppContext {
+  ServerConfig config;
+  Store& store;
+  Auth& auth;
+  Metrics& metrics;
+  JobRunner& jobs;
+};
+
+// Route registration, one function per resource (routes_<resource>.cpp).
+void add_system_routes(Router& router, AppContext& app);
+void add_bench_routes(Router& router, AppContext& app);
+void add_experiment_routes(Router& router, AppContext& app);
+void add_model_routes(Router& router, AppContext& app);
+void add_family_routes(Router& router, AppContext& app);
+void add_controller_routes(Router& router, AppContext& app);
+void add_job_routes(Router& router, AppContext& app);
+void add_token_routes(Router& router, AppContext& app);
+
+}  // namespace vvt::server

@@ -1,0 +1,96 @@
+#include "auth.hpp"
+
+#include <openssl/evp.h>
+#include <openssl/rand.h>
+
+#include <stdexcept>
+
+#include "problem.hpp"
+
+namespace vvt::server {
+
+namespace {
+
+std::string to_hex(const unsigned char* data, size_t n) {
+  static constexpr char kDigits[] = "0123456789abcdef";
+  std::string out(2 * n, '0');
+  for (size_t i = 0; i < n; ++i) {
+    out[2 * i] = kDigits[data[i] >> 4];
+    out[2 * i + 1] = kDigits[data[i] & 0xf];
+  }
+  return out;
+}
+
+// Constant-time comparison of two equal-length hex digests.
+bool digest_equal(const std::string& a, const std::string& b) {
+  if (a.size() != b.size()) return false;
+  unsigned char diff = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+  }
+  return diff == 0;
+}
+
+}  // namespace
+
+std::string sha256_hex(const std::string& data) {
+  unsigned char digest[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (EVP_Digest(data.data(), data.size(), digest, &length, EVP_sha256(), nullptr) != 1) {
+    throw std::runtime_error("SHA-256 failed");
+  }
+  return to_hex(digest, length);
+}
+
+std::string generate_token_secret() {
+  unsigned char bytes[32];
+  if (RAND_bytes(bytes, sizeof bytes) != 1) throw std::runtime_error("no secure randomness");
+  return "vvt_" + to_hex(bytes, sizeof bytes);
+}
+
+Auth::Auth(Store& store, const std::string& admin_token) : store_(store) {
+  if (!admin_token.empty()) admin_hash_ = sha256_hex(admin_token);
+}
+
+Principal Auth::authenticate(const std::string& header) {
+  if (header.empty()) throw unauthorized("missing Authorization: Bearer <token>");
+  static constexpr std::string_view kScheme = "Bearer ";
+  if (header.size() <= kScheme.size() || header.compare(0, kScheme.size(), kScheme) != 0) {
+    throw unauthorized("the Authorization header must be 'Bearer <token>'");
+  }
+  const std::string secret = header.substr(kScheme.size());
+  if (secret.size() > 256) throw unauthorized("unknown or revoked token");
+  const std::string hash = sha256_hex(secret);
+  if (!admin_hash_.empty() && digest_equal(hash, admin_hash_)) {
+    return Principal{Role::admin, 0, "bootstrap-admin"};
+  }
+  {
+    std::lock_guard lock(mutex_);
+    if (auto it = cache_.find(hash); it != cache_.end()) return it->second;
+  }
+  auto principal = store_.with_db([&](Database& db) -> std::optional<Principal> {
+    auto s = db.prepare("SELECT id, name, role FROM tokens WHERE hash = ? AND revoked_at IS NULL");
+    s->bind(1, hash);
+    if (!s->step()) return std::nullopt;
+    return Principal{role_from_name(s->text(2)), s->int64(0), s->text(1)};
+  });
+  if (!principal || principal->role == Role::none) throw unauthorized("unknown or revoked token");
+  std::lock_guard lock(mutex_);
+  if (cache_.size() > 10000) cache_.clear();  // bounded: unknown growth never exhausts memory
+  cache_[hash] = *principal;
+  return *principal;
+}
+
+void Auth::authorize(const Principal& principal, Role required) {
+  if (static_cast<int>(principal.role) < static_cast<int>(required)) {
+    throw forbidden("this needs the " + role_name(required) + " role; the token has " +
+                    role_name(principal.role));
+  }
+}
+
+void Auth::forget_cached_tokens() {
+  std::lock_guard lock(mutex_);
+  cache_.clear();
+}
+
+}  // namespace vvt::server

@@ -1,0 +1,39 @@
+#pragma once
+// Bearer-token authentication. Secrets are random 256-bit values shown once at creation; only their
+// SHA-256 is stored. The bootstrap admin token (--admin-token) is compared by hash, never stored.
+// Verified tokens are cached in memory; revocation clears the cache.
+
+#include <mutex>
+#include <optional>
+#include <string>
+#include <unordered_map>
+
+#include "router.hpp"
+#include "store.hpp"
+
+namespace vvt::server {
+
+std::string sha256_hex(const std::string& data);
+// "vvt_" followed by 64 hex digits of cryptographic randomness.
+std::string generate_token_secret();
+
+class Auth {
+ public:
+  Auth(Store& store, const std::string& admin_token);
+
+  // Authenticates the Authorization header value ("Bearer <secret>"). Throws 401 if it is absent,
+  // malformed, unknown or revoked.
+  Principal authenticate(const std::string& authorization_header);
+  // Throws 403 if the principal's role is below required.
+  static void authorize(const Principal& principal, Role required);
+
+  void forget_cached_tokens();
+
+ private:
+  Store& store_;
+  std::string admin_hash_;  // empty: no bootstrap token
+  std::mutex mutex_;
+  std::unordered_map<std::string, Principal> cache_;  // hash -> principal
+};
+
+}  // namespace vvt::server

@@ -1,0 +1,93 @@
+#include "config.hpp"
+
+#include <charconv>
+#include <map>
+
+namespace vvt::server {
+
+namespace {
+
+std::int64_t parse_int(const std::string& text, const std::string& what, std::int64_t lo,
+                       std::int64_t hi) {
+  std::int64_t v = 0;
+  auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
+  if (ec != std::errc() || ptr != text.data() + text.size() || v < lo || v > hi) {
+    throw ConfigError(what + ": '" + text + "' is not an integer in [" + std::to_string(lo) + ", " +
+                      std::to_string(hi) + "]");
+  }
+  return v;
+}
+
+void apply(ServerConfig& c, const std::string& key, const std::string& value,
+           const std::string& what) {
+  if (key == "bind") {
+    if (value.empty()) throw ConfigError(what + ": empty address");
+    c.bind = value;
+  } else if (key == "port") {
+    c.port = static_cast<int>(parse_int(value, what, 0, 65535));
+  } else if (key == "db") {
+    if (value.empty()) throw ConfigError(what + ": empty path");
+    c.db = value;
+  } else if (key == "web-root") {
+    c.web_root = value;
+  } else if (key == "workers") {
+    c.workers = static_cast<int>(parse_int(value, what, 1, 64));
+  } else if (key == "io-threads") {
+    c.io_threads = static_cast<int>(parse_int(value, what, 1, 64));
+  } else if (key == "admin-token") {
+    if (!value.empty() && value.size() < 16) {
+      throw ConfigError(what + ": the admin token must have at least 16 characters");
+    }
+    c.admin_token = value;
+  } else if (key == "max-body-mb") {
+    c.max_body_bytes = parse_int(value, what, 1, 4096) << 20;
+  } else {
+    throw ConfigError("unknown option --" + key);
+  }
+}
+
+}  // namespace
+
+ServerConfig parse_config(const std::vector<std::string>& args,
+                          const char* (*getenv_fn)(const char*)) {
+  ServerConfig c;
+  static const std::map<std::string, std::string> kEnv = {{"VVT_BIND", "bind"},
+                                                          {"VVT_PORT", "port"},
+                                                          {"VVT_DB", "db"},
+                                                          {"VVT_WEB_ROOT", "web-root"},
+                                                          {"VVT_WORKERS", "workers"},
+                                                          {"VVT_IO_THREADS", "io-threads"},
+                                                          {"VVT_ADMIN_TOKEN", "admin-token"},
+                                                          {"VVT_MAX_BODY_MB", "max-body-mb"}};
+  for (const auto& [variable, key] : kEnv) {
+    if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
+  }
+  if (const char* v = getenv_fn("VVT_TEST_HOLD_MS")) {
+    c.test_hold_ms = static_cast<int>(parse_int(v, "VVT_TEST_HOLD_MS", 0, 600000));
+  }
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& arg = args[i];
+    if (arg.rfind("--", 0) != 0) throw ConfigError("unexpected argument '" + arg + "'");
+    std::string key = arg.substr(2);
+    std::string value;
+    if (auto eq = key.find('='); eq != std::string::npos) {
+      value = key.substr(eq + 1);
+      key.resize(eq);
+    } else if (i + 1 < args.size()) {
+      value = args[++i];
+    } else {
+      throw ConfigError("option --" + key + " needs a value");
+    }
+    apply(c, key, value, "--" + key);
+  }
+  return c;
+}
+
+std::string config_usage() {
+  return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE] [--web-root DIR] [--workers N]\n"
+         "                  [--io-threads N] [--admin-token T] [--max-body-mb M]\n"
+         "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
+         "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB (flags win).\n";
+}
+
+}  // namespace vvt::server

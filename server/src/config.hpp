@@ -1,0 +1,38 @@
+#pragma once
+// vvt-server configuration: defaults, overridden by environment variables (VVT_BIND, VVT_PORT,
+// VVT_DB, VVT_WEB_ROOT, VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB), overridden
+// by command-line flags (--bind, --port, ...).
+
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace vvt::server {
+
+struct ServerConfig {
+  std::string bind = "127.0.0.1";
+  int port = 8080;  // 0: any free port (the chosen one is printed)
+  std::string db = "vvtlab.db";
+  std::string web_root = "web";
+  int workers = 2;     // job worker threads
+  int io_threads = 2;  // HTTP threads
+  std::string admin_token;
+  std::int64_t max_body_bytes = 64LL << 20;
+  // Test hook (VVT_TEST_HOLD_MS only, never a flag): CSV imports hold their write transaction open
+  // and running jobs pause this long, so that tests can kill the server at those moments.
+  int test_hold_ms = 0;
+};
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Throws ConfigError naming the flag or variable. `getenv` is injectable for tests.
+ServerConfig parse_config(const std::vector<std::string>& args,
+                          const char* (*getenv_fn)(const char*));
+
+std::string config_usage();
+
+}  // namespace vvt::server

@@ -1,0 +1,172 @@
+#include "job_runner.hpp"
+
+#include <chrono>
+#include <exception>
+
+#include "clock.hpp"
+
+namespace vvt::server {
+
+JobRunner::JobRunner(Store& store, Metrics& metrics, int workers, int test_hold_ms)
+    : store_(store), metrics_(metrics), worker_count_(workers), test_hold_ms_(test_hold_ms) {}
+
+JobRunner::~JobRunner() {
+  stop();
+}
+
+void JobRunner::set_executor(const std::string& kind, JobExecutor executor) {
+  executors_[kind] = std::move(executor);
+}
+
+void JobRunner::recover() {
+  std::vector<std::int64_t> queued;
+  store_.with_db([&](Database& db) {
+    Transaction tx(db);
+    db.prepare(
+          "UPDATE jobs SET status = 'failed', finished_at = ?, error = 'interrupted: the server "
+          "stopped while the job was running; re-run it with POST /api/v1/jobs/{id}/rerun' "
+          "WHERE status = 'running'")
+        ->bind(1, now_iso8601())
+        .run();
+    tx.commit();
+    auto s = db.prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY id");
+    while (s->step()) queued.push_back(s->int64(0));
+  });
+  std::lock_guard lock(mutex_);
+  for (auto id : queued) queue_.push_back(id);
+}
+
+void JobRunner::start() {
+  std::lock_guard lock(mutex_);
+  stopping_ = false;
+  for (int i = 0; i < worker_count_; ++i) workers_.emplace_back([this] { worker_loop(); });
+}
+
+void JobRunner::stop() {
+  {
+    std::lock_guard lock(mutex_);
+    stopping_ = true;
+  }
+  wake_.notify_all();
+  for (auto& w : workers_) {
+    if (w.joinable()) w.join();
+  }
+  workers_.clear();
+}
+
+void JobRunner::enqueue(std::int64_t job_id) {
+  {
+    std::lock_guard lock(mutex_);
+    queue_.push_back(job_id);
+  }
+  wake_.notify_one();
+}
+
+int JobRunner::queued() const {
+  std::lock_guard lock(mutex_);
+  return static_cast<int>(queue_.size());
+}
+
+void JobRunner::worker_loop() {
+  while (true) {
+    std::int64_t id = 0;
+    {
+      std::unique_lock lock(mutex_);
+      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (stopping_) return;
+      id = queue_.front();
+      queue_.pop_front();
+    }
+    ++running_;
+    try {
+      run_job(id);
+    } catch (const std::exception&) {
+      // run_job records failures itself; reaching here means the store failed too.
+    }
+    --running_;
+  }
+}
+
+void JobRunner::run_job(std::int64_t job_id) {
+  const auto started = std::chrono::steady_clock::now();
+  JobInput input;
+  input.id = job_id;
+  const bool claimed = store_.with_db([&](Database& db) {
+    db.prepare(
+          "UPDATE jobs SET status = 'running', started_at = ?, progress = 0.05 WHERE id = ? AND "
+          "status = 'queued'")
+        ->bind(1, now_iso8601())
+        .bind(2, job_id)
+        .run();
+    if (db.changes() == 0) return false;  // cancelled while queued
+    auto s = db.prepare("SELECT kind, request FROM jobs WHERE id = ?");
+    s->bind(1, job_id);
+    if (!s->step()) return false;
+    input.kind = s->text(0);
+    input.request = nlohmann::json::parse(s->text(1));
+    return true;
+  });
+  if (!claimed) return;
+  input.set_progress = [this, job_id](double p) {
+    store_.with_db([&](Database& db) {
+      db.prepare("UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'")
+          ->bind(1, p)
+          .bind(2, job_id)
+          .run();
+    });
+  };
+
+  if (test_hold_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(test_hold_ms_));
+
+  std::string outcome;
+  try {
+    auto executor = executors_.find(input.kind);
+    if (executor == executors_.end()) {
+      throw std::runtime_error("no executor for job kind '" + input.kind + "'");
+    }
+    JobCommit commit = executor->second(store_, input);
+    outcome = store_.with_db([&](Database& db) {
+      Transaction tx(db);
+      auto c = db.prepare("SELECT cancel_requested FROM jobs WHERE id = ?");
+      c->bind(1, job_id);
+      const bool cancel = c->step() && c->int64(0) != 0;
+      if (cancel) {
+        db.prepare(
+              "UPDATE jobs SET status = 'cancelled', finished_at = ?, error = 'cancelled on "
+              "request' WHERE id = ?")
+            ->bind(1, now_iso8601())
+            .bind(2, job_id)
+            .run();
+        tx.commit();
+        return std::string("cancelled");
+      }
+      const nlohmann::json result = commit(db);
+      db.prepare(
+            "UPDATE jobs SET status = 'succeeded', progress = 1, result = ?, finished_at = ? "
+            "WHERE id = ?")
+          ->bind(1, result.dump())
+          .bind(2, now_iso8601())
+          .bind(3, job_id)
+          .run();
+      tx.commit();
+      return std::string("succeeded");
+    });
+  } catch (const std::exception& e) {
+    outcome = "failed";
+    const std::string message = e.what();
+    store_.with_db([&](Database& db) {
+      db.prepare(
+            "UPDATE jobs SET status = CASE cancel_requested WHEN 0 THEN 'failed' ELSE "
+            "'cancelled' END, error = ?, finished_at = ? WHERE id = ?")
+          ->bind(1, message)
+          .bind(2, now_iso8601())
+          .bind(3, job_id)
+          .run();
+    });
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  metrics_.record_job(input.kind, outcome, seconds);
+}
+
+}  // namespace vvt::server

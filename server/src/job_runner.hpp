@@ -1,0 +1,76 @@
+#pragma once
+// Runs jobs on worker threads separate from the HTTP threads. A job's life: queued -> running ->
+// succeeded | failed | cancelled. Its computation runs without the store lock; what it produced
+// (rows it creates) and its final status are written in one transaction, so a crash leaves either
+// both or neither. Jobs found running at start were interrupted by a crash: they are marked failed
+// (and can be re-run); queued jobs are picked up again.
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "metrics.hpp"
+#include "store.hpp"
+
+namespace vvt::server {
+
+// Writes what the job produced, inside the job's final transaction; returns the result JSON
+// (links, e.g. {"model_id": 4}).
+using JobCommit = std::function<nlohmann::json(Database&)>;
+
+struct JobInput {
+  std::int64_t id = 0;
+  std::string kind;
+  nlohmann::json request;  // the submitted job JSON
+  std::function<void(double)> set_progress;
+};
+
+// Loads its inputs from the store (briefly), computes (no lock held), and returns the commit.
+// Throws on failure; the message becomes the job's error.
+using JobExecutor = std::function<JobCommit(Store&, const JobInput&)>;
+
+class JobRunner {
+ public:
+  JobRunner(Store& store, Metrics& metrics, int workers, int test_hold_ms);
+  ~JobRunner();
+
+  void set_executor(const std::string& kind, JobExecutor executor);
+
+  // At start, before start(): marks interrupted jobs failed and queues the queued ones.
+  void recover();
+  void start();
+  // Stops taking jobs, lets running ones finish and joins the workers. Queued jobs stay queued in
+  // the database and run after the next start.
+  void stop();
+
+  void enqueue(std::int64_t job_id);
+  int queued() const;
+  int running() const { return running_.load(); }
+
+ private:
+  void worker_loop();
+  void run_job(std::int64_t job_id);
+
+  Store& store_;
+  Metrics& metrics_;
+  int worker_count_;
+  int test_hold_ms_;
+  std::map<std::string, JobExecutor> executors_;
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<std::int64_t> queue_;
+  bool stopping_ = false;
+  std::atomic<int> running_{0};
+  std::vector<std::thread> workers_;
+};
+
+}  // namespace vvt::server

@@ -1,0 +1,80 @@
+#include "router.hpp"
+
+#include <string_view>
+
+namespace vvt::server {
+
+std::string role_name(Role role) {
+  switch (role) {
+    case Role::viewer:
+      return "viewer";
+    case Role::operator_:
+      return "operator";
+    case Role::admin:
+      return "admin";
+    case Role::none:
+      break;
+  }
+  return "none";
+}
+
+Role role_from_name(const std::string& name) {
+  if (name == "viewer") return Role::viewer;
+  if (name == "operator") return Role::operator_;
+  if (name == "admin") return Role::admin;
+  return Role::none;
+}
+
+void Router::add(std::string method, std::string pattern, Role required_role, Handler handler) {
+  routes_.push_back({std::move(method), std::move(pattern), required_role, std::move(handler)});
+}
+
+namespace {
+
+// Matches path against pattern segment by segment, filling captures.
+bool match_pattern(std::string_view pattern, std::string_view path,
+                   std::map<std::string, std::string>& params) {
+  params.clear();
+  while (true) {
+    if (pattern.empty() || path.empty()) return pattern.empty() && path.empty();
+    if (pattern.front() != '/' || path.front() != '/') return false;
+    pattern.remove_prefix(1);
+    path.remove_prefix(1);
+    const auto pe = pattern.find('/');
+    const auto se = path.find('/');
+    std::string_view pseg = pattern.substr(0, pe);
+    std::string_view sseg = path.substr(0, se);
+    if (pseg.size() >= 2 && pseg.front() == '{' && pseg.back() == '}') {
+      if (sseg.empty()) return false;
+      params.emplace(std::string(pseg.substr(1, pseg.size() - 2)), std::string(sseg));
+    } else if (pseg != sseg) {
+      return false;
+    }
+    pattern = pe == std::string_view::npos ? std::string_view() : pattern.substr(pe);
+    path = se == std::string_view::npos ? std::string_view() : path.substr(se);
+  }
+}
+
+}  // namespace
+
+Router::Match Router::match(const std::string& method, const std::string& path) const {
+  Match result;
+  std::map<std::string, std::string> params;
+  for (const auto& route : routes_) {
+    if (!match_pattern(route.pattern, path, params)) continue;
+    result.path_matched = true;
+    if (route.method == method || (method == "HEAD" && route.method == "GET")) {
+      if (!result.route) {
+        result.route = &route;
+        result.params = params;
+      }
+    }
+    if (result.allowed.find(route.method) == std::string::npos) {
+      if (!result.allowed.empty()) result.allowed += ", ";
+      result.allowed += route.method;
+    }
+  }
+  return result;
+}
+
+}  // namespace vvt::server

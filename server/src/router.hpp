@@ -1,0 +1,59 @@
+#pragma once
+// Maps (method, path) to a handler. Patterns are paths whose segments may be "{name}" captures,
+// e.g. "/api/v1/models/{id}". A path that matches no pattern is 404 (no-route); one that matches a
+// pattern but not the method is 405 with Allow.
+
+#include <functional>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "http_message.hpp"
+
+namespace vvt::server {
+
+enum class Role { none = 0, viewer = 1, operator_ = 2, admin = 3 };  // ordered: admin may do all
+std::string role_name(Role role);
+// "viewer" | "operator" | "admin"; returns Role::none for anything else.
+Role role_from_name(const std::string& name);
+
+struct Principal {
+  Role role = Role::none;
+  std::int64_t token_id = 0;  // 0 for the bootstrap admin token
+  std::string name;
+};
+
+struct RouteContext {
+  const Request& request;
+  std::map<std::string, std::string> params;  // captures of the pattern
+  Principal principal;
+};
+
+using Handler = std::function<Response(RouteContext&)>;
+
+struct Route {
+  std::string method;
+  std::string pattern;
+  Role required_role;  // Role::none: public
+  Handler handler;
+};
+
+class Router {
+ public:
+  void add(std::string method, std::string pattern, Role required_role, Handler handler);
+
+  struct Match {
+    const Route* route = nullptr;  // null: no route (see allowed)
+    std::map<std::string, std::string> params;
+    std::string allowed;  // for 405: the methods of the matching pattern, comma separated
+    bool path_matched = false;
+  };
+  Match match(const std::string& method, const std::string& path) const;
+
+  const std::vector<Route>& routes() const { return routes_; }
+
+ private:
+  std::vector<Route> routes_;
+};
+
+}  // namespace vvt::server

@@ -1,0 +1,44 @@
+#pragma once
+// Helpers shared by the route files: JSON responses, ids from paths, pagination, query checks.
+
+#include <cstdint>
+#include <initializer_list>
+#include <optional>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "http_message.hpp"
+#include "router.hpp"
+
+namespace vvt::server {
+
+Response json_response(int status, const nlohmann::json& body);
+Response no_content();
+
+// The positive integer capture `name` of the route; 400 naming it otherwise.
+std::int64_t path_id(const RouteContext& ctx, const std::string& name = "id");
+
+// 400 naming the first query parameter not in `allowed`.
+void check_query(const Request& request, std::initializer_list<const char*> allowed);
+// An optional positive integer query parameter (e.g. a filter by id); 400 if malformed.
+std::optional<std::int64_t> query_id(const Request& request, const std::string& name);
+std::optional<double> query_number(const Request& request, const std::string& name);
+
+struct Page {
+  std::int64_t limit = 100;  // 1..1000
+  std::int64_t offset = 0;
+};
+// ?limit=&offset=; 400 naming the parameter if malformed or out of range.
+Page parse_page(const Request& request);
+// {"items": [...], "total": n, "limit": l, "offset": o, "next": "<path>?...": or null}
+nlohmann::json page_json(nlohmann::json items, std::int64_t total, const Page& page,
+                         const Request& request);
+
+// Parses stored JSON text (the store only holds JSON it wrote itself).
+nlohmann::json stored_json(const std::string& text);
+nlohmann::json optional_json(const std::optional<std::string>& text);
+nlohmann::json optional_number_json(const std::optional<double>& v);
+nlohmann::json optional_id_json(const std::optional<std::int64_t>& v);
+
+}  // namespace vvt::server

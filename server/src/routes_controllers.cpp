@@ -1,0 +1,205 @@
+// /api/v1/controllers: designed controllers (made by design jobs) and controllers entered by hand
+// as a transfer function or a state space (continuous ones are discretised at the bench period),
+// or as a complete Controller JSON. Everything is validated before it is stored; with a model_id
+// the closed loop with that model must be stable.
+
+#include <cmath>
+
+#include "app_context.hpp"
+#include "controller_records.hpp"
+#include "json_input.hpp"
+#include "model_records.hpp"
+#include "problem.hpp"
+#include "routes_common.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/control/controller.hpp"
+#include "vvt/error.hpp"
+#include "vvt/lti/analysis.hpp"
+#include "vvt/lti/discretize.hpp"
+#include "vvt/lti/interconnect.hpp"
+#include "vvt/lti/transfer_function.hpp"
+
+#if __has_include("vvt/api/controller_json.hpp")
+#include "vvt/api/controller_json.hpp"
+#define VVT_HAVE_CONTROLLER_JSON 1
+#endif
+
+namespace vvt::server {
+
+using nlohmann::json;
+
+namespace {
+
+// Wraps core validation errors of one input as 422 naming the field.
+template <class F>
+auto validated(const std::string& field, F&& fn) {
+  try {
+    return fn();
+  } catch (const api::JsonError& e) {
+    throw unprocessable(e.what(), field);
+  } catch (const vvt::InvalidArgument& e) {
+    throw unprocessable(field + ": " + e.what(), field);
+  } catch (const vvt::NumericalError& e) {
+    throw unprocessable(field + ": " + e.what(), field);
+  }
+}
+
+[[maybe_unused]] lti::StateSpace transfer_function_input(const json& j) {
+  ObjectReader in(j, "transfer_function");
+  lti::TransferFunction tf;
+  const auto num = in.required_number_array("num");
+  const auto den = in.required_number_array("den");
+  tf.ts = in.optional_number("ts").value_or(0.0);
+  in.done();
+  if (num.empty()) throw unprocessable("transfer_function.num is empty", "transfer_function.num");
+  if (den.empty()) throw unprocessable("transfer_function.den is empty", "transfer_function.den");
+  tf.num = Eigen::Map<const Eigen::VectorXd>(num.data(), static_cast<Eigen::Index>(num.size()));
+  tf.den = Eigen::Map<const Eigen::VectorXd>(den.data(), static_cast<Eigen::Index>(den.size()));
+  if (tf.ts < 0)
+    throw unprocessable("transfer_function.ts must not be negative", "transfer_function.ts");
+  return validated("transfer_function", [&] { return lti::to_state_space(lti::normalized(tf)); });
+}
+
+// The plant for a stability check at the controller's period.
+[[maybe_unused]] lti::StateSpace plant_at(const lti::StateSpace& model, double ts,
+                                          std::int64_t model_id) {
+  if (!model.is_discrete()) return lti::c2d(model, ts);
+  if (std::abs(model.ts - ts) > 1e-12 * ts) {
+    throw unprocessable("model " + std::to_string(model_id) + " has period " +
+                            std::to_string(model.ts) + " s but the controller " +
+                            std::to_string(ts) + " s",
+                        "model_id");
+  }
+  return model;
+}
+
+}  // namespace
+
+void add_controller_routes(Router& router, AppContext& app) {
+  router.add("POST", "/api/v1/controllers", Role::operator_, [&app](RouteContext& ctx) -> Response {
+    check_query(ctx.request, {});
+    const json body = parse_json_object_body(ctx.request);
+    ObjectReader in(body, "");
+    NewController c;
+    c.name = in.optional_string("name", 200).value_or("");
+    c.model_id = in.optional_id("model_id");
+    const double ts = in.optional_number("ts").value_or(0.005);
+    const json* tf = in.optional_object("transfer_function");
+    const json* ss = in.optional_object("state_space");
+    const json* full = in.optional_object("controller");
+    control::Limits limits;
+    if (const json* l = in.optional_object("limits")) {
+      ObjectReader lr(*l, "limits");
+      limits.u_min = lr.required_number("u_min");
+      limits.u_max = lr.required_number("u_max");
+      lr.done();
+      validated("limits", [&] {
+        control::validate(limits);
+        return 0;
+      });
+    }
+    in.done();
+    if (ts <= 0) throw unprocessable("ts must be positive", "ts");
+    if ((tf != nullptr) + (ss != nullptr) + (full != nullptr) != 1) {
+      throw bad_request("give exactly one of transfer_function, state_space or controller",
+                        tf || ss || full ? "controller" : "transfer_function");
+    }
+#ifdef VVT_HAVE_CONTROLLER_JSON
+    control::Controller k;
+    if (full) {
+      k = validated("controller", [&] { return api::controller_from_json(*full, "controller"); });
+    } else {
+      const lti::StateSpace sys =
+          tf ? transfer_function_input(*tf)
+             : validated("state_space", [&] { return api::model_from_json(*ss, "state_space"); });
+      const std::string field = tf ? "transfer_function" : "state_space";
+      if (!sys.is_siso()) throw unprocessable(field + " must have one input and one output", field);
+      k.kind = control::ControllerKind::manual;
+      k.design.variant = "manual";
+      k.design.verdict = "given";
+      k.limits = limits;
+      if (sys.is_discrete()) {
+        k.discrete = sys;
+      } else {
+        k.continuous = sys;
+        k.discrete =
+            validated(field, [&] { return lti::c2d(sys, ts, lti::Discretization::tustin); });
+      }
+    }
+    validated("controller", [&] {
+      control::validate(k);
+      return 0;
+    });
+    c.kind = std::string(control::to_string(k.kind));
+    c.body = api::controller_to_json(k);
+    return app.store.with_db([&](Database& db) {
+      Transaction tx(db);
+      if (c.model_id) {
+        require_model(db, *c.model_id, "model_id");
+        const auto model = api::model_from_json(select_model_body(db, *c.model_id), "model");
+        const auto plant = plant_at(model, k.discrete.ts, *c.model_id);
+        const auto loop =
+            validated("model_id", [&] { return lti::unity_feedback_loop(k.discrete, plant); });
+        if (!lti::is_stable(loop)) {
+          throw unprocessable("the closed loop of this controller with model " +
+                                  std::to_string(*c.model_id) + " is unstable (max |pole| = " +
+                                  std::to_string(lti::stability_margin_measure(loop)) + ")",
+                              "model_id");
+        }
+      }
+      const auto id = insert_controller(db, c);
+      json out = select_controller(db, id);
+      tx.commit();
+      Response r = json_response(201, out);
+      r.headers.emplace_back("Location", "/api/v1/controllers/" + std::to_string(id));
+      return r;
+    });
+#else
+    (void)app;
+    (void)limits;
+    throw Problem(503, "unavailable", "Not available", "controller JSON mapping not built yet");
+#endif
+  });
+
+  router.add("GET", "/api/v1/controllers", Role::viewer, [&app](RouteContext& ctx) {
+    check_query(ctx.request, {"limit", "offset", "model_id"});
+    const Page page = parse_page(ctx.request);
+    const auto model_id = query_id(ctx.request, "model_id");
+    return app.store.with_db([&](Database& db) {
+      json items = json::array();
+      auto s = db.prepare(std::string("SELECT ") + kControllerColumns +
+                          " FROM controllers WHERE (?1 IS NULL OR model_id = ?1) ORDER BY id "
+                          "LIMIT ?2 OFFSET ?3");
+      s->bind(1, model_id).bind(2, page.limit).bind(3, page.offset);
+      while (s->step()) items.push_back(controller_json(*s));
+      auto c = db.prepare("SELECT COUNT(*) FROM controllers WHERE (?1 IS NULL OR model_id = ?1)");
+      c->bind(1, model_id);
+      c->step();
+      return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
+    });
+  });
+
+  router.add("GET", "/api/v1/controllers/{id}", Role::viewer, [&app](RouteContext& ctx) {
+    check_query(ctx.request, {});
+    const auto id = path_id(ctx);
+    return json_response(
+        200, app.store.with_db([&](Database& db) { return select_controller(db, id); }));
+  });
+
+  router.add("DELETE", "/api/v1/controllers/{id}", Role::operator_, [&app](RouteContext& ctx) {
+    check_query(ctx.request, {});
+    const auto id = path_id(ctx);
+    app.store.with_db([&](Database& db) {
+      select_controller_body(db, id);
+      try {
+        db.prepare("DELETE FROM controllers WHERE id = ?")->bind(1, id).run();
+      } catch (const DbError& e) {
+        if (!e.is_foreign_key_violation()) throw;
+        throw conflict("controller " + std::to_string(id) + " has deployments");
+      }
+    });
+    return no_content();
+  });
+}
+
+}  // namespace vvt::server
