@@ -30,16 +30,16 @@ IdentifyMethod identify_method_from_string(const std::string& text);
 
 struct IdentifyOptions {
   IdentifyMethod method = IdentifyMethod::direct;
-  int markov_count = 0;        // q, number of Markov parameters matched by the cover; 0 = choose
-  int order = 0;               // model order n (closed loop = open loop); 0 = largest eigenvalue gap
-  int max_auto_order = 8;      // upper bound for the automatic order choice
-  double kp = 0.1;             // bench P gain (V/deg), u = kp (r - y_held) + u_op
+  int markov_count = 0;    // q, number of Markov parameters matched by the cover; 0 = choose
+  int order = 0;           // model order n (closed loop = open loop); 0 = largest eigenvalue gap
+  int max_auto_order = 8;  // upper bound for the automatic order choice
+  double kp = 0.1;         // bench P gain (V/deg), u = kp (r - y_held) + u_op
   std::optional<double> remove_mode_hz;  // remove the resonant pair nearest this frequency (Hz)
   // Nominal reference (deg) subtracted from r to get the PRBS excitation; unset = mean of r.
   std::optional<double> reference_nominal;
-  double settle_s = 0.0;       // discard this much data at the start (transient)
-  int impulse_length = 0;      // fast lags estimated; 0 = choose from the record length
-  bool drift = false;          // add a linear drift term to the least-squares estimators
+  double settle_s = 0.0;   // discard this much data at the start (transient)
+  int impulse_length = 0;  // fast lags estimated; 0 = choose from the record length
+  bool drift = false;      // add a linear drift term to the least-squares estimators
 };
 
 struct FitMetrics {
@@ -47,7 +47,7 @@ struct FitMetrics {
   double markov_nrmse = 0.0;              // model Markov parameters vs estimated ones (first q)
   double eigenvalue_gap_ratio = 0.0;      // lambda_n / lambda_{n+1} (inf printed as 0 if n = all)
   double max_pole_magnitude = 0.0;        // of the discrete open-loop model
-  std::string estimator;                  // "exact-correlation" | "least-squares" | "iv-least-squares"
+  std::string estimator;  // "exact-correlation" | "least-squares" | "iv-least-squares"
 };
 
 struct IdentificationResult {
@@ -55,14 +55,14 @@ struct IdentificationResult {
   lti::StateSpace open_loop;             // discrete, ts = input period (after resonance removal)
   lti::StateSpace open_loop_continuous;  // ZOH d2c of open_loop
   lti::TransferFunction open_loop_tf;    // continuous transfer function
-  lti::StateSpace open_loop_full;        // discrete, before resonance removal (== open_loop if none)
-  lti::StateSpace closed_loop;           // discrete r -> y (indirect: realized; direct: formed)
-  Eigen::VectorXd markov;                // estimated fast-rate Markov parameters h_0 ... h_{L-1}
-  Eigen::VectorXd model_markov;          // the realized model's h_0 ... h_{L-1} (same map as markov)
-  Eigen::VectorXd eigenvalues;           // of the data matrix D_q, descending (order selection)
-  int order = 0;                         // realized order (before resonance removal)
+  lti::StateSpace open_loop_full;  // discrete, before resonance removal (== open_loop if none)
+  lti::StateSpace closed_loop;     // discrete r -> y (indirect: realized; direct: formed)
+  Eigen::VectorXd markov;          // estimated fast-rate Markov parameters h_0 ... h_{L-1}
+  Eigen::VectorXd model_markov;    // the realized model's h_0 ... h_{L-1} (same map as markov)
+  Eigen::VectorXd eigenvalues;     // of the data matrix D_q, descending (order selection)
+  int order = 0;                   // realized order (before resonance removal)
   int q = 0;
-  double output_offset = 0.0;            // estimated y operating point (deg)
+  double output_offset = 0.0;  // estimated y operating point (deg)
   std::optional<double> removed_mode_hz;
   FitMetrics fit;
 };

@@ -1,0 +1,76 @@
+#pragma once
+// Fast-rate Markov parameters from multirate PRBS data (algorithms.md §2).
+//
+// Output instants off the tick grid. The input is zero-order held, so a measurement at
+// t = kT + alpha T (0 < alpha < 1) depends on exactly the same inputs u(..k) as the grid sample
+// y(k+1); it lies between the fast-rate samples y(k) and y(k+1) of the same continuous output.
+// Every estimator below models it as (1 - alpha) y(k) + alpha y(k+1), i.e. each regressor at lag l
+// is (1 - alpha) x(k - l) + alpha x(k + 1 - l). Causality stays exact (lag 0 is never used for
+// strictly proper maps, so x(k+1) never enters), the estimated h_l are still the tick-grid Markov
+// parameters, and the interpolation error is at most T^2/8 max|y''| (the response of a 5 ms ZOH
+// plant is smooth on that scale). Rounding the instant to a tick instead would add a delay of up
+// to one tick. On-grid instants (alpha = 0) are the exact single-rate model.
+
+#include <vector>
+
+#include <Eigen/Dense>
+
+namespace vvt::ident {
+
+// Measurement instants on the tick grid: t_j = (tick_j + frac_j) T with 0 <= frac_j < 1.
+struct OutputInstants {
+  Eigen::VectorXi tick;
+  Eigen::VectorXd frac;
+  Eigen::VectorXd y;
+};
+
+// Places measurement times (s) on the grid of period T (times within 1e-9 T of a tick are on it).
+OutputInstants place_on_grid(const Eigen::VectorXd& y_time, const Eigen::VectorXd& y, double T);
+
+// True if every frac is zero and the ticks have one constant stride N; then *stride = N.
+bool uniform_on_grid(const OutputInstants& instants, int* stride);
+
+// §2.2: exact multirate correlation and deconvolution of the inverse PRBS (hold 1).
+// excitation: the anti-periodic inverse PRBS e(k), k = 0.., with e(k + m) = -e(k) (values before
+// index 0 are its anti-periodic extension). ticks: m p consecutive output instants N j + phi
+// (steady state) with gcd(N, m) = 1; y: the outputs there; y_op: the operating point subtracted
+// (it cancels only for odd N over an even number p of m-sample blocks, where the instants visit
+// every residue mod 2m once; otherwise it must be measured separately, algorithms.md §2.2). Returns
+// the folded response f_0 .. f_{lags-1}, exact for noise-free steady-state LTI data. DataError if
+// the conditions (whole periods, stride, gcd) do not hold.
+Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int m, double amplitude,
+                                         const Eigen::VectorXi& ticks, const Eigen::VectorXd& y,
+                                         double y_op, int lags);
+
+// Result of the least-squares estimators: h_l for l = 0 .. size-1 (lags below first_lag are 0),
+// the constant c_0 (operating point) and drift c_1 per output sample.
+struct MarkovFit {
+  Eigen::VectorXd h;
+  double offset = 0.0;
+  double drift = 0.0;
+  double residual_rms = 0.0;
+  int samples_used = 0;
+};
+
+struct LeastSquaresOptions {
+  int first_lag = 1;     // 1 for strictly proper maps (h_0 = 0); 0 estimates h_0 too
+  int lags = 300;        // highest lag estimated is first_lag + lags - 1
+  bool drift = false;    // add c_1 j
+  int first_sample = 0;  // ignore output instants before this tick (transient)
+};
+
+// §2.4: y(j) = sum_l h_l x~_j(l) + c_0 [+ c_1 j] + e(j) over every output instant whose lags lie
+// inside the record. x~ is the (interpolated, see above) regressor. DataError if there are too
+// few usable samples or the regressors are not excited.
+MarkovFit least_squares_markov(const Eigen::VectorXd& x, const OutputInstants& instants,
+                               const LeastSquaresOptions& options);
+
+// Instrumental-variable form for closed-loop data: regressor x (measured fast input u), instrument
+// z (the external PRBS excitation, uncorrelated with the noise). The cross-correlation equations
+// sum_j z~_j(tau) [y_j - sum_l h_l x~_j(l) - c] = 0, tau over the same lags (and the constant),
+// averaged over the actual output instants, solved by least squares (QR).
+MarkovFit instrumental_variable_markov(const Eigen::VectorXd& x, const Eigen::VectorXd& z,
+                                       const OutputInstants& instants,
+                                       const LeastSquaresOptions& options);
+
+}  // namespace vvt::ident

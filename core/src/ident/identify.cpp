@@ -1,0 +1,266 @@
+#include "vvt/ident/identify.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "vvt/error.hpp"
+#include "vvt/ident/closed_loop_conversion.hpp"
+#include "vvt/ident/markov_estimation.hpp"
+#include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/lti/analysis.hpp"
+#include "vvt/lti/discretize.hpp"
+#include "vvt/lti/interconnect.hpp"
+#include "vvt/lti/reduction.hpp"
+#include "vvt/lti/simulate.hpp"
+
+namespace vvt::ident {
+
+const char* to_string(IdentifyMethod method) {
+  return method == IdentifyMethod::indirect ? "indirect" : "direct";
+}
+
+IdentifyMethod identify_method_from_string(const std::string& text) {
+  if (text == "indirect") return IdentifyMethod::indirect;
+  if (text == "direct") return IdentifyMethod::direct;
+  throw InvalidArgument("unknown identification method '" + text + "' (indirect | direct)");
+}
+
+namespace {
+
+constexpr int kMinTicks = 200;
+constexpr int kMinOutputSamples = 50;
+constexpr double kMaxRateRatio = 50.0;
+constexpr double kDefaultImpulseSeconds = 1.5;
+
+// Anti-period m = 2^nb - 1 (nb = 6..16) of the excitation after `start`, if it is an inverse PRBS
+// with one digit per tick and at least two periods are recorded; 0 otherwise.
+int detect_inverse_prbs_period(const Eigen::VectorXd& e, Eigen::Index start, double amplitude) {
+  for (int nb = 6; nb <= 16; ++nb) {
+    const Eigen::Index m = (Eigen::Index{1} << nb) - 1;
+    if (e.size() - start < 2 * m) break;
+    const Eigen::Index len = e.size() - start - m;
+    const bool anti = (e.segment(start, len) + e.segment(start + m, len)).cwiseAbs().maxCoeff() <
+                      1e-9 * amplitude;
+    if (anti) return static_cast<int>(m);
+  }
+  return 0;
+}
+
+double nrmse(const Eigen::VectorXd& reference, const Eigen::VectorXd& estimate) {
+  const double spread = (reference.array() - reference.mean()).matrix().norm();
+  if (!(spread > 0.0)) return 0.0;
+  return (reference - estimate).norm() / spread;
+}
+
+// Fast-rate output of a discrete SISO model driven by x, read at the (interpolated) instants.
+Eigen::VectorXd model_output_at(const lti::StateSpace& sys, const Eigen::VectorXd& x,
+                                const OutputInstants& in, const std::vector<Eigen::Index>& rows) {
+  const Eigen::MatrixXd y = lti::simulate(sys, x);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(rows.size()));
+  for (size_t i = 0; i < rows.size(); ++i) {
+    const Eigen::Index j = rows[i];
+    const Eigen::Index k = in.tick(j);
+    const double a = in.frac(j);
+    const double next = k + 1 < y.rows() ? y(k + 1, 0) : y(k, 0);
+    out(static_cast<Eigen::Index>(i)) = (1.0 - a) * y(k, 0) + a * next;
+  }
+  return out;
+}
+
+}  // namespace
+
+IdentificationResult identify(const MultirateRecord& record, const IdentifyOptions& o) {
+  validate(record);
+  const double T = record.input_period_s;
+  const Eigen::Index ticks = record.r.size();
+  if (ticks < kMinTicks) {
+    throw DataError("too few samples: " + std::to_string(ticks) + " ticks (need at least " +
+                    std::to_string(kMinTicks) + ")");
+  }
+  if (record.y.size() < kMinOutputSamples) {
+    throw DataError("too few samples: " + std::to_string(record.y.size()) +
+                    " measurements of y (need at least " + std::to_string(kMinOutputSamples) + ")");
+  }
+  if (!(std::abs(o.kp) > 0.0) || !std::isfinite(o.kp)) {
+    throw InvalidArgument("kp must be a finite nonzero gain (V/deg)");
+  }
+  // The PRBS excitation: r minus its nominal (midrange: the inverse PRBS takes nominal +- a).
+  const double r_max = record.r.maxCoeff(), r_min = record.r.minCoeff();
+  const double nominal = o.reference_nominal.value_or(0.5 * (r_max + r_min));
+  const Eigen::VectorXd e = record.r.array() - nominal;
+  const double amplitude = e.cwiseAbs().maxCoeff();
+  if (!(r_max - r_min > 1e-9 * std::max(1.0, std::abs(r_max)))) {
+    throw DataError("no excitation: the reference r is constant (" + std::to_string(r_max) +
+                    "), a PRBS on r is needed");
+  }
+  if (o.method == IdentifyMethod::direct &&
+      !(record.u.maxCoeff() - record.u.minCoeff() >
+        1e-12 * std::max(1.0, record.u.cwiseAbs().maxCoeff()))) {
+    throw DataError("no excitation: the actuator command u is constant");
+  }
+  const OutputInstants instants = place_on_grid(record.y_time, record.y, T);
+  const Eigen::Index ns = record.y.size();
+  const double ratio =
+      (record.y_time(ns - 1) - record.y_time(0)) / (static_cast<double>(ns - 1) * T);
+  if (!(ratio >= 1.0 - 1e-9) || ratio > kMaxRateRatio) {
+    throw DataError("unusable rate ratio: measurements every " + std::to_string(ratio) +
+                    " input periods (need 1 .. " + std::to_string(static_cast<int>(kMaxRateRatio)) +
+                    ")");
+  }
+  if ((record.y.array() - record.y.mean()).cwiseAbs().maxCoeff() == 0.0) {
+    throw DataError("no excitation: the measured y is constant");
+  }
+
+  const int settle = static_cast<int>(std::lround(std::max(0.0, o.settle_s) / T));
+  int lags = o.impulse_length > 0 ? o.impulse_length
+                                  : static_cast<int>(std::lround(kDefaultImpulseSeconds / T));
+  // Keep at least 3 usable output samples per estimated parameter.
+  const int usable_ticks = static_cast<int>(ticks) - settle;
+  const int max_lags = static_cast<int>(std::floor(usable_ticks / (1.0 + 3.0 * ratio)));
+  if (o.impulse_length == 0) lags = std::min(lags, max_lags);
+  const int nrate = std::max(1, static_cast<int>(std::lround(ratio)));
+  int q =
+      o.markov_count > 0 ? o.markov_count : 15 * nrate;  // Table 2: q = 60 at N = 4, 90 at N = 6
+  if (o.markov_count == 0) q = std::min(q, lags / 3);
+  if (lags < 10 || q < 2) {
+    throw DataError("too few samples: " + std::to_string(usable_ticks) +
+                    " usable ticks cannot support an impulse response");
+  }
+  if (q >= lags) {
+    throw InvalidArgument("markov count q = " + std::to_string(q) + " must be below the " +
+                          std::to_string(lags) + " estimated Markov parameters");
+  }
+
+  IdentificationResult result;
+  result.method = o.method;
+  result.q = q;
+  LeastSquaresOptions ls;
+  ls.first_lag = 1;  // strictly proper maps at the tick grid: h_0 = 0
+  ls.lags = lags - 1;
+  ls.drift = o.drift;
+  ls.first_sample = settle;
+
+  // Fast-rate Markov parameters of the map to realize (r -> y closed loop, or u -> y plant).
+  Eigen::VectorXd h;
+  if (o.method == IdentifyMethod::indirect) {
+    int stride = 0;
+    const bool on_grid = uniform_on_grid(instants, &stride);
+    Eigen::Index start = 0;
+    while (start < ticks && std::abs(e(start)) < 1e-9 * amplitude) ++start;  // lead-in at nominal
+    const int m = on_grid ? detect_inverse_prbs_period(e, start, amplitude) : 0;
+    bool exact = false;
+    if (m > 0 && std::gcd(stride, m) == 1 && lags <= m) {
+      // Steady-state window: one impulse length after the PRBS starts (and after settle).
+      std::vector<Eigen::Index> window;
+      for (Eigen::Index j = 0; j < ns; ++j) {
+        if (instants.tick(j) >= start + std::max<Eigen::Index>(lags, settle)) window.push_back(j);
+      }
+      const Eigen::Index usable = static_cast<Eigen::Index>(window.size()) / m * m;
+      // Operating point: for odd N it cancels; for even N it must come from the settled second
+      // half of the lead-in (algorithms.md §2.2, offset caveat).
+      std::vector<double> lead_y;
+      for (Eigen::Index j = 0; j < ns; ++j) {
+        if (instants.tick(j) >= start / 2 && instants.tick(j) < start)
+          lead_y.push_back(record.y(j));
+      }
+      const bool y_op_known = stride % 2 == 1 || lead_y.size() >= 10;
+      if (usable >= m && y_op_known) {
+        const double y_op = lead_y.empty() ? 0.0
+                                           : std::accumulate(lead_y.begin(), lead_y.end(), 0.0) /
+                                                 static_cast<double>(lead_y.size());
+        Eigen::VectorXi kk(usable);
+        Eigen::VectorXd yy(usable);
+        for (Eigen::Index i = 0; i < usable; ++i) {
+          kk(i) = instants.tick(window[static_cast<size_t>(i)]) - static_cast<int>(start);
+          yy(i) = record.y(window[static_cast<size_t>(i)]);
+        }
+        h = exact_correlation_markov(e.tail(ticks - start), m, amplitude, kk, yy, y_op, lags);
+        h(0) = 0.0;
+        result.output_offset = y_op;
+        result.fit.estimator = "exact-correlation";
+        exact = true;
+      }
+    }
+    if (!exact) {
+      const MarkovFit fit = least_squares_markov(e, instants, ls);
+      h = fit.h;
+      result.output_offset = fit.offset;
+      result.fit.estimator = "least-squares";
+    }
+  } else {
+    const MarkovFit fit = instrumental_variable_markov(record.u, e, instants, ls);
+    h = fit.h;
+    result.output_offset = fit.offset;
+    result.fit.estimator = "iv-least-squares";
+  }
+  result.markov = h;
+
+  CoverOptions cover;
+  cover.q = q;
+  cover.order = o.order;
+  cover.max_auto_order = o.max_auto_order;
+  cover.strictly_proper = true;
+  cover.refine = true;
+  cover.ts = T;
+  const CoverResult realized = q_markov_cover_from_data_matrix(h, hankel_data_matrix(h, q), cover);
+  result.eigenvalues = realized.eigenvalues;
+  result.order = realized.order;
+  result.fit.eigenvalue_gap_ratio =
+      realized.order < realized.eigenvalues.size() && realized.eigenvalues(realized.order) > 0.0
+          ? realized.eigenvalues(realized.order - 1) / realized.eigenvalues(realized.order)
+          : 0.0;
+
+  const lti::StateSpace k = lti::static_gain(Eigen::MatrixXd::Constant(1, 1, o.kp), T);
+  if (o.method == IdentifyMethod::indirect) {
+    result.closed_loop = realized.model;
+    result.open_loop_full = open_loop_from_closed_loop(realized.model, o.kp);
+  } else {
+    result.open_loop_full = realized.model;
+    result.closed_loop = lti::unity_feedback_loop(k, realized.model);
+  }
+  {
+    const auto mp = lti::markov_parameters(realized.model, static_cast<int>(h.size()));
+    result.model_markov.resize(static_cast<Eigen::Index>(mp.size()));
+    for (size_t i = 0; i < mp.size(); ++i)
+      result.model_markov(static_cast<Eigen::Index>(i)) = mp[i](0, 0);
+    result.fit.markov_nrmse = (result.model_markov - h).norm() / std::max(h.norm(), 1e-300);
+  }
+  if (!lti::is_stable(result.open_loop_full)) {
+    throw NumericalError("identified open-loop plant is unstable (max |pole| " +
+                         std::to_string(lti::stability_margin_measure(result.open_loop_full)) +
+                         "); change q or the order");
+  }
+  result.open_loop = result.open_loop_full;
+  if (o.remove_mode_hz) {
+    const lti::ResonanceRemoval removal =
+        lti::remove_resonance(result.open_loop_full, *o.remove_mode_hz, true);
+    result.open_loop = removal.reduced;
+    result.removed_mode_hz = removal.removed_frequency_hz;
+  }
+  result.fit.max_pole_magnitude = lti::stability_margin_measure(result.open_loop);
+  result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
+  result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
+
+  // Closed-loop output fit: the closed-loop model driven by the excitation, at the output
+  // instants after the transient, plus the operating point fitted as their mean difference.
+  {
+    std::vector<Eigen::Index> rows;
+    for (Eigen::Index j = 0; j < ns; ++j) {
+      if (instants.tick(j) >= std::max(settle, lags)) rows.push_back(j);
+    }
+    if (rows.size() < 2) rows.clear();
+    if (!rows.empty()) {
+      Eigen::VectorXd predicted = model_output_at(result.closed_loop, e, instants, rows);
+      Eigen::VectorXd measured(predicted.size());
+      for (size_t i = 0; i < rows.size(); ++i)
+        measured(static_cast<Eigen::Index>(i)) = record.y(rows[i]);
+      predicted.array() += (measured - predicted).mean();
+      result.fit.closed_loop_output_nrmse = nrmse(measured, predicted);
+    }
+  }
+  return result;
+}
+
+}  // namespace vvt::ident

@@ -1,0 +1,201 @@
+// algorithms.md §8 item 3: exact multirate deconvolution, its gcd condition, the offset caveat and
+// the least-squares fallback, on the paper's 5 ms closed loop (G_nominal_eq25 ZOH, K = 0.02).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "ident_test_support.hpp"
+#include "vvt/error.hpp"
+#include "vvt/ident/markov_estimation.hpp"
+#include "vvt/ident/prbs.hpp"
+
+namespace vvt::ident {
+namespace {
+
+using vvt::testing::closed_loop;
+using vvt::testing::markov;
+using vvt::testing::paper_plant_5ms;
+using vvt::testing::simulate_siso;
+
+struct Experiment {
+  Eigen::VectorXd u;  // anti-periodic inverse PRBS, steady state from index 0
+  Eigen::VectorXd y;  // fast-rate output
+  Eigen::VectorXd f;  // alternating-folded impulse response
+  Eigen::VectorXd h;
+  int m = 0;
+};
+
+// The loop driven by `periods` inverse-PRBS periods after `settle` periods; returned from the end
+// of the settling, so e is anti-periodic and y in steady state.
+Experiment run(int order, int periods, int settle = 4) {
+  const lti::StateSpace h = closed_loop(paper_plant_5ms(), 0.02);
+  Experiment ex;
+  ex.m = prbs_length(order);
+  const Eigen::VectorXd u = inverse_prbs({order, 1.0, 1, settle + periods});
+  const Eigen::VectorXd y = simulate_siso(h, u);
+  const Eigen::Index start = static_cast<Eigen::Index>(settle) * 2 * ex.m;
+  ex.u = u.tail(u.size() - start);
+  ex.y = y.tail(y.size() - start);
+  ex.h = markov(h, 6 * ex.m);
+  ex.f = Eigen::VectorXd::Zero(ex.m);
+  for (int l = 0; l < ex.m; ++l) {
+    for (int r = 0; l + r * ex.m < ex.h.size(); ++r)
+      ex.f(l) += (r % 2 == 0 ? 1 : -1) * ex.h(l + r * ex.m);
+  }
+  return ex;
+}
+
+void slow_samples(const Experiment& ex, int n, int phase, Eigen::VectorXi& ticks,
+                  Eigen::VectorXd& y, double offset = 0.0, int periods = 1) {
+  ticks.resize(ex.m * periods);
+  y.resize(ex.m * periods);
+  for (int j = 0; j < ex.m * periods; ++j) {
+    ticks(j) = n * j + phase;
+    y(j) = ex.y(ticks(j)) + offset;
+  }
+}
+
+TEST(ExactCorrelation, ClosedLoopPolesOfTheTestCase) {
+  const lti::StateSpace h = closed_loop(paper_plant_5ms(), 0.02);
+  const Eigen::VectorXcd p = h.a.eigenvalues();
+  EXPECT_NEAR(std::abs(p(0)), 0.98123, 5e-6);
+  EXPECT_NEAR(std::abs(p(1)), 0.98123, 5e-6);
+}
+
+TEST(ExactCorrelation, RecoversFoldedResponseForCoprimeRates) {
+  const Experiment ex = run(9, 3);
+  for (int n : {1, 4, 6}) {
+    for (int phase : {0, n - 1}) {
+      Eigen::VectorXi ticks;
+      Eigen::VectorXd y;
+      slow_samples(ex, n, phase, ticks, y);
+      const Eigen::VectorXd f = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+      EXPECT_LT((f - ex.f).cwiseAbs().maxCoeff(), 1e-12) << "N = " << n << " phase " << phase;
+    }
+  }
+  EXPECT_GT(ex.h.cwiseAbs().maxCoeff(), 4e-3);
+}
+
+TEST(ExactCorrelation, RefusesNonCoprimeRateRatio) {
+  const Experiment ex = run(10, 3);  // m = 1023, gcd(6, 1023) = 3
+  Eigen::VectorXi ticks;
+  Eigen::VectorXd y;
+  slow_samples(ex, 6, 0, ticks, y);
+  EXPECT_THROW(exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, 200), DataError);
+}
+
+TEST(ExactCorrelation, OffsetBreaksTheClosedFormForEvenRatios) {
+  const Experiment ex = run(9, 6);
+  Eigen::VectorXi ticks;
+  Eigen::VectorXd y;
+  slow_samples(ex, 4, 1, ticks, y, 25.0);
+  const Eigen::VectorXd wrong = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+  // The error is exactly y_op / a in every f_tau (algorithms.md §2.2).
+  EXPECT_NEAR((wrong - ex.f).cwiseAbs().minCoeff(), 25.0, 1e-9);
+  EXPECT_NEAR((wrong - ex.f).cwiseAbs().maxCoeff(), 25.0, 1e-9);
+  // Subtracting the operating point restores it; for odd N it cancels by itself.
+  const Eigen::VectorXd right = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 25.0, ex.m);
+  EXPECT_LT((right - ex.f).cwiseAbs().maxCoeff(), 1e-11);
+  // For odd N the residues mod 2m are all visited by 2m slow samples, so y_op cancels there.
+  slow_samples(ex, 5, 2, ticks, y, 25.0, 2);
+  const Eigen::VectorXd odd = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+  EXPECT_LT((odd - ex.f).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+TEST(LeastSquaresMarkov, ConstantTermFixesTheOffset) {
+  const Experiment ex = run(9, 2);
+  OutputInstants in;
+  const int n = 4, count = 2 * ex.m * 2 / n;
+  in.tick.resize(count);
+  in.frac = Eigen::VectorXd::Zero(count);
+  in.y.resize(count);
+  for (int j = 0; j < count; ++j) {
+    in.tick(j) = n * j + 1;
+    in.y(j) = ex.y(in.tick(j)) + 25.0;
+  }
+  // The record before index 0 is the same steady state, so regressors at negative lags exist.
+  Eigen::VectorXd u(ex.u.size() + 2 * ex.m);
+  u << ex.u.tail(2 * ex.m), ex.u;
+  in.tick.array() += 2 * ex.m;
+  LeastSquaresOptions o;
+  o.first_lag = 0;
+  o.lags = 150;
+  const MarkovFit fit = least_squares_markov(u, in, o);
+  EXPECT_NEAR(fit.offset, 25.0, 1e-5);
+  EXPECT_LT((fit.h - ex.h.head(150)).cwiseAbs().maxCoeff(), 2e-6);
+}
+
+TEST(LeastSquaresMarkov, HandlesNonCoprimeRatioLessAccurately) {
+  const Experiment ex = run(10, 2);
+  OutputInstants in;
+  const int n = 6, count = static_cast<int>(ex.u.size()) / n;
+  in.tick.resize(count);
+  in.frac = Eigen::VectorXd::Zero(count);
+  in.y.resize(count);
+  for (int j = 0; j < count; ++j) {
+    in.tick(j) = n * j;
+    in.y(j) = ex.y(in.tick(j));
+  }
+  Eigen::VectorXd u(ex.u.size() + 2 * ex.m);
+  u << ex.u.tail(2 * ex.m), ex.u;
+  in.tick.array() += 2 * ex.m;
+  LeastSquaresOptions o;
+  o.first_lag = 0;
+  o.lags = 300;
+  const MarkovFit fit = least_squares_markov(u, in, o);
+  const double err = (fit.h - ex.h.head(300)).cwiseAbs().maxCoeff();
+  EXPECT_LT(err, 2e-4);
+}
+
+TEST(LeastSquaresMarkov, OffGridInstantsUseInterpolatedRegressors) {
+  // A 100-tap FIR map read between ticks: y(k + a) := (1 - a) y(k) + a y(k + 1) is the model of
+  // every off-grid instant, so the tick-grid Markov parameters come back exactly.
+  const Eigen::VectorXd u = inverse_prbs({9, 1.0, 1, 6});
+  Eigen::VectorXd h(100);
+  for (int l = 0; l < 100; ++l) h(l) = l == 0 ? 0.0 : std::exp(-0.05 * l) * std::sin(0.2 * l);
+  Eigen::VectorXd y = Eigen::VectorXd::Zero(u.size());
+  for (Eigen::Index k = 99; k < u.size(); ++k) y(k) = h.dot(u.segment(k - 99, 100).reverse());
+  const Eigen::VectorXd t = Eigen::VectorXd::LinSpaced(800, 0.6, 0.6 + 799.0 / 30.0);
+  OutputInstants in = place_on_grid(t, Eigen::VectorXd::Zero(800), 0.005);  // 33.3 ms, off grid
+  for (Eigen::Index j = 0; j < 800; ++j) {
+    const double a = in.frac(j);
+    in.y(j) = (1.0 - a) * y(in.tick(j)) + a * y(in.tick(j) + 1) + 3.0;
+  }
+  EXPECT_GT(in.frac.maxCoeff(), 0.6);
+  LeastSquaresOptions o;
+  o.first_lag = 1;
+  o.lags = 99;
+  const MarkovFit fit = least_squares_markov(u, in, o);
+  EXPECT_LT((fit.h - h).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_NEAR(fit.offset, 3.0, 1e-10);
+}
+
+TEST(LeastSquaresMarkov, RejectsUnexcitedAndShortData) {
+  OutputInstants in =
+      place_on_grid(Eigen::VectorXd::LinSpaced(100, 0.0, 0.99), Eigen::VectorXd::Ones(100), 0.01);
+  LeastSquaresOptions o;
+  o.lags = 20;
+  EXPECT_THROW(least_squares_markov(Eigen::VectorXd::Zero(100), in, o), DataError);
+  o.lags = 120;
+  EXPECT_THROW(least_squares_markov(Eigen::VectorXd::Random(100), in, o), DataError);
+}
+
+TEST(PlaceOnGrid, SplitsTimesIntoTickAndFraction) {
+  Eigen::VectorXd t(3), y(3);
+  t << 0.0, 1.0 / 30.0, 2.0 / 30.0;
+  y << 1, 2, 3;
+  const OutputInstants in = place_on_grid(t, y, 0.005);
+  EXPECT_EQ(in.tick(1), 6);
+  EXPECT_NEAR(in.frac(1), 2.0 / 3.0, 1e-9);
+  EXPECT_EQ(in.tick(2), 13);
+  EXPECT_NEAR(in.frac(2), 1.0 / 3.0, 1e-9);
+  int stride = 0;
+  EXPECT_FALSE(uniform_on_grid(in, &stride));
+  const OutputInstants grid =
+      place_on_grid(Eigen::VectorXd::LinSpaced(5, 0.0, 0.08), y.head(1).replicate(5, 1), 0.005);
+  EXPECT_TRUE(uniform_on_grid(grid, &stride));
+  EXPECT_EQ(stride, 4);
+}
+
+}  // namespace
+}  // namespace vvt::ident
