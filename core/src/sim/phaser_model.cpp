@@ -50,6 +50,9 @@ void validate(const PhaserParameters& p) {
   require(finite_non_negative(p.spool_dead_band_percent), "spool_dead_band_percent must be >= 0");
   require(finite_non_negative(p.spool_hysteresis_percent), "spool_hysteresis_percent must be >= 0");
   require(finite_positive(p.spool_full_open_percent), "spool_full_open_percent must be > 0");
+  require(std::isfinite(p.port_opening_exponent) && p.port_opening_exponent >= 0.5 &&
+              p.port_opening_exponent <= 3.0,
+          "port_opening_exponent must be in 0.5 ... 3");
   require(finite_positive(p.advance_rate_deg_s), "advance_rate_deg_s must be > 0");
   require(finite_positive(p.retard_rate_deg_s), "retard_rate_deg_s must be > 0");
   require(finite_positive(p.reference_oil_psi), "reference_oil_psi must be > 0");
@@ -193,7 +196,9 @@ std::optional<CamMeasurement> PhaserModel::step() {
   const double beyond = std::abs(offset) - p.spool_dead_band_percent;
   const double opening =
       beyond <= 0.0 ? 0.0
-                    : std::copysign(std::min(beyond / p.spool_full_open_percent, 1.0), offset);
+                    : std::copysign(std::pow(std::min(beyond / p.spool_full_open_percent, 1.0),
+                                             p.port_opening_exponent),
+                                    offset);
 
   // Cam load (positive = towards retard) as a chamber pressure difference.
   const double cam_angle_rad =
