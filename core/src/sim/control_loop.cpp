@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "vvt/control/occ_design.hpp"
 #include "vvt/error.hpp"
-#include "vvt/lti/discretize.hpp"
 
 namespace vvt::sim {
 
@@ -51,28 +51,12 @@ std::string_view to_string(FallbackReason reason) {
   return "none";
 }
 
-control::Controller baseline_pi(double kp, double ki, double period_s,
-                                const control::Limits& limits) {
-  control::Controller pi;
-  pi.kind = control::ControllerKind::pi;
-  pi.continuous.a = Eigen::MatrixXd::Zero(1, 1);
-  pi.continuous.b = Eigen::MatrixXd::Ones(1, 1);
-  pi.continuous.c = Eigen::MatrixXd::Constant(1, 1, ki);
-  pi.continuous.d = Eigen::MatrixXd::Constant(1, 1, kp);
-  pi.continuous.ts = 0.0;
-  pi.discrete = lti::c2d(pi.continuous, period_s, lti::Discretization::tustin);
-  pi.design.variant = "pi";
-  pi.design.verdict = "given";
-  pi.limits = limits;
-  return pi;
-}
-
 ControlLoop::ControlLoop(const lti::StateSpace& discrete_controller,
                          const ControlLoopOptions& options)
     : options_(checked(options)),
-      baseline_(
-          baseline_pi(options.baseline_kp, options.baseline_ki, options.period_s, options.limits),
-          options.u0) {
+      baseline_(control::pi_controller(options.baseline_kp, options.baseline_ki, options.period_s,
+                                       options.limits),
+                options.u0) {
   require_period(discrete_controller, options_.period_s);
   active_.emplace(discrete_controller, options_.limits, options_.u0);
   saturation_ticks_limit_ =

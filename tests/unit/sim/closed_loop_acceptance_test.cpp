@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "sim_test_support.hpp"
+#include "vvt/control/occ_design.hpp"
 #include "vvt/ident/identify.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/sim/control_loop.hpp"
@@ -127,7 +128,7 @@ StepRow step_test(const control::Controller& controller, double rpm, double psi)
 }
 
 TEST(ClosedLoopAcceptance, BaselinePiStepsLikeTable3) {
-  const auto pi = baseline_pi(0.2, 0.1, 0.005);
+  const auto pi = control::pi_controller(0.2, 0.1, 0.005);
   std::printf(
       "PI Eq. 26, steps 0->20->0 deg (metrics on the engine-cycle mean of the measured "
       "phase; band 1 deg)\n");

@@ -26,10 +26,6 @@ struct ControlLoopOptions {
   double baseline_ki = 0.1;         // Eq. 26
 };
 
-// The baseline PI of Eq. 26 as a Controller (continuous PI, Tustin-discretised at period_s).
-control::Controller baseline_pi(double kp, double ki, double period_s,
-                                const control::Limits& limits = {});
-
 class ControlLoop {
  public:
   // Builds the executor of `controller` (its discrete part must have ts == options.period_s) and
