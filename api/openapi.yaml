@@ -572,11 +572,18 @@ components:
       additionalProperties: false
       required: [kind]
       description: |
-        identify: experiment_id, optional family_id and name; params markov, order (integer or
-        "auto"), method (indirect|direct), kp, remove_mode_hz, reference_nominal, settle_s,
-        impulse_length, max_auto_order, drift.
-        design: model_id, optional name; params variant, wp, v, r, ybar, ... (as vvtctl design).
-        analyze: model_id, controller_id; params as vvtctl analyze.
+        identify: experiment_id, optional family_id and name; params as vvtctl identify: markov,
+        order (integer or "auto"), method (indirect|direct), kp (default the CSV's "# kp:"),
+        remove_mode_hz, and further reference_nominal, settle_s, impulse_length, max_auto_order,
+        drift. Result {"model_id"}; the model body is the identification JSON.
+        design: model_id, optional name; params as vvtctl design: variant (single|integrator|
+        dual_input|pi; occ, occ_integrator, occ_dual_input also accepted), wp, v, r (1 or 2
+        entries), ybar or q, bench_ts, alpha, max_iterations, limits {u_min, u_max}, kp and ki
+        (pi), domain (discrete: the stored model as is, the default; continuous: its continuous
+        form). Result {"controller_id"}.
+        analyze: model_id, controller_id; params as vvtctl analyze: step, duration, band, sampled,
+        ratio, quant, u0, umin, umax. Result {"model_id", "controller_id", "analysis": the vvtctl
+        analyze JSON}.
       properties:
         kind: {type: string, enum: [identify, design, analyze]}
         experiment_id: {type: integer, minimum: 1}

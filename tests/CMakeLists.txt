@@ -28,6 +28,7 @@ vvt_unit_test_area(ident vvt_ident)
 vvt_unit_test_area(control vvt_control)
 vvt_unit_test_area(sim vvt_sim vvt_ident)
 vvt_unit_test_area(api vvt_api)
+vvt_unit_test_area(server vvt_server_lib vvt_http_client)
 
 # Command-line tests: run the real vvtctl binary (tests/unit/cli/*.cpp spawn it).
 vvt_unit_test_area(cli vvt_api)
@@ -45,4 +46,17 @@ if(VVT_BUILD_BENCH)
     target_link_libraries(${name} PRIVATE vvt_core vvt_api benchmark::benchmark vvt_warnings
                                           vvt_test_support)
   endforeach()
+endif()
+
+# Integration tests: the real vvt-server (and vvtctl) processes on loopback with a real database file.
+file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/integration/*.cpp)
+if(integration_sources)
+  find_package(SQLite3 REQUIRED)
+  add_executable(test_integration ${integration_sources})
+  target_link_libraries(test_integration PRIVATE vvt_http_client vvt_api SQLite::SQLite3 GTest::gtest
+                                                 GTest::gtest_main vvt_warnings vvt_test_support)
+  add_dependencies(test_integration vvt-server vvtctl)
+  target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH="$<TARGET_FILE:vvt-server>"
+                                                      VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
+  gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 900)
 endif()

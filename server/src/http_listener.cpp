@@ -1,5 +1,6 @@
 #include "http_listener.hpp"
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/strand.hpp>
@@ -148,23 +149,27 @@ int HttpListener::port() const {
 }
 
 void HttpListener::run(int io_threads, std::function<void()> on_signal) {
+  // Keeps run() going after the acceptor closes, until stop() releases it.
+  auto guard = asio::make_work_guard(impl_->ioc);
+  std::thread shutdown;
   asio::signal_set signals(impl_->ioc, SIGINT, SIGTERM);
-  signals.async_wait([this, on_signal](beast::error_code ec, int) {
+  signals.async_wait([this, on_signal, &shutdown](beast::error_code ec, int) {
     if (ec) return;
     beast::error_code ignored;
     impl_->acceptor.close(ignored);  // stop accepting first
     // The callback may block (waiting for running jobs): run it off the I/O threads, which keep
     // serving open connections meanwhile.
-    std::thread([this, on_signal] {
+    shutdown = std::thread([this, on_signal] {
       if (on_signal) on_signal();
       stop();
-    }).detach();
+    });
   });
   impl_->accept();
   std::vector<std::thread> threads;
   for (int i = 1; i < io_threads; ++i) threads.emplace_back([this] { impl_->ioc.run(); });
   impl_->ioc.run();
   for (auto& t : threads) t.join();
+  if (shutdown.joinable()) shutdown.join();
 }
 
 void HttpListener::stop() {

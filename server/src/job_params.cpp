@@ -2,13 +2,19 @@
 
 #include <stdexcept>
 
+#include "controller_records.hpp"
 #include "experiment_records.hpp"
 #include "json_input.hpp"
 #include "model_records.hpp"
 #include "problem.hpp"
+#include "vvt/api/controller_json.hpp"
+#include "vvt/api/identification_json.hpp"
+#include "vvt/api/loop_report.hpp"
 #include "vvt/api/model_json.hpp"
+#include "vvt/control/occ_design.hpp"
 #include "vvt/error.hpp"
 #include "vvt/ident/identify.hpp"
+#include "vvt/lti/discretize.hpp"
 
 namespace vvt::server {
 
@@ -17,7 +23,8 @@ using nlohmann::json;
 namespace {
 
 // params of an identify job -> IdentifyOptions; kp defaults to the experiment's "# kp:".
-ident::IdentifyOptions identify_options(const json& params, std::optional<double> metadata_kp) {
+ident::IdentifyOptions identify_options(const json& params, std::optional<double> metadata_kp,
+                                        bool check_only) {
   ObjectReader in(params, "params");
   ident::IdentifyOptions o;
   if (auto method = in.optional_string("method", 20)) {
@@ -47,9 +54,16 @@ ident::IdentifyOptions identify_options(const json& params, std::optional<double
     }
     o.max_auto_order = static_cast<int>(*m);
   }
-  if (metadata_kp) o.kp = *metadata_kp;
-  if (auto kp = in.optional_number("kp")) o.kp = *kp;
-  if (o.kp <= 0) throw unprocessable("params.kp must be positive", "params.kp");
+  // As vvtctl identify: params.kp, else the experiment's "# kp:" line, else the job fails.
+  auto kp = in.optional_number("kp");
+  if (kp && *kp == 0) throw unprocessable("params.kp must be nonzero", "params.kp");
+  if (kp) {
+    o.kp = *kp;
+  } else if (metadata_kp) {
+    o.kp = *metadata_kp;
+  } else if (!check_only) {
+    throw DataError("loop gain unknown: pass params.kp or add a '# kp: <V/deg>' metadata line");
+  }
   if (auto f = in.optional_number("remove_mode_hz")) {
     if (*f <= 0)
       throw unprocessable("params.remove_mode_hz must be positive", "params.remove_mode_hz");
@@ -71,15 +85,138 @@ ident::IdentifyOptions identify_options(const json& params, std::optional<double
   return o;
 }
 
+struct DesignParams {
+  bool continuous = false;  // design on the model's continuous form (its "continuous" member)
+  bool pi = false;
+  double kp = 0.2, ki = 0.1;  // PI baseline (Eq. 26)
+  control::OccDesignSpec occ;
+};
+
+control::Limits read_limits(ObjectReader& in) {
+  control::Limits limits;
+  if (const json* l = in.optional_object("limits")) {
+    ObjectReader lr(*l, "params.limits");
+    limits.u_min = lr.required_number("u_min");
+    limits.u_max = lr.required_number("u_max");
+    lr.done();
+    if (!(limits.u_min < limits.u_max)) {
+      throw unprocessable("params.limits.u_min must be below u_max", "params.limits");
+    }
+  }
+  return limits;
+}
+
+double positive(ObjectReader& in, const char* key, double fallback) {
+  auto v = in.optional_number(key);
+  if (v && *v <= 0) throw unprocessable(in.field(key) + " must be positive", in.field(key));
+  return v.value_or(fallback);
+}
+
+// params of a design job: variant pi | single | integrator | dual_input (occ, occ_integrator,
+// occ_dual_input accepted as the Controller JSON kinds), wp, v, r[], ybar | q, bench_ts, alpha,
+// max_iterations, limits; pi: kp, ki.
+DesignParams design_params(const json& params) {
+  ObjectReader in(params, "params");
+  DesignParams d;
+  std::string variant = in.optional_string("variant", 30).value_or("dual_input");
+  if (variant == "occ") variant = "single";
+  if (variant == "occ_integrator") variant = "integrator";
+  if (variant == "occ_dual_input") variant = "dual_input";
+  d.occ.bench_ts = positive(in, "bench_ts", 0.005);
+  if (auto domain = in.optional_string("domain", 20)) {
+    if (*domain != "continuous" && *domain != "discrete") {
+      throw unprocessable("params.domain must be continuous or discrete", "params.domain");
+    }
+    d.continuous = *domain == "continuous";
+  }
+  d.occ.limits = read_limits(in);
+  if (variant == "pi") {
+    d.pi = true;
+    d.kp = in.optional_number("kp").value_or(d.kp);
+    d.ki = in.optional_number("ki").value_or(d.ki);
+    in.done();
+    return d;
+  }
+  if (variant != "single" && variant != "integrator" && variant != "dual_input") {
+    throw unprocessable("params.variant must be pi, single, integrator or dual_input",
+                        "params.variant");
+  }
+  d.occ.variant = control::occ_variant_from_string(variant);
+  d.occ.wp = positive(in, "wp", d.occ.wp);
+  d.occ.v = positive(in, "v", d.occ.v);
+  if (in.has("r")) {
+    const auto r = in.required_number_array("r");
+    const size_t expected = variant == "dual_input" ? 2 : 1;
+    if (r.size() != expected) {
+      throw unprocessable("params.r needs " + std::to_string(expected) + " entries for " + variant,
+                          "params.r");
+    }
+    for (double x : r) {
+      if (!(x > 0)) throw unprocessable("params.r entries must be positive", "params.r");
+    }
+    d.occ.r = Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
+  }
+  if (in.has("ybar")) d.occ.ybar = positive(in, "ybar", 1.0);
+  if (in.has("q")) d.occ.q = positive(in, "q", 1.0);
+  if (d.occ.ybar && d.occ.q)
+    throw unprocessable("give params.ybar or params.q, not both", "params.q");
+  if (!d.occ.ybar && !d.occ.q)
+    throw bad_request("params.ybar (or params.q) is required", "params.ybar");
+  d.occ.options.alpha = positive(in, "alpha", d.occ.options.alpha);
+  if (auto m = in.optional_integer("max_iterations")) {
+    if (*m < 1 || *m > 100000) {
+      throw unprocessable("params.max_iterations must be in [1, 100000]", "params.max_iterations");
+    }
+    d.occ.options.max_iterations = static_cast<int>(*m);
+  }
+  in.done();
+  return d;
+}
+
+// params of an analyze job, as the options of vvtctl analyze: step, duration, band, sampled,
+// ratio, quant, u0, umin, umax.
+api::LoopReportOptions analyze_params(const json& params) {
+  ObjectReader in(params, "params");
+  api::LoopReportOptions o;
+  if (auto v = in.optional_number("step")) {
+    if (*v == 0) throw unprocessable("params.step must not be 0", "params.step");
+    o.step_deg = *v;
+  }
+  o.duration_s = positive(in, "duration", o.duration_s);
+  if (o.duration_s > 600)
+    throw unprocessable("params.duration must be at most 600 s", "params.duration");
+  o.band_deg = positive(in, "band", o.band_deg);
+  if (auto v = in.optional_bool("sampled")) o.sampled = *v;
+  if (auto v = in.optional_integer("ratio")) {
+    if (*v < 1 || *v > 1000)
+      throw unprocessable("params.ratio must be in [1, 1000]", "params.ratio");
+    o.ratio = static_cast<int>(*v);
+  }
+  if (auto v = in.optional_number("quant")) {
+    if (*v < 0) throw unprocessable("params.quant must not be negative", "params.quant");
+    o.quant_deg = *v;
+  }
+  if (auto v = in.optional_number("u0")) o.u0 = *v;
+  o.u_min = in.optional_number("umin");
+  o.u_max = in.optional_number("umax");
+  in.done();
+  if (!o.sampled &&
+      (in.has("ratio") || in.has("quant") || in.has("u0") || in.has("umin") || in.has("umax"))) {
+    throw unprocessable("params.ratio, quant, u0, umin and umax need params.sampled = true",
+                        "params.sampled");
+  }
+  return o;
+}
+
 }  // namespace
 
 void check_job_params(const std::string& kind, const json& params) {
   if (kind == "identify") {
-    (void)identify_options(params, std::nullopt);
+    (void)identify_options(params, std::nullopt, true);
   } else if (kind == "design") {
-    (void)params;
+    (void)design_params(params);
   } else if (kind == "analyze") {
-    (void)params;
+    (void)analyze_params(params);
   }
 }
 
@@ -88,7 +225,8 @@ JobCommit run_identify_job(Store& store, const JobInput& job) {
   StoredExperiment e =
       store.with_db([&](Database& db) { return load_experiment(db, experiment_id); });
   job.set_progress(0.2);
-  const ident::IdentifyOptions options = identify_options(job.request.at("params"), e.metadata.kp);
+  const ident::IdentifyOptions options =
+      identify_options(job.request.at("params"), e.metadata.kp, false);
   const ident::IdentificationResult result = ident::identify(e.record, options);
   job.set_progress(0.9);
   NewModel model;
@@ -102,16 +240,52 @@ JobCommit run_identify_job(Store& store, const JobInput& job) {
   model.rpm = e.metadata.rpm;
   model.oil_psi = e.metadata.oil_psi;
   model.oil_temp_c = e.metadata.oil_temp_c;
-  model.body = api::model_to_json(result.open_loop);
+  model.body = api::identification_to_json(result);  // the same JSON as vvtctl identify
   return [model](Database& db) { return json{{"model_id", insert_model(db, model)}}; };
 }
 
-JobCommit run_design_job(Store&, const JobInput&) {
-  throw std::runtime_error("design jobs are not available in this build yet");
+JobCommit run_design_job(Store& store, const JobInput& job) {
+  const auto model_id = job.request.at("model_id").get<std::int64_t>();
+  const json body = store.with_db([&](Database& db) { return select_model_body(db, model_id); });
+  const DesignParams params = design_params(job.request.at("params"));
+  lti::StateSpace plant;
+  if (params.continuous && body.contains("continuous")) {
+    plant = api::model_from_json(body["continuous"], "model.continuous");
+  } else {
+    plant = api::model_from_json(body, "model");
+    if (params.continuous && plant.is_discrete()) plant = lti::d2c(plant);
+  }
+  job.set_progress(0.2);
+  const control::Controller k =
+      params.pi
+          ? control::pi_controller(params.kp, params.ki, params.occ.bench_ts, params.occ.limits)
+          : control::design_occ_controller(plant, params.occ);
+  job.set_progress(0.9);
+  NewController c;
+  c.name = job.request.value(
+      "name", std::string(control::to_string(k.kind)) + " for model " + std::to_string(model_id));
+  c.kind = std::string(control::to_string(k.kind));
+  c.source = "designed";
+  c.model_id = model_id;
+  c.body = api::controller_to_json(k);
+  return [c](Database& db) { return json{{"controller_id", insert_controller(db, c)}}; };
 }
 
-JobCommit run_analyze_job(Store&, const JobInput&) {
-  throw std::runtime_error("analyze jobs are not available in this build yet");
+JobCommit run_analyze_job(Store& store, const JobInput& job) {
+  const auto model_id = job.request.at("model_id").get<std::int64_t>();
+  const auto controller_id = job.request.at("controller_id").get<std::int64_t>();
+  const auto [model_body, controller_body] = store.with_db([&](Database& db) {
+    return std::pair(select_model_body(db, model_id), select_controller_body(db, controller_id));
+  });
+  const api::LoopReportOptions options = analyze_params(job.request.at("params"));
+  const lti::StateSpace plant = api::model_from_json(model_body, "model");
+  const control::Controller k = api::controller_from_json(controller_body, "controller");
+  job.set_progress(0.2);
+  const json result = {{"model_id", model_id},
+                       {"controller_id", controller_id},
+                       {"analysis", api::loop_report(plant, k, options)}};  // as vvtctl analyze
+  job.set_progress(0.9);
+  return [result](Database&) { return result; };
 }
 
 }  // namespace vvt::server

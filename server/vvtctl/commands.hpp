@@ -14,4 +14,15 @@ int design_command(Args args);
 int analyze_command(Args args);
 int simulate_command(Args args);
 
+// Online verbs (REST calls to vvt-server; --server URL --token T), in resources_command.cpp and
+// jobs_command.cpp.
+int health_command(Args args);
+int benches_command(Args args);
+int experiments_command(Args args);
+int models_command(Args args);
+int families_command(Args args);
+int controllers_command(Args args);
+int jobs_command(Args args);
+int tokens_command(Args args);
+
 }  // namespace vvtctl

@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <map>
+#include <string>
+
+#include "config.hpp"
+#include "http_message.hpp"
+
+namespace vvt::server {
+namespace {
+
+std::map<std::string, std::string> g_env;
+const char* fake_getenv(const char* name) {
+  auto it = g_env.find(name);
+  return it == g_env.end() ? nullptr : it->second.c_str();
+}
+
+TEST(Config, FlagsOverrideEnvironmentOverrideDefaults) {
+  g_env = {{"VVT_PORT", "9000"}, {"VVT_DB", "/tmp/env.db"}, {"VVT_WORKERS", "3"}};
+  auto c = parse_config({"--port", "9100", "--max-body-mb=2", "--admin-token", "0123456789abcdef"},
+                        fake_getenv);
+  EXPECT_EQ(c.port, 9100);
+  EXPECT_EQ(c.db, "/tmp/env.db");
+  EXPECT_EQ(c.workers, 3);
+  EXPECT_EQ(c.max_body_bytes, 2LL << 20);
+  EXPECT_EQ(c.admin_token, "0123456789abcdef");
+  EXPECT_EQ(c.bind, "127.0.0.1");
+}
+
+TEST(Config, RejectsBadValuesNamingThem) {
+  g_env.clear();
+  EXPECT_THROW(parse_config({"--port", "70000"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--workers", "0"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--admin-token", "short"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--nope", "1"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--port"}, fake_getenv), ConfigError);
+  g_env = {{"VVT_PORT", "eighty"}};
+  try {
+    parse_config({}, fake_getenv);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("VVT_PORT"), std::string::npos);
+  }
+}
+
+TEST(HttpMessage, SplitsAndDecodesTheTarget) {
+  auto r = make_request("GET", "/api/v1/x%20y?limit=5&name=a+b%26c&flag", "",
+                        {{"Content-Type", "Text/CSV; charset=utf-8"}});
+  EXPECT_TRUE(r.target_valid);
+  EXPECT_EQ(r.path, "/api/v1/x y");
+  EXPECT_EQ(r.query.at("limit"), "5");
+  EXPECT_EQ(r.query.at("name"), "a b&c");
+  EXPECT_EQ(r.query.at("flag"), "");
+  EXPECT_EQ(r.media_type(), "text/csv");
+}
+
+TEST(HttpMessage, RejectsBadEscapesAndEncodedNul) {
+  EXPECT_FALSE(make_request("GET", "/a%2").target_valid);
+  EXPECT_FALSE(make_request("GET", "/a%zz").target_valid);
+  EXPECT_FALSE(make_request("GET", "/a%00b").target_valid);
+  EXPECT_FALSE(make_request("GET", "/a?x=%0").target_valid);
+}
+
+}  // namespace
+}  // namespace vvt::server

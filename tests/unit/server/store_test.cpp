@@ -1,0 +1,121 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "migrations.hpp"
+#include "sample_chunks.hpp"
+#include "server_test_support.hpp"
+#include "store.hpp"
+
+namespace vvt::server {
+namespace {
+
+using testing::make_temp_dir;
+
+class StoreTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = make_temp_dir(); }
+  void TearDown() override { std::filesystem::remove_all(dir_); }
+  std::string db_path() const { return (dir_ / "store.db").string(); }
+  std::filesystem::path dir_;
+};
+
+TEST_F(StoreTest, FreshDatabaseIsMigratedToTheNewestVersionInWalWithForeignKeys) {
+  Store store(db_path());
+  const auto migrations = embedded_migrations();
+  ASSERT_FALSE(migrations.empty());
+  EXPECT_EQ(store.schema_version(), migrations.back().version);
+  store.with_db([&](Database& db) {
+    auto mode = db.prepare("PRAGMA journal_mode");
+    ASSERT_TRUE(mode->step());
+    EXPECT_EQ(mode->text(0), "wal");
+    auto fk = db.prepare("PRAGMA foreign_keys");
+    ASSERT_TRUE(fk->step());
+    EXPECT_EQ(fk->int64(0), 1);
+    auto recorded = db.prepare("SELECT COUNT(*), MAX(version) FROM schema_migrations");
+    ASSERT_TRUE(recorded->step());
+    EXPECT_EQ(recorded->int64(0), static_cast<std::int64_t>(migrations.size()));
+  });
+}
+
+TEST_F(StoreTest, ReopeningAppliesNothingTwice) {
+  { Store store(db_path()); }
+  Store again(db_path());
+  again.with_db([&](Database& db) {
+    auto s = db.prepare("SELECT COUNT(*) FROM schema_migrations");
+    ASSERT_TRUE(s->step());
+    EXPECT_EQ(s->int64(0), static_cast<std::int64_t>(embedded_migrations().size()));
+  });
+}
+
+TEST_F(StoreTest, RefusesADatabaseFromANewerVersion) {
+  {
+    Store store(db_path());
+    store.with_db([](Database& db) {
+      db.exec(
+          "INSERT INTO schema_migrations(version, name, applied_at) VALUES (9999, 'future', 'x')");
+    });
+  }
+  EXPECT_THROW(Store{db_path()}, MigrationError);
+}
+
+TEST_F(StoreTest, AFailingMigrationLeavesNothingBehind) {
+  Database db(db_path());
+  const Migration good[] = {{1, "0001_a", "CREATE TABLE a (x INTEGER);"}};
+  EXPECT_EQ(apply_migrations(db, good), 1);
+  const Migration bad[] = {{1, "0001_a", "CREATE TABLE a (x INTEGER);"},
+                           {2, "0002_b", "CREATE TABLE b (x INTEGER); THIS IS NOT SQL;"}};
+  EXPECT_THROW(apply_migrations(db, bad), DbError);
+  EXPECT_EQ(schema_version(db), 1);
+  auto s = db.prepare("SELECT COUNT(*) FROM sqlite_master WHERE name = 'b'");
+  ASSERT_TRUE(s->step());
+  EXPECT_EQ(s->int64(0), 0);  // the half-applied migration was rolled back
+}
+
+TEST_F(StoreTest, RejectsMigrationsOutOfOrder) {
+  Database db(db_path());
+  const Migration list[] = {{2, "0002_b", "SELECT 1;"}, {1, "0001_a", "SELECT 1;"}};
+  EXPECT_THROW(apply_migrations(db, list), MigrationError);
+}
+
+TEST_F(StoreTest, SampleChunksRoundTripBitExactAcrossChunkBoundaries) {
+  Store store(db_path());
+  ident::MultirateRecord record;
+  const Eigen::Index n = 2 * kSamplesPerChunk + 17;
+  record.r = Eigen::VectorXd::LinSpaced(n, -1.0 / 3.0, 1e6 / 7.0);
+  record.u = record.r.array().sin();
+  record.y_time = Eigen::VectorXd::LinSpaced(n / 4, 0.0, 0.005 * static_cast<double>(n - 1));
+  record.y = record.y_time.array().cos() * 1e-300;
+  store.with_db([&](Database& db) {
+    db.exec(
+        "INSERT INTO experiments(id, kind, status, input_period_s, created_at) VALUES (1, "
+        "'import', 'complete', 0.005, 'now')");
+    Transaction tx(db);
+    insert_samples(db, 1, record);
+    tx.commit();
+    ident::MultirateRecord back;
+    load_samples(db, 1, back);
+    EXPECT_EQ(back.r, record.r);
+    EXPECT_EQ(back.u, record.u);
+    EXPECT_EQ(back.y_time, record.y_time);
+    EXPECT_EQ(back.y, record.y);
+    auto chunks = db.prepare("SELECT COUNT(*) FROM sample_chunks WHERE stream = 'ticks'");
+    ASSERT_TRUE(chunks->step());
+    EXPECT_EQ(chunks->int64(0), 3);  // chunks, not one row per sample
+  });
+}
+
+TEST_F(StoreTest, TransactionRollsBackUnlessCommitted) {
+  Database db(db_path());
+  db.exec("CREATE TABLE t (x INTEGER)");
+  {
+    Transaction tx(db);
+    db.exec("INSERT INTO t VALUES (1)");
+  }
+  auto s = db.prepare("SELECT COUNT(*) FROM t");
+  ASSERT_TRUE(s->step());
+  EXPECT_EQ(s->int64(0), 0);
+}
+
+}  // namespace
+}  // namespace vvt::server
