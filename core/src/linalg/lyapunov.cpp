@@ -268,7 +268,12 @@ LyapunovSolution solve_discrete_lyapunov(const MatrixXd& a, const MatrixXd& q) {
       if (d < distance) distance = d, li = x, lj = y;
     }
   }
-  if (distance <= kSingularTol * std::max(1.0, a.norm() * a.norm())) {
+  // Eigenvalue errors are ~eps ||A|| (more for defective ones), so lambda_i lambda_j is known to
+  // about rho(A) ||A|| eps; scaling by ||A||^2 instead would refuse well-posed closed loops with
+  // large gains.
+  double rho = 0.0;
+  for (const auto& x : sc.eigenvalues) rho = std::max(rho, std::abs(x));
+  if (distance <= kSingularTol * std::max(1.0, rho * a.norm())) {
     throw NumericalError("Stein equation A X A' - X + Q = 0 is (nearly) singular: eigenvalues " +
                          format_complex(li) + " and " + format_complex(lj) +
                          " of A have product ~1 (a mode on or reciprocal about the unit circle)");
