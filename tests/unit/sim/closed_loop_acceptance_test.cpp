@@ -153,5 +153,52 @@ TEST(ClosedLoopAcceptance, BaselinePiStepsLikeTable3) {
   }
 }
 
+TEST(ClosedLoopAcceptance, DualInputOccHasLowerOvershootThanPiLikeTable3) {
+  // Nominal model: 2nd-order plant identified at 1500 rpm / 60 psi with the paper's settings.
+  ExperimentPlan id_plan;
+  id_plan.kind = PrbsIdPlan{};
+  const auto id_run = run_at(id_plan, 1500.0, 60.0);
+  ident::IdentifyOptions options;
+  options.kp = 0.1;
+  options.reference_nominal = 14.0;
+  options.markov_count = 60;
+  options.order = 2;
+  const auto model = ident::identify(id_run.record, options);
+  print_plant("nominal 1500 rpm / 60 psi", summarize(model.open_loop_continuous));
+
+  control::OccDesignSpec spec;
+  spec.variant = control::OccVariant::dual_input;
+  spec.ybar = 200.0;
+  spec.r = Eigen::Vector2d(1.0, 20.0);
+  const auto occ = control::design_occ_controller(model.open_loop_continuous, spec);
+  const auto pi = control::pi_controller(0.2, 0.1, 0.005);
+
+  std::printf("Table 3 (simulated bench; engine-cycle mean of the measured phase, band 1 deg)\n");
+  std::printf(
+      "            |        0 -> 20 deg (advance)          |         20 -> 0 deg (retard)\n");
+  std::printf(
+      " rpm  psi   | overshoot  settling(s)  rise(s)        | overshoot  settling(s)  "
+      "rise(s)\n");
+  std::printf(
+      "            |  PI  OCC    PI   OCC    PI   OCC       |  PI  OCC    PI   OCC    PI   "
+      "OCC\n");
+  const double points[8][2] = {{900, 45}, {1200, 45}, {1500, 45}, {1800, 45},
+                               {900, 60}, {1200, 60}, {1500, 60}, {1800, 60}};
+  int occ_lower = 0;
+  for (const auto& point : points) {
+    const auto p = step_test(pi, point[0], point[1]);
+    const auto o = step_test(occ, point[0], point[1]);
+    std::printf(
+        "%4.0f  %3.0f   | %4.1f %4.1f  %5.2f %5.2f  %5.2f %5.2f     | %4.1f %4.1f  %5.2f "
+        "%5.2f  %5.2f %5.2f\n",
+        point[0], point[1], p.up.overshoot_deg, o.up.overshoot_deg, p.up.settling_s,
+        o.up.settling_s, p.up.rise_s, o.up.rise_s, p.down.overshoot_deg, o.down.overshoot_deg,
+        p.down.settling_s, o.down.settling_s, p.down.rise_s, o.down.rise_s);
+    occ_lower += o.up.overshoot_deg < p.up.overshoot_deg ? 1 : 0;
+  }
+  std::printf("OCC overshoot lower than PI at %d of 8 points\n", occ_lower);
+  EXPECT_GE(occ_lower, 6);
+}
+
 }  // namespace
 }  // namespace vvt::sim
