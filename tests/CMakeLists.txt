@@ -60,3 +60,7 @@ if(integration_sources)
                                                       VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
   gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 900)
 endif()
+
+# Generator of the bundled example experiment (tests/data/example-prbs-1500rpm.csv).
+add_executable(make_example_csv tools/make_example_csv.cpp)
+target_link_libraries(make_example_csv PRIVATE vvt_ident vvt_api vvt_warnings)
