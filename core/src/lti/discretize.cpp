@@ -160,7 +160,12 @@ StateSpace c2d(const StateSpace& continuous_sys, double ts, Discretization metho
   if (!std::isfinite(ts) || ts <= 0.0)
     throw InvalidArgument("c2d: sample period must be > 0 and finite");
   StateSpace out;
-  if (method == Discretization::zoh) {
+  if (continuous_sys.order() == 0) {  // a static gain is the same in both domains
+    if (method == Discretization::zoh) reject_prewarp_for_zoh(prewarp_rad_s, "c2d");
+    if (method == Discretization::tustin) (void)tustin_alpha(ts, prewarp_rad_s, "c2d (Tustin)");
+    out = continuous_sys;
+    out.ts = ts;
+  } else if (method == Discretization::zoh) {
     reject_prewarp_for_zoh(prewarp_rad_s, "c2d");
     out = c2d_zoh(continuous_sys, ts);
   } else {
@@ -174,7 +179,13 @@ StateSpace d2c(const StateSpace& discrete_sys, Discretization method, double pre
   validate(discrete_sys);
   if (!discrete_sys.is_discrete()) throw InvalidArgument("d2c: system is already continuous");
   StateSpace out;
-  if (method == Discretization::zoh) {
+  if (discrete_sys.order() == 0) {
+    if (method == Discretization::zoh) reject_prewarp_for_zoh(prewarp_rad_s, "d2c");
+    if (method == Discretization::tustin)
+      (void)tustin_alpha(discrete_sys.ts, prewarp_rad_s, "d2c (Tustin)");
+    out = discrete_sys;
+    out.ts = 0.0;
+  } else if (method == Discretization::zoh) {
     reject_prewarp_for_zoh(prewarp_rad_s, "d2c");
     out = d2c_zoh(discrete_sys);
   } else {

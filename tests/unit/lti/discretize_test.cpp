@@ -96,6 +96,18 @@ TEST(Discretize, ZohRoundTrips) {
   }
 }
 
+TEST(Discretize, ZohRoundTripWithIntegrators) {
+  // Eigenvalues at z = 1 (a Jordan block for the double integrator) are fine for the logarithm.
+  const StateSpace integrator{mat({{0.0}}), mat({{2.0}}), mat({{1.0}}), mat({{0.0}}), 0.0};
+  const StateSpace double_integrator{mat({{0, 1}, {0, 0}}), mat({{0}, {1}}), mat({{1, 0}}),
+                                     mat({{0}}), 0.0};
+  for (const StateSpace& g : {integrator, double_integrator}) {
+    const StateSpace back = d2c(c2d(g, 0.01));
+    EXPECT_LT((back.a - g.a).norm(), 1e-12);
+    EXPECT_LT(rel(back.b, g.b), 1e-12);
+  }
+}
+
 TEST(Discretize, TustinRoundTrips) {
   for (double prewarp : {0.0, 50.0}) {
     for (const StateSpace& g : {paper_ss("G1500_4"), mimo_continuous()}) {
@@ -168,6 +180,8 @@ TEST(Discretize, ArgumentErrors) {
   // Static gains pass through.
   EXPECT_EQ(c2d(static_gain(mat({{2.0}})), 0.01).d, mat({{2.0}}));
   EXPECT_EQ(d2c(static_gain(mat({{2.0}}), 0.01)).d, mat({{2.0}}));
+  EXPECT_EQ(c2d(static_gain(mat({{2.0}})), 0.01, Discretization::tustin).ts, 0.01);
+  EXPECT_EQ(d2c(static_gain(mat({{2.0}}), 0.01), Discretization::tustin).ts, 0.0);
 }
 
 }  // namespace

@@ -12,8 +12,9 @@ namespace vvt::lti {
 
 Eigen::VectorXcd poles(const StateSpace& sys);
 
-// Invariant (transmission) zeros of a square system, from the generalized eigenvalues of the
-// Rosenbrock pencil; finite zeros only.
+// Invariant (transmission) zeros of a square system, finite zeros only. MIMO: generalized
+// eigenvalues of the Rosenbrock pencil [[A, B], [C, D]] - z [[I, 0], [0, 0]]. SISO: eig(A - B C / D)
+// if D != 0, else orthogonal deflation of the relative degree (no infinite eigenvalues computed).
 Eigen::VectorXcd zeros(const StateSpace& sys);
 
 // Continuous: -C A^-1 B + D; discrete: C (I - A)^-1 B + D. Throws NumericalError if the system has a
