@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   build-essential cmake pkg-config git ca-certificates
-  libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev sqlite3
+  libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev sqlite3 libssl-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   clang-format
 )
