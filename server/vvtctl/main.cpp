@@ -21,14 +21,14 @@ constexpr Verb kVerbs[] = {
     {"design", vvtctl::design_command, "design --model M.json --variant V: OCC / PI controller"},
     {"analyze", vvtctl::analyze_command, "analyze --model M.json --controller C.json: loop analysis"},
     {"simulate", vvtctl::simulate_command, "simulate --plan P: run the simulated phaser bench"},
-    {"health", vvtctl::health_command, "health: server liveness (online verbs take --server URL --token T)"},
-    {"benches", vvtctl::benches_command, "benches list|get|create|delete: test benches"},
-    {"experiments", vvtctl::experiments_command, "experiments list|get|import FILE.csv|export|delete"},
+    {"health", vvtctl::health_command, "health: server status (online: --server URL --token T)"},
+    {"benches", vvtctl::benches_command, "benches list|get|create|delete"},
+    {"experiments", vvtctl::experiments_command, "experiments list|get|import F.csv|export|delete"},
     {"models", vvtctl::models_command, "models list|get|create MODEL.json|delete"},
-    {"families", vvtctl::families_command, "families list|get|create|add-model|remove-model|nominal|bode|delete"},
-    {"controllers", vvtctl::controllers_command, "controllers list|get|create BODY.json|delete"},
-    {"jobs", vvtctl::jobs_command, "jobs list|get|submit|wait|cancel|rerun: identify/design/analyze jobs"},
-    {"tokens", vvtctl::tokens_command, "tokens list|get|create|revoke: API tokens (admin)"},
+    {"families", vvtctl::families_command, "families list|get|create|add-model|nominal|bode|..."},
+    {"controllers", vvtctl::controllers_command, "controllers list|get|create B.json|delete"},
+    {"jobs", vvtctl::jobs_command, "jobs list|get|submit|wait|cancel|rerun"},
+    {"tokens", vvtctl::tokens_command, "tokens list|get|create|revoke (admin)"},
 };
 
 void print_usage(std::ostream& out) {
