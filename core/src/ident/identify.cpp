@@ -79,10 +79,6 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     throw DataError("too few samples: " + std::to_string(ticks) + " ticks (need at least " +
                     std::to_string(kMinTicks) + ")");
   }
-  if (record.y.size() < kMinOutputSamples) {
-    throw DataError("too few samples: " + std::to_string(record.y.size()) +
-                    " measurements of y (need at least " + std::to_string(kMinOutputSamples) + ")");
-  }
   if (!(std::abs(o.kp) > 0.0) || !std::isfinite(o.kp)) {
     throw InvalidArgument("kp must be a finite nonzero gain (V/deg)");
   }
@@ -102,12 +98,17 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   }
   const OutputInstants instants = place_on_grid(record.y_time, record.y, T);
   const Eigen::Index ns = record.y.size();
+  if (ns < 2) throw DataError("too few samples: fewer than two measurements of y");
   const double ratio =
       (record.y_time(ns - 1) - record.y_time(0)) / (static_cast<double>(ns - 1) * T);
   if (!(ratio >= 1.0 - 1e-9) || ratio > kMaxRateRatio) {
     throw DataError("unusable rate ratio: measurements every " + std::to_string(ratio) +
                     " input periods (need 1 .. " + std::to_string(static_cast<int>(kMaxRateRatio)) +
                     ")");
+  }
+  if (record.y.size() < kMinOutputSamples) {
+    throw DataError("too few samples: " + std::to_string(record.y.size()) +
+                    " measurements of y (need at least " + std::to_string(kMinOutputSamples) + ")");
   }
   if ((record.y.array() - record.y.mean()).cwiseAbs().maxCoeff() == 0.0) {
     throw DataError("no excitation: the measured y is constant");

@@ -188,6 +188,50 @@ void check_sample_count(size_t rows, Eigen::Index cols) {
   }
 }
 
+// Z' Phi for lagged regressor matrices. When the rows are uniform on-grid instants k_j = k_0 + N j,
+// the lag block satisfies M(i + N, l + N) = M(i, l) + z(k_0 - N - i') x(k_0 - N - l') -
+// z(k_last - i') x(k_last - l') (shifting both lags by N shifts the window by one sample), so only
+// the first N rows and columns are computed as products: O(N p n_s) instead of O(p^2 n_s).
+Eigen::MatrixXd cross_gram(const Eigen::MatrixXd& zeta, const Eigen::MatrixXd& phi,
+                           const Eigen::VectorXd& z, const Eigen::VectorXd& x,
+                           const OutputInstants& in, const std::vector<Eigen::Index>& rows,
+                           const LeastSquaresOptions& o) {
+  const Eigen::Index p = o.lags;
+  bool uniform = rows.size() >= 3;
+  int stride = 0;
+  if (uniform) {
+    stride = in.tick(rows[1]) - in.tick(rows[0]);
+    for (size_t r = 0; r < rows.size() && uniform; ++r) {
+      uniform =
+          in.frac(rows[r]) == 0.0 && (r == 0 || in.tick(rows[r]) - in.tick(rows[r - 1]) == stride);
+    }
+  }
+  if (!uniform || stride < 1 || 4 * stride >= p) return zeta.transpose() * phi;
+  const Eigen::Index n = stride;
+  Eigen::MatrixXd m(phi.cols(), phi.cols());
+  m.topRows(n).noalias() = zeta.leftCols(n).transpose() * phi;
+  m.bottomRows(phi.cols() - n).leftCols(n).noalias() =
+      zeta.rightCols(phi.cols() - n).transpose() * phi.leftCols(n);
+  m.bottomRows(phi.cols() - p).noalias() = zeta.rightCols(phi.cols() - p).transpose() * phi;
+  m.rightCols(phi.cols() - p).noalias() = zeta.transpose() * phi.rightCols(phi.cols() - p);
+  const long k0 = in.tick(rows.front()) - n, k1 = in.tick(rows.back());
+  // Lag index i stands for lag first_lag + i.
+  Eigen::VectorXd a(p - n), b(p - n), c(p - n), d(p - n);
+  for (Eigen::Index i = 0; i < p - n; ++i) {
+    const long lag = o.first_lag + i;
+    a(i) = z(k0 - lag);
+    b(i) = x(k0 - lag);
+    c(i) = z(k1 - lag);
+    d(i) = x(k1 - lag);
+  }
+  for (Eigen::Index l = n; l < p; ++l) {
+    for (Eigen::Index i = n; i < p; ++i) {
+      m(i, l) = m(i - n, l - n) + a(i - n) * b(l - n) - c(i - n) * d(l - n);
+    }
+  }
+  return m;
+}
+
 }  // namespace
 
 MarkovFit least_squares_markov(const Eigen::VectorXd& x, const OutputInstants& instants,
@@ -201,11 +245,9 @@ MarkovFit least_squares_markov(const Eigen::VectorXd& x, const OutputInstants& i
   // Normal equations (Cholesky) on the Jacobi-scaled Gram matrix: the PRBS regressors are nearly
   // orthogonal (condition number close to 1), so this loses nothing against QR and is many times
   // faster; a rank-deficient Gram (no excitation) is caught by the pivot check below.
-  Eigen::MatrixXd gram = Eigen::MatrixXd::Zero(cols, cols);
-  gram.selfadjointView<Eigen::Lower>().rankUpdate(phi.transpose());
+  const Eigen::MatrixXd gram = cross_gram(phi, phi, x, x, instants, rows, options);
   const Eigen::VectorXd scale = gram.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd full = gram.selfadjointView<Eigen::Lower>();
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * full * scale.asDiagonal();
+  const Eigen::MatrixXd scaled = scale.asDiagonal() * gram * scale.asDiagonal();
   Eigen::LDLT<Eigen::MatrixXd> ldlt(scaled);
   const Eigen::VectorXd piv = ldlt.vectorD();
   if (ldlt.info() != Eigen::Success || !(piv.minCoeff() > 1e-10 * piv.maxCoeff())) {
@@ -229,7 +271,7 @@ MarkovFit instrumental_variable_markov(const Eigen::VectorXd& x, const Eigen::Ve
   const Eigen::MatrixXd zeta = regressors(z, instants, rows, options);
   const Eigen::VectorXd y = outputs_at(instants, rows);
   // Square correlation system (Z' Phi) theta = Z' y, columns scaled to unit norm.
-  Eigen::MatrixXd m = zeta.transpose() * phi;
+  Eigen::MatrixXd m = cross_gram(zeta, phi, z, x, instants, rows, options);
   const Eigen::VectorXd rhs = zeta.transpose() * y;
   const Eigen::VectorXd col_scale = m.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
   m = m * col_scale.asDiagonal();

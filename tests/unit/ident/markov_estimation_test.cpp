@@ -170,6 +170,38 @@ TEST(LeastSquaresMarkov, OffGridInstantsUseInterpolatedRegressors) {
   EXPECT_NEAR(fit.offset, 3.0, 1e-10);
 }
 
+TEST(InstrumentalVariableMarkov, RecoversAnFirPlantInsideAFeedbackLoop) {
+  // u = e - 0.5 * (filtered y) + noise correlated with the output noise: plain LS on u would be
+  // biased, the instrument e is not. Noise-free outputs: the equations are exact.
+  const Eigen::VectorXd e = inverse_prbs({9, 1.0, 1, 8});
+  Eigen::VectorXd g(80);
+  for (int l = 0; l < 80; ++l) g(l) = l == 0 ? 0.0 : std::exp(-0.06 * l) * std::cos(0.15 * l);
+  Eigen::VectorXd u(e.size()), y = Eigen::VectorXd::Zero(e.size());
+  for (Eigen::Index k = 0; k < e.size(); ++k) {
+    for (int l = 1; l < 80 && l <= k; ++l) y(k) += g(l) * u(k - l);
+    u(k) = e(k) - 0.5 * (k > 0 ? y(k - 1) : 0.0);
+  }
+  for (int stride : {4, 6}) {
+    OutputInstants in;
+    const int count = static_cast<int>((e.size() - 200) / stride);
+    in.tick.resize(count);
+    in.frac = Eigen::VectorXd::Zero(count);
+    in.y.resize(count);
+    for (int j = 0; j < count; ++j) {
+      in.tick(j) = 100 + stride * j;
+      in.y(j) = y(in.tick(j)) + 2.0;
+    }
+    LeastSquaresOptions o;
+    o.lags = 79;
+    const MarkovFit fit = instrumental_variable_markov(u, e, in, o);
+    EXPECT_LT((fit.h - g).cwiseAbs().maxCoeff(), 1e-10) << stride;
+    EXPECT_NEAR(fit.offset, 2.0, 1e-10);
+    // The structured (uniform-stride) normal equations agree with plain least squares here.
+    const MarkovFit ls = least_squares_markov(u, in, o);
+    EXPECT_LT((ls.h - g).cwiseAbs().maxCoeff(), 1e-10) << stride;
+  }
+}
+
 TEST(LeastSquaresMarkov, RejectsUnexcitedAndShortData) {
   OutputInstants in =
       place_on_grid(Eigen::VectorXd::LinSpaced(100, 0.0, 0.99), Eigen::VectorXd::Ones(100), 0.01);

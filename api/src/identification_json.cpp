@@ -1,0 +1,43 @@
+#include "vvt/api/identification_json.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "vvt/api/model_json.hpp"
+
+namespace vvt::api {
+
+namespace {
+// JSON has no infinity: an unbounded gap ratio (exact rank) is written as null.
+nlohmann::json finite_or_null(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nullptr;
+}
+}  // namespace
+
+nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
+  nlohmann::json j = model_to_json(r.open_loop);
+  j["continuous"] = model_to_json(r.open_loop_continuous);
+  j["closed_loop"] = model_to_json(r.closed_loop);
+  j["markov"] = vector_to_json(r.markov);
+  j["model_markov"] = vector_to_json(r.model_markov);
+  Eigen::VectorXd singular = r.eigenvalues.cwiseAbs();
+  std::sort(singular.data(), singular.data() + singular.size(), std::greater<>());
+  j["singular_values"] = vector_to_json(singular);
+  j["eigenvalues"] = vector_to_json(r.eigenvalues);
+  j["order"] = r.order;
+  j["q"] = r.q;
+  j["method"] = ident::to_string(r.method);
+  j["output_offset"] = r.output_offset;
+  j["fit"] = {{"closed_loop_output_nrmse", r.fit.closed_loop_output_nrmse},
+              {"markov_nrmse", r.fit.markov_nrmse},
+              {"eigenvalue_gap_ratio", finite_or_null(r.fit.eigenvalue_gap_ratio)},
+              {"max_pole_magnitude", r.fit.max_pole_magnitude},
+              {"estimator", r.fit.estimator}};
+  if (r.removed_mode_hz) {
+    j["removed_mode_hz"] = *r.removed_mode_hz;
+    j["open_loop_full"] = model_to_json(r.open_loop_full);
+  }
+  return j;
+}
+
+}  // namespace vvt::api

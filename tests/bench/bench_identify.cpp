@@ -1,0 +1,105 @@
+// Identification of one 16,382-sample closed-loop experiment (inverse PRBS order 13, 20 ms
+// output, G_nominal_eq25) as a whole and in its parts. Run on one core:
+//   taskset -c 0 ./bench_identify
+#include <benchmark/benchmark.h>
+
+#include "vvt/ident/identify.hpp"
+#include "vvt/ident/markov_estimation.hpp"
+#include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/ident/synthetic_experiment.hpp"
+
+namespace {
+
+using namespace vvt::ident;
+
+const SyntheticExperiment& experiment() {
+  static const SyntheticExperiment ex = [] {
+    vvt::lti::TransferFunction plant{Eigen::Vector3d(0.0003, -0.06, 647.2),
+                                     Eigen::Vector3d(1.0, 7.615, 20.67), 0.0};
+    SyntheticExperimentOptions o;
+    o.noise_std_deg = 0.2;
+    o.seed = 2011;
+    return simulate_prbs_experiment(plant, o);
+  }();
+  return ex;
+}
+
+Eigen::VectorXd excitation() {
+  return experiment().record.r.array() - 14.0;
+}
+
+void BM_IdentifyWhole(benchmark::State& state) {
+  IdentifyOptions o;
+  o.method = state.range(2) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
+  o.markov_count = static_cast<int>(state.range(0));
+  o.order = static_cast<int>(state.range(1));
+  for (auto _ : state) benchmark::DoNotOptimize(identify(experiment().record, o));
+  state.SetLabel(to_string(o.method));
+}
+BENCHMARK(BM_IdentifyWhole)
+    ->ArgsProduct({{60, 120}, {2, 8}, {0, 1}})
+    ->Unit(benchmark::kMillisecond);
+
+LeastSquaresOptions lag_options() {
+  LeastSquaresOptions ls;
+  ls.lags = 299;
+  return ls;
+}
+
+void BM_CorrelationLeastSquares(benchmark::State& state) {
+  const auto& rec = experiment().record;
+  const OutputInstants in = place_on_grid(rec.y_time, rec.y, rec.input_period_s);
+  const Eigen::VectorXd e = excitation();
+  for (auto _ : state) benchmark::DoNotOptimize(least_squares_markov(e, in, lag_options()));
+}
+BENCHMARK(BM_CorrelationLeastSquares)->Unit(benchmark::kMillisecond);
+
+void BM_CorrelationInstrumentalVariable(benchmark::State& state) {
+  const auto& rec = experiment().record;
+  const OutputInstants in = place_on_grid(rec.y_time, rec.y, rec.input_period_s);
+  const Eigen::VectorXd e = excitation();
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(instrumental_variable_markov(rec.u, e, in, lag_options()));
+  }
+}
+BENCHMARK(BM_CorrelationInstrumentalVariable)->Unit(benchmark::kMillisecond);
+
+Eigen::VectorXd markov_estimate() {
+  const auto& rec = experiment().record;
+  const OutputInstants in = place_on_grid(rec.y_time, rec.y, rec.input_period_s);
+  return instrumental_variable_markov(rec.u, excitation(), in, lag_options()).h;
+}
+
+void BM_DataMatrix(benchmark::State& state) {
+  const Eigen::VectorXd h = markov_estimate();
+  const int q = static_cast<int>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(hankel_data_matrix(h, q));
+}
+BENCHMARK(BM_DataMatrix)->Arg(60)->Arg(120)->Unit(benchmark::kMicrosecond);
+
+void BM_Eigendecomposition(benchmark::State& state) {
+  const Eigen::VectorXd h = markov_estimate();
+  const Eigen::MatrixXd d = hankel_data_matrix(h, static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig(d);
+    benchmark::DoNotOptimize(eig.eigenvalues());
+  }
+}
+BENCHMARK(BM_Eigendecomposition)->Arg(60)->Arg(120)->Unit(benchmark::kMicrosecond);
+
+void BM_Realization(benchmark::State& state) {
+  // Whole cover: data matrix + eigendecomposition + [A B] solve + B refinement + stability check.
+  const Eigen::VectorXd h = markov_estimate();
+  CoverOptions o;
+  o.q = static_cast<int>(state.range(0));
+  o.order = static_cast<int>(state.range(1));
+  o.strictly_proper = true;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(q_markov_cover_from_data_matrix(h, hankel_data_matrix(h, o.q), o));
+  }
+}
+BENCHMARK(BM_Realization)->ArgsProduct({{60, 120}, {2, 8}})->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
