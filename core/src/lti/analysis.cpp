@@ -6,7 +6,7 @@
 #include <numbers>
 #include <string>
 
-#include "eigen_balance.hpp"
+#include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::lti {

@@ -8,7 +8,7 @@
 
 #include <unsupported/Eigen/MatrixFunctions>
 
-#include "eigen_balance.hpp"
+#include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::lti {

@@ -4,6 +4,7 @@
 #include <limits>
 #include <string>
 
+#include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::lti {
@@ -25,12 +26,6 @@ void require_same_domain(const StateSpace& x, const StateSpace& y, const char* w
 
 std::string dims(Eigen::Index rows, Eigen::Index cols) {
   return std::to_string(rows) + "x" + std::to_string(cols);
-}
-
-// lu.solve(rhs), also for an rhs without columns (Eigen's triangular solve mishandles that case).
-Eigen::MatrixXd solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu, const Eigen::MatrixXd& rhs) {
-  if (rhs.cols() == 0) return Eigen::MatrixXd(lu.rows(), 0);
-  return lu.solve(rhs);
 }
 
 }  // namespace
@@ -116,7 +111,7 @@ StateSpace feedback(const StateSpace& g, const StateSpace& k, int sign) {
   }
   Eigen::MatrixXd cy_raw(ny, ng + nk);
   cy_raw << g.c, s * g.d * k.c;
-  const Eigen::MatrixXd cy = solve(lu, cy_raw);  // y = cy x + dy r
+  const Eigen::MatrixXd cy = detail::lu_solve(lu, cy_raw);  // y = cy x + dy r
   const Eigen::MatrixXd dy = lu.solve(g.d);
   Eigen::MatrixXd cu(nu, ng + nk);  // u = cu x + du r
   cu << Eigen::MatrixXd::Zero(nu, ng), s * k.c;

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "eigen_balance.hpp"
+#include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
 #include "vvt/linalg/lyapunov.hpp"
 #include "vvt/lti/analysis.hpp"
@@ -102,7 +102,8 @@ ResonanceRemoval remove_resonance(const StateSpace& sys, double target_hz, bool 
   const Eigen::MatrixXd t22 = t.bottomRightCorner(2, 2);
 
   // Decouple with X = [[I, 0], [Z, I]]: X^-1 T X = diag(T11, T22) iff T22 Z - Z T11 + T21 = 0.
-  const Eigen::MatrixXd z = linalg::solve_sylvester(t22, -t11, t21);
+  const Eigen::MatrixXd z =
+      r == 0 ? Eigen::MatrixXd(2, 0) : linalg::solve_sylvester(t22, -t11, t21);
   const Eigen::MatrixXd qb = q.transpose() * b;
   const Eigen::MatrixXd cq = c * q;
   const Eigen::MatrixXd b1 = qb.topRows(r);
@@ -223,7 +224,7 @@ BalancedReduction balanced_truncation(const StateSpace& stable_sys, int order, b
     throw NumericalError(
         "balanced_truncation: the residualised block is singular; use plain truncation");
   }
-  const Eigen::MatrixXd x_a = lu.solve(a21);
+  const Eigen::MatrixXd x_a = detail::lu_solve(lu, a21);
   const Eigen::MatrixXd x_b = lu.solve(b2);
   out.reduced =
       StateSpace{a11 + a12 * x_a, b1 + a12 * x_b, c1 + c2 * x_a, sys.d + c2 * x_b, sys.ts};

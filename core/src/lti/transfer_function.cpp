@@ -3,7 +3,7 @@
 #include <cmath>
 #include <string>
 
-#include "eigen_balance.hpp"
+#include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::lti {

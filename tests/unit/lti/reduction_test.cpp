@@ -128,6 +128,19 @@ TEST(RemoveResonance, MimoSystemWithThreeModes) {
   expect_same_set(poles(r.reduced), {cd(-0.5, w1), cd(-0.5, -w1), cd(-2.0, 0)}, 1e-12);
 }
 
+TEST(RemoveResonance, SecondOrderLeavesItsDcGain) {
+  // Removing the only pair of w^2 / (s^2 + 2 z w s + w^2) leaves the static gain 1 (or 0 without
+  // residualisation).
+  const double w = 2 * std::numbers::pi * 5.0;
+  const StateSpace g = to_state_space({vec({w * w}), vec({1, 2 * 0.1 * w, w * w}), 0.0});
+  const ResonanceRemoval r = remove_resonance(g, 5.0);
+  EXPECT_EQ(r.reduced.order(), 0);
+  EXPECT_NEAR(r.reduced.d(0, 0), 1.0, 1e-13);
+  EXPECT_NEAR(r.removed_frequency_hz, 5.0, 1e-12);
+  EXPECT_NEAR(r.removed_damping, 0.1, 1e-12);
+  EXPECT_EQ(remove_resonance(g, 5.0, false).reduced.d(0, 0), 0.0);
+}
+
 TEST(RemoveResonance, Errors) {
   const StateSpace g = paper_ss("G1500_4");
   expect_throw_with<InvalidArgument>([&] { remove_resonance(g, 40.0, true, 0.5); },

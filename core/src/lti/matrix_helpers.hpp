@@ -1,6 +1,6 @@
 #pragma once
-// Internal helpers of vvt_lti: diagonal balancing before eigenvalue computations and the
-// characteristic polynomial from the real Schur form.
+// Internal helpers of vvt_lti: diagonal balancing before eigenvalue computations, the
+// characteristic polynomial from the real Schur form, and small matrix utilities.
 
 #include <Eigen/Dense>
 
@@ -25,5 +25,13 @@ Eigen::VectorXd characteristic_polynomial(const Eigen::MatrixXd& a);
 
 // Polynomial product (descending coefficients).
 Eigen::VectorXd poly_multiply(const Eigen::VectorXd& p, const Eigen::VectorXd& q);
+
+// lu.solve(rhs), also for an rhs without columns (Eigen's triangular solve dereferences the empty
+// right-hand side, which UBSan reports).
+inline Eigen::MatrixXd lu_solve(const Eigen::PartialPivLU<Eigen::MatrixXd>& lu,
+                                const Eigen::MatrixXd& rhs) {
+  if (rhs.cols() == 0) return Eigen::MatrixXd(lu.rows(), 0);
+  return lu.solve(rhs);
+}
 
 }  // namespace vvt::lti::detail

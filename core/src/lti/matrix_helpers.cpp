@@ -1,4 +1,4 @@
-#include "eigen_balance.hpp"
+#include "matrix_helpers.hpp"
 
 #include <cmath>
 
