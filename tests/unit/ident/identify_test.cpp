@@ -108,6 +108,24 @@ TEST(Identify, OffGridMeasurementsAt900Rpm) {
   EXPECT_LT(err, 0.10);
 }
 
+TEST(Identify, IndirectUsesExactCorrelationOnWholePeriods) {
+  // Three periods of an order-11 inverse PRBS after a 2 s settled lead-in (which gives y_op for
+  // the even rate ratio N = 4): enough steady-state data for the exact deconvolution of §2.2.
+  const lti::StateSpace truth = lti::to_state_space(paper_tf("G_nominal_eq25"));
+  SyntheticExperimentOptions so = paper_loop(4, 9);
+  so.prbs = {11, 12.0, 1, 3};
+  so.lead_in_s = 2.0;
+  const SyntheticExperiment ex = simulate_prbs_experiment(truth, so);
+  IdentifyOptions o;
+  o.method = IdentifyMethod::indirect;
+  o.order = 2;
+  const IdentificationResult r = identify(ex.record, o);
+  EXPECT_EQ(r.fit.estimator, "exact-correlation");
+  const double err = max_relative_error(r.open_loop_continuous, truth);
+  std::printf("[accuracy] indirect, exact correlation (nb 11, 3 periods): %.4f\n", err);
+  EXPECT_LT(err, 0.15);  // the indirect method's periodic-loop bias (about 10 %) stays
+}
+
 TEST(Identify, FourthOrderResonanceAndItsRemoval) {
   const lti::StateSpace truth = lti::to_state_space(paper_tf("G1500_4"));
   const SyntheticExperiment ex = simulate_prbs_experiment(truth, paper_loop(4, 3));
