@@ -201,8 +201,9 @@ TEST(BadRequests, EachGetsItsStatusAndAProblemAndNothingChanges) {
     ASSERT_TRUE(problem.is_object()) << bad.name << ": " << r.body;
     EXPECT_EQ(problem.value("status", 0), bad.status) << bad.name;
     EXPECT_FALSE(problem.value("detail", "").empty()) << bad.name;
-    if (!bad.field.empty())
+    if (!bad.field.empty()) {
       EXPECT_EQ(problem.value("field", ""), bad.field) << bad.name << ": " << r.body;
+    }
     EXPECT_EQ(r.body.find("root:"), std::string::npos) << bad.name;  // no /etc/passwd
   }
 
