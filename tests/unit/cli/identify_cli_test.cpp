@@ -18,7 +18,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -39,12 +39,12 @@ fs::path temp_dir() {
   return dir;
 }
 
-Run vvtctl(const std::string& args) {
+CliRun vvtctl(const std::string& args) {
   const fs::path out = temp_dir() / "stdout.txt", err = temp_dir() / "stderr.txt";
   const std::string cmd =
       std::string(VVTCTL_PATH) + " " + args + " >" + out.string() + " 2>" + err.string();
   const int status = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   r.out = slurp(out);
   r.err = slurp(err);
@@ -78,7 +78,7 @@ std::string experiment_csv(int rows, int every, bool excited = true) {
   return s.str();
 }
 
-void expect_one_line_error(const Run& r, const std::string& needle) {
+void expect_one_line_error(const CliRun& r, const std::string& needle) {
   EXPECT_NE(r.code, 0);
   EXPECT_TRUE(r.out.empty()) << r.out.substr(0, 200);
   ASSERT_FALSE(r.err.empty());
@@ -96,7 +96,7 @@ bool all_finite(const nlohmann::json& j) {
 }
 
 TEST(IdentifyCli, IdentifiesTheBundledExample) {
-  const Run r = vvtctl("identify " + kExample);
+  const CliRun r = vvtctl("identify " + kExample);
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j.at("domain"), "discrete");
@@ -119,7 +119,7 @@ TEST(IdentifyCli, IdentifiesTheBundledExample) {
 }
 
 TEST(IdentifyCli, FlagsSelectMethodOrderAndMarkovCount) {
-  const Run r =
+  const CliRun r =
       vvtctl("identify " + kExample + " --method indirect --order 2 --markov 40 --kp 0.1");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
@@ -129,7 +129,7 @@ TEST(IdentifyCli, FlagsSelectMethodOrderAndMarkovCount) {
 }
 
 TEST(IdentifyCli, UnknownMethodIsAUsageError) {
-  const Run r = vvtctl("identify " + kExample + " --method both");
+  const CliRun r = vvtctl("identify " + kExample + " --method both");
   EXPECT_EQ(r.code, 2);
   expect_one_line_error(r, "--method");
 }
@@ -143,7 +143,7 @@ TEST(IdentifyCli, NonNumericValue) {
   std::string text = experiment_csv(400, 4);
   text.replace(text.find("\n", text.find("t,r,u,y")) + 1, 1, "x");  // first t becomes "x..."
   const fs::path p = write_file("nonnumeric.csv", text);
-  const Run r = vvtctl("identify " + p.string());
+  const CliRun r = vvtctl("identify " + p.string());
   expect_one_line_error(r, "not a number");
   EXPECT_NE(r.err.find("line 4"), std::string::npos) << r.err;
 }
