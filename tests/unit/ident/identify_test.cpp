@@ -123,7 +123,7 @@ TEST(Identify, IndirectUsesExactCorrelationOnWholePeriods) {
   EXPECT_EQ(r.fit.estimator, "exact-correlation");
   const double err = max_relative_error(r.open_loop_continuous, truth);
   std::printf("[accuracy] indirect, exact correlation (nb 11, 3 periods): %.4f\n", err);
-  EXPECT_LT(err, 0.15);  // the indirect method's periodic-loop bias (about 10 %) stays
+  EXPECT_LT(err, 0.10);
 }
 
 TEST(Identify, FourthOrderResonanceAndItsRemoval) {
