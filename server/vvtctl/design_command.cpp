@@ -1,13 +1,73 @@
-// Placeholder until the design verb lands; replaced by its implementation.
-#include <iostream>
+// vvtctl design (--model M.json | --num b0,b1,.. --den a0,a1,.. [--model-ts T])
+//               --variant single|integrator|dual_input|pi
+//               [--wp 1] [--v 0.01] [--r 1[,20]] (--ybar Y | --q Q) [--ts 0.005] [--alpha A]
+//               [--kp 0.2 --ki 0.1]   (variant pi)
+// Prints Controller JSON (design.md §3) on success; a one-line reason on stderr and nothing on
+// stdout otherwise. A continuous model gets a continuous design (Tustin at --ts for the bench); a
+// discrete model (e.g. the output of `vvtctl identify`) gets the direct discrete design.
 
+#include <fstream>
+#include <iostream>
+#include <sstream>
+#include <string>
+
+#include "arguments.hpp"
 #include "commands.hpp"
+#include "vvt/api/controller_json.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/control/occ_design.hpp"
+#include "vvt/lti/transfer_function.hpp"
+#include "vvtctl_model_input.hpp"
 
 namespace vvtctl {
 
-int design_command(Args) {
-  std::cerr << "vvtctl design: not implemented yet\n";
-  return 2;
+int design_command(Args args) {
+  const ParsedArguments parsed(args,
+                               {"model", "num", "den", "model-ts", "variant", "wp", "v", "r",
+                                "ybar", "q", "ts", "alpha", "kp", "ki", "umin", "umax"},
+                               {});
+  if (!parsed.positional().empty())
+    throw UsageError("unexpected argument '" + parsed.positional()[0] + "'");
+  const auto variant = parsed.value("variant");
+  if (!variant) throw UsageError("--variant single|integrator|dual_input|pi is required");
+  const double ts = parsed.number("ts").value_or(0.005);
+  if (!(ts > 0.0)) throw UsageError("--ts must be positive");
+  vvt::control::Limits limits;
+  limits.u_min = parsed.number("umin").value_or(0.0);
+  limits.u_max = parsed.number("umax").value_or(5.0);
+  if (!(limits.u_min < limits.u_max)) throw UsageError("--umin must be below --umax");
+
+  vvt::control::Controller controller;
+  if (*variant == "pi") {
+    for (const char* bad : {"ybar", "q", "r", "alpha"}) {
+      if (parsed.has(bad))
+        throw UsageError(std::string("--") + bad + " does not apply to --variant pi");
+    }
+    const auto kp = parsed.number("kp"), ki = parsed.number("ki");
+    if (!kp || !ki) throw UsageError("--variant pi needs --kp and --ki");
+    controller = vvt::control::pi_controller(*kp, *ki, ts, limits);
+  } else {
+    if (parsed.has("kp") || parsed.has("ki"))
+      throw UsageError("--kp/--ki apply to --variant pi only");
+    vvt::control::OccDesignSpec spec;
+    spec.variant = vvt::control::occ_variant_from_string(*variant);
+    spec.bench_ts = ts;
+    spec.limits = limits;
+    spec.wp = parsed.number("wp").value_or(1.0);
+    spec.v = parsed.number("v").value_or(0.01);
+    if (auto r = parsed.numbers("r"))
+      spec.r = Eigen::Map<const Eigen::VectorXd>(r->data(), static_cast<Eigen::Index>(r->size()));
+    if (parsed.has("ybar") == parsed.has("q"))
+      throw UsageError("give exactly one of --ybar Y or --q Q");
+    if (auto y = parsed.number("ybar")) spec.ybar = *y;
+    if (auto q = parsed.number("q")) spec.q = *q;
+    if (auto a = parsed.number("alpha")) spec.options.alpha = *a;
+    const vvt::lti::StateSpace plant = read_model_input(parsed);
+    controller = vvt::control::design_occ_controller(plant, spec);
+  }
+  const nlohmann::json out = vvt::api::controller_to_json(controller);
+  std::cout << out.dump(2) << "\n";
+  return 0;
 }
 
 }  // namespace vvtctl
