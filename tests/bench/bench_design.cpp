@@ -1,0 +1,90 @@
+// OCC design speed: the paper's example (all three variants, full design incl. Tustin) and random
+// stable 2nd- and 8th-order plants (single variant), one core. Target < 1 ms per design.
+
+#include <random>
+
+#include <benchmark/benchmark.h>
+
+#include "vvt/control/occ_design.hpp"
+#include "vvt/linalg/lyapunov.hpp"
+
+namespace {
+
+using namespace vvt::control;
+
+vvt::lti::StateSpace eq27() {
+  vvt::lti::StateSpace g;
+  g.a.resize(2, 2);
+  g.a << -7.62, -20.68, 1, 0;
+  g.b = Eigen::Vector2d(1, 0);
+  g.c.resize(1, 2);
+  g.c << -0.063, 647.39;
+  g.d = Eigen::MatrixXd::Zero(1, 1);
+  return g;
+}
+
+// Random stable SISO plant of order n (spectral abscissa -0.5) with a fixed seed.
+vvt::lti::StateSpace random_plant(int n, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> dist(0.0, 1.0);
+  vvt::lti::StateSpace g;
+  g.a.resize(n, n);
+  g.b.resize(n, 1);
+  g.c.resize(1, n);
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) g.a(i, j) = dist(gen);
+    g.b(i, 0) = dist(gen);
+    g.c(0, i) = dist(gen);
+  }
+  g.a -= (g.a.eigenvalues().real().maxCoeff() + 0.5) * Eigen::MatrixXd::Identity(n, n);
+  g.d = Eigen::MatrixXd::Zero(1, 1);
+  return g;
+}
+
+OccDesignSpec spec(OccVariant v, double ybar) {
+  OccDesignSpec s;
+  s.variant = v;
+  s.ybar = ybar;
+  return s;
+}
+
+void run(benchmark::State& state, const vvt::lti::StateSpace& g, const OccDesignSpec& s) {
+  std::size_t iterations = 0;
+  for (auto _ : state) {
+    Controller c = design_occ_controller(g, s);
+    iterations = c.design.iterations.size();
+    benchmark::DoNotOptimize(c);
+  }
+  state.counters["occ_iterations"] = static_cast<double>(iterations);
+}
+
+void BM_PaperSingleEq29(benchmark::State& st) {
+  run(st, eq27(), spec(OccVariant::single, 50.0));
+}
+void BM_PaperIntegratorEq30(benchmark::State& st) {
+  run(st, eq27(), spec(OccVariant::integrator, 10.0));
+}
+void BM_PaperDualInputEq31(benchmark::State& st) {
+  OccDesignSpec s = spec(OccVariant::dual_input, 200.0);
+  s.r = Eigen::Vector2d(1.0, 20.0);
+  run(st, eq27(), s);
+}
+
+// Random plants: Ybar = half the open-loop output variance, so the constraint is active.
+void BM_RandomPlant(benchmark::State& st) {
+  const int n = static_cast<int>(st.range(0));
+  const auto g = random_plant(n, 7u + static_cast<unsigned>(n));
+  const double open_loop =
+      (g.c * vvt::linalg::solve_continuous_lyapunov(g.a, g.b * g.b.transpose()).x *
+       g.c.transpose())(0, 0);
+  run(st, g, spec(OccVariant::single, 0.5 * open_loop));
+}
+
+}  // namespace
+
+BENCHMARK(BM_PaperSingleEq29)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperIntegratorEq30)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PaperDualInputEq31)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RandomPlant)->Arg(2)->Arg(8)->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
