@@ -11,8 +11,11 @@ using nlohmann::json;
 const char* const kModelColumns =
     "id, name, kind, source, experiment_id, family_id, rpm, oil_psi, oil_temp_c, body, created_at";
 
-json model_json(Statement& s) {
-  json out = stored_json(s.text(9));
+namespace {
+
+// The row's own members (everything but the stored body).
+json row_members(Statement& s) {
+  json out = json::object();
   out["id"] = s.int64(0);
   out["name"] = s.text(1);
   out["kind"] = s.text(2);
@@ -26,7 +29,35 @@ json model_json(Statement& s) {
   return out;
 }
 
+}  // namespace
+
+json model_json(Statement& s) {
+  json out = stored_json(s.text(9));
+  const json row = row_members(s);
+  for (auto it = row.begin(); it != row.end(); ++it) out[it.key()] = it.value();
+  return out;
+}
+
+std::string select_model_text(Database& db, std::int64_t id) {
+  auto s = db.prepare(std::string("SELECT ") + kModelColumns + " FROM models WHERE id = ?");
+  s->bind(1, id);
+  if (!s->step()) throw not_found("model " + std::to_string(id) + " does not exist");
+  std::string row = row_members(*s).dump();
+  const std::string body = s->text(9);  // a JSON object without the row's member names
+  if (body.size() > 2) {
+    row.back() = ',';
+    row.append(body, 1, std::string::npos);
+  }
+  return row;
+}
+
 std::int64_t insert_model(Database& db, const NewModel& m) {
+  // The row's members are added when the model is read; the body must not carry them.
+  json body = m.body;
+  for (const char* key : {"id", "name", "kind", "source", "experiment_id", "family_id",
+                          "operating_point", "created_at"}) {
+    body.erase(key);
+  }
   db.prepare(
         "INSERT INTO models(name, kind, source, experiment_id, family_id, rpm, oil_psi, "
         "oil_temp_c, body, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
@@ -38,7 +69,7 @@ std::int64_t insert_model(Database& db, const NewModel& m) {
       .bind(6, m.rpm)
       .bind(7, m.oil_psi)
       .bind(8, m.oil_temp_c)
-      .bind(9, m.body.dump())
+      .bind(9, body.dump())
       .bind(10, now_iso8601())
       .run();
   return db.last_insert_rowid();

@@ -26,6 +26,9 @@ std::int64_t insert_model(Database& db, const NewModel& model);
 // The resource JSON: the Model JSON members plus id, name, kind, source, experiment_id,
 // family_id, operating_point, created_at. 404 Problem if absent.
 nlohmann::json select_model(Database& db, std::int64_t id);
+// The same resource JSON as text, spliced from the stored body without parsing it (the hot path of
+// GET /models/{id}: bodies are large). 404 Problem if absent.
+std::string select_model_text(Database& db, std::int64_t id);
 // The stored Model JSON only. 404 Problem if absent.
 nlohmann::json select_model_body(Database& db, std::int64_t id);
 void require_model(Database& db, std::int64_t id, const std::string& field);   // 422 if absent

@@ -86,8 +86,9 @@ void add_model_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/models/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return json_response(200,
-                         app.store.with_db([&](Database& db) { return select_model(db, id); }));
+    Response r;  // 200 application/json
+    r.body = app.store.with_db([&](Database& db) { return select_model_text(db, id); });
+    return r;
   });
 
   router.add("DELETE", "/api/v1/models/{id}", Role::operator_, [&app](RouteContext& ctx) {

@@ -2,11 +2,12 @@
 # vvt-server benchmark (not in CI). Needs a Release build and Debian's wrk (apt-get install -y wrk).
 #   bash tests/bench/server_bench.sh [BUILD_DIR]        (default build/release)
 # Measures on loopback: GET of a model (wrk: requests/s, p99), CSV import of the example experiment
-# (16,382 rows; median of 20 imports), and 50 identify jobs submitted at once while wrk measures the
+# (16,382 rows; median of 20 imports), and 50 identify jobs (VVT_BENCH_JOBS) submitted at once while wrk measures the
 # GET latency meanwhile. Prints the figures; record them in tests/bench/RESULTS.md.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 build=${1:-build/release}
+jobs=${VVT_BENCH_JOBS:-50}  # identify jobs submitted at once
 server_bin=$build/server/vvt-server
 csv=tests/data/example-prbs-1500rpm.csv
 command -v wrk >/dev/null || { echo "wrk missing: apt-get install -y wrk" >&2; exit 2; }
@@ -54,12 +55,12 @@ echo "model $model: $(curl -s -H "$auth" "$base/api/v1/models/$model" | wc -c) b
 echo "== wrk GET /api/v1/models/$model (1 thread, 8 connections, 15 s)"
 wrk -t1 -c8 -d15s --latency -H "$auth" "$base/api/v1/models/$model" | tee "$work/wrk1"
 
-echo "== 50 identify jobs at once, wrk GET meanwhile"
+echo "== $jobs identify jobs at once, wrk GET meanwhile"
 wrk -t1 -c8 -d60s --latency -H "$auth" "$base/api/v1/models/$model" >"$work/wrk2" &
 wrk_pid=$!
 start=$(date +%s.%N)
 first=""
-for i in $(seq 50); do
+for _ in $(seq "$jobs"); do
   id=$(curl -s -H "$auth" -H 'Content-Type: application/json' \
     -d '{"kind":"identify","experiment_id":1,"params":{}}' "$base/api/v1/jobs" | sed -n 's/.*"id":\([0-9]*\).*/\1/p' | head -1)
   [[ -z $first ]] && first=$id
