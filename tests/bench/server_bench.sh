@@ -56,7 +56,7 @@ echo "== wrk GET /api/v1/models/$model (1 thread, 8 connections, 15 s)"
 wrk -t1 -c8 -d15s --latency -H "$auth" "$base/api/v1/models/$model" | tee "$work/wrk1"
 
 echo "== $jobs identify jobs at once, wrk GET meanwhile"
-wrk -t1 -c8 -d60s --latency -H "$auth" "$base/api/v1/models/$model" >"$work/wrk2" &
+wrk -t1 -c8 -d"${VVT_BENCH_WRK_S:-4}s" --latency -H "$auth" "$base/api/v1/models/$model" >"$work/wrk2" &
 wrk_pid=$!
 start=$(date +%s.%N)
 first=""
@@ -78,4 +78,4 @@ failed=$(curl -s -H "$auth" "$base/api/v1/jobs?status=failed&limit=1" | sed -n '
 echo "jobs $first..$last: all finished after $(echo "$end - $start" | bc) s; succeeded (incl. the first) $ok, failed $failed"
 wait $wrk_pid || true
 cat "$work/wrk2"
-echo "(wrk ran 60 s; if the jobs took longer, its figures cover only the first 60 s)"
+echo "(wrk ran ${VVT_BENCH_WRK_S:-4} s from the first submission; compare with the time the jobs took)"
