@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config git ca-certificates
   libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev sqlite3 libssl-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
-  clang-format
+  clang-format curl jq
 )
 if [[ "${VVT_WITH_BROWSER:-0}" == 1 ]]; then packages+=(chromium nodejs npm); fi
 if [[ "${VVT_WITH_OCTAVE:-0}" == 1 ]]; then packages+=(octave octave-control); fi
