@@ -3,6 +3,8 @@
 //   taskset -c 0 ./bench_identify
 #include <benchmark/benchmark.h>
 
+#include <exception>
+
 #include "vvt/ident/identify.hpp"
 #include "vvt/ident/markov_estimation.hpp"
 #include "vvt/ident/qmarkov_cover.hpp"
@@ -33,11 +35,18 @@ void BM_IdentifyWhole(benchmark::State& state) {
   o.method = state.range(2) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
   o.markov_count = static_cast<int>(state.range(0));
   o.order = static_cast<int>(state.range(1));
+  // A case whose data do not support a stable model at this (q, order) is reported, not aborted.
+  try {
+    identify(experiment().record, o);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
   for (auto _ : state) benchmark::DoNotOptimize(identify(experiment().record, o));
   state.SetLabel(to_string(o.method));
 }
 BENCHMARK(BM_IdentifyWhole)
-    ->ArgsProduct({{60, 120}, {2, 8}, {0, 1}})
+    ->ArgsProduct({{60, 90, 120}, {2, 4, 8}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
 LeastSquaresOptions lag_options() {
@@ -94,6 +103,12 @@ void BM_Realization(benchmark::State& state) {
   o.q = static_cast<int>(state.range(0));
   o.order = static_cast<int>(state.range(1));
   o.strictly_proper = true;
+  try {
+    q_markov_cover_from_data_matrix(h, hankel_data_matrix(h, o.q), o);
+  } catch (const std::exception& e) {
+    state.SkipWithError(e.what());
+    return;
+  }
   for (auto _ : state) {
     benchmark::DoNotOptimize(q_markov_cover_from_data_matrix(h, hankel_data_matrix(h, o.q), o));
   }
