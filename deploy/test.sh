@@ -18,7 +18,10 @@ ctest --preset dev -j "$jobs"
 if [[ "${VVT_SKIP_ASAN:-0}" != 1 ]]; then
   echo "== build (asan preset: ASan + UBSan, -Werror)"
   cmake --preset asan >/dev/null
-  cmake --build --preset asan -j "$jobs"
+  # Only the unit-test binaries (and vvtctl, which the CLI tests spawn): the integration tests
+  # already ran above, and the sanitizer build of everything else would double CI time.
+  cmake --build --preset asan -j "$jobs" --target \
+    test_linalg test_lti test_ident test_control test_sim test_api test_cli test_server vvtctl
   echo "== unit tests (asan)"
   ctest --preset asan -j "$jobs" -L unit
 fi
