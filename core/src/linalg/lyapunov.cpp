@@ -94,22 +94,40 @@ std::string format_complex(std::complex<double> z) {
   return os.str();
 }
 
+// Diagonal blocks are at most 2x2 and their Kronecker systems at most 4x4: fixed-capacity
+// matrices keep the substitution free of heap allocations.
+using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 2, 2>;
+using KronMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+using KronVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 4, 1>;
+
 // Solves the (at most 4x4) block system k vec(Y) = vec(rhs), column-major vec.
-MatrixXd solve_small(const MatrixXd& k, const MatrixXd& rhs) {
-  Eigen::FullPivLU<MatrixXd> lu(k);
+Block solve_small(const KronMatrix& k, const Block& rhs) {
+  Eigen::FullPivLU<KronMatrix> lu(k);
   if (!lu.isInvertible()) throw NumericalError("Bartels-Stewart: singular diagonal block system");
-  const Eigen::VectorXd v = lu.solve(rhs.reshaped());
-  return v.reshaped(rhs.rows(), rhs.cols());
+  KronVector b(rhs.size());
+  for (Index j = 0; j < rhs.cols(); ++j) {
+    for (Index i = 0; i < rhs.rows(); ++i) b(j * rhs.rows() + i) = rhs(i, j);
+  }
+  const KronVector v = lu.solve(b);
+  Block y(rhs.rows(), rhs.cols());
+  for (Index j = 0; j < rhs.cols(); ++j) {
+    for (Index i = 0; i < rhs.rows(); ++i) y(i, j) = v(j * rhs.rows() + i);
+  }
+  return y;
 }
 
 // Kronecker product a (x) b for small blocks.
-MatrixXd kron(const MatrixXd& a, const MatrixXd& b) {
-  MatrixXd k(a.rows() * b.rows(), a.cols() * b.cols());
+KronMatrix kron(const Block& a, const Block& b) {
+  KronMatrix k(a.rows() * b.rows(), a.cols() * b.cols());
   for (Index i = 0; i < a.rows(); ++i) {
     for (Index j = 0; j < a.cols(); ++j)
       k.block(i * b.rows(), j * b.cols(), b.rows(), b.cols()) = a(i, j) * b;
   }
   return k;
+}
+
+Block identity_block(Index n) {
+  return Block::Identity(n, n);
 }
 
 // S Y + Y T = F, with S (m x m) and T (n x n) upper quasi-triangular.
@@ -122,15 +140,15 @@ MatrixXd sylvester_triangular(const Schur& sa, const Schur& sb, const MatrixXd& 
     const Index j = sb.start[jb], nj = sb.size[jb];
     MatrixXd col = f.middleCols(j, nj);
     if (j > 0) col.noalias() -= y.leftCols(j) * t.block(0, j, j, nj);  // known columns left of j
-    const MatrixXd tjj = t.block(j, j, nj, nj);
+    const Block tjj = t.block(j, j, nj, nj);
     for (size_t ib = sa.start.size(); ib-- > 0;) {
       const Index i = sa.start[ib], mi = sa.size[ib];
-      MatrixXd rhs = col.middleRows(i, mi);
+      Block rhs = col.middleRows(i, mi);
       const Index below = m - i - mi;
       if (below > 0) rhs.noalias() -= s.block(i, i + mi, mi, below) * y.block(i + mi, j, below, nj);
       // vec(S_ii Y + Y T_jj) = (I (x) S_ii + T_jj' (x) I) vec(Y)
-      const MatrixXd k = kron(MatrixXd::Identity(nj, nj), s.block(i, i, mi, mi)) +
-                         kron(tjj.transpose(), MatrixXd::Identity(mi, mi));
+      const KronMatrix k = kron(identity_block(nj), s.block(i, i, mi, mi)) +
+                           kron(tjj.transpose(), identity_block(mi));
       y.block(i, j, mi, nj) = solve_small(k, rhs);
     }
   }
@@ -148,15 +166,15 @@ MatrixXd lyapunov_triangular(const Schur& sc, const MatrixXd& f) {
     MatrixXd col = f.middleCols(j, nj);
     // (Y S')_{:,j} = sum_{l >= j} Y_l S_jl': move the known columns l > j to the right-hand side.
     if (right > 0) col.noalias() -= y.rightCols(right) * s.block(j, j + nj, nj, right).transpose();
-    const MatrixXd sjj = s.block(j, j, nj, nj);
+    const Block sjj = s.block(j, j, nj, nj);
     for (size_t ib = sc.start.size(); ib-- > 0;) {
       const Index i = sc.start[ib], mi = sc.size[ib];
-      MatrixXd rhs = col.middleRows(i, mi);
+      Block rhs = col.middleRows(i, mi);
       const Index below = n - i - mi;
       if (below > 0) rhs.noalias() -= s.block(i, i + mi, mi, below) * y.block(i + mi, j, below, nj);
       // vec(S_ii Y + Y S_jj') = (I (x) S_ii + S_jj (x) I) vec(Y)
-      const MatrixXd k = kron(MatrixXd::Identity(nj, nj), s.block(i, i, mi, mi)) +
-                         kron(sjj, MatrixXd::Identity(mi, mi));
+      const KronMatrix k =
+          kron(identity_block(nj), s.block(i, i, mi, mi)) + kron(sjj, identity_block(mi));
       y.block(i, j, mi, nj) = solve_small(k, rhs);
     }
   }
@@ -176,17 +194,18 @@ MatrixXd stein_triangular(const Schur& sc, const MatrixXd& f) {
     if (right > 0) {
       col.noalias() -= s * (y.rightCols(right) * s.block(j, j + nj, nj, right).transpose());
     }
-    const MatrixXd sjj = s.block(j, j, nj, nj);
+    const Block sjj = s.block(j, j, nj, nj);
     for (size_t ib = sc.start.size(); ib-- > 0;) {
       const Index i = sc.start[ib], mi = sc.size[ib];
-      MatrixXd rhs = col.middleRows(i, mi);
+      Block rhs = col.middleRows(i, mi);
       const Index below = n - i - mi;
       if (below > 0) {
         rhs.noalias() -=
             (s.block(i, i + mi, mi, below) * y.block(i + mi, j, below, nj)) * sjj.transpose();
       }
       // vec(S_ii Y S_jj' - Y) = (S_jj (x) S_ii - I) vec(Y)
-      const MatrixXd k = kron(sjj, s.block(i, i, mi, mi)) - MatrixXd::Identity(mi * nj, mi * nj);
+      const KronMatrix k =
+          kron(sjj, s.block(i, i, mi, mi)) - KronMatrix::Identity(mi * nj, mi * nj);
       y.block(i, j, mi, nj) = solve_small(k, rhs);
     }
   }

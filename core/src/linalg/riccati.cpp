@@ -363,4 +363,86 @@ RiccatiSolution solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd&
   return out;
 }
 
+namespace {
+
+// Newton-Kleinman / Hewer from a stabilising gain. Returns false (caller falls back to the cold
+// solver) when the gain is unusable or the iteration does not reach rounding level.
+bool newton_from_gain(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
+                      const MatrixXd& initial_gain, bool discrete, RiccatiSolution& out) {
+  const Index n = a.rows();
+  if (initial_gain.rows() != b.cols() || initial_gain.cols() != n || !initial_gain.allFinite())
+    return false;
+  const Eigen::LLT<MatrixXd> r_llt(r);
+  MatrixXd g = b * r_llt.solve(b.transpose());
+  symmetrize(g);
+  MatrixXd gain = initial_gain;
+  MatrixXd closed_loop = a - b * gain;
+  if (!is_stable(closed_loop.eigenvalues(), discrete)) return false;
+  constexpr int kMaxSteps = 50;
+  double best_residual = std::numeric_limits<double>::infinity(), previous = best_residual;
+  double omega_inverse = 0.0;
+  MatrixXd best_x;
+  Evaluation best;
+  int steps = 0;
+  try {
+    for (; steps < kMaxSteps; ++steps) {
+      const MatrixXd rhs = q + gain.transpose() * r * gain;
+      const LyapunovSolution ly = discrete
+                                      ? solve_discrete_lyapunov(closed_loop.transpose(), rhs)
+                                      : solve_continuous_lyapunov(closed_loop.transpose(), rhs);
+      const Evaluation ev =
+          discrete ? evaluate_dare(a, b, q, r, ly.x) : evaluate_care(a, b, q, r_llt, g, ly.x);
+      if (!std::isfinite(ev.residual)) return false;
+      if (ev.residual < best_residual) {
+        best_residual = ev.residual;
+        best_x = ly.x;
+        best = ev;
+        omega_inverse = ly.condition_estimate;
+      }
+      // Quadratic convergence: stop at rounding level or when the residual stops falling there.
+      if (ev.residual <= 10 * kEps || (ev.residual < 1e-10 && ev.residual >= previous)) break;
+      previous = ev.residual;
+      gain = ev.gain;
+      closed_loop = ev.closed_loop;
+    }
+  } catch (const NumericalError&) {
+    return false;  // singular closed-loop Lyapunov equation: the iterate was not stabilising
+  }
+  if (!(best_residual <= 1e-12)) return false;
+  out.closed_loop_eigenvalues = best.closed_loop.eigenvalues();
+  if (!is_stable(out.closed_loop_eigenvalues, discrete)) return false;
+  out.x = best_x;
+  out.gain = best.gain;
+  out.residual = best_residual;
+  out.condition_estimate = relative_condition(omega_inverse, q, a, g, best_x);
+  out.iterations = 0;
+  out.newton_steps = steps + 1;
+  out.warm_started = true;
+  return true;
+}
+
+}  // namespace
+
+RiccatiSolution solve_care_warm(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
+                                const MatrixXd& r_in, const MatrixXd& initial_gain) {
+  check_shapes(a, b, q_in, r_in, "CARE");
+  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
+  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
+  check_hypotheses(a, b, q, false, "CARE");
+  RiccatiSolution out;
+  if (initial_gain.size() > 0 && newton_from_gain(a, b, q, r, initial_gain, false, out)) return out;
+  return solve_care(a, b, q_in, r_in);
+}
+
+RiccatiSolution solve_dare_warm(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
+                                const MatrixXd& r_in, const MatrixXd& initial_gain) {
+  check_shapes(a, b, q_in, r_in, "DARE");
+  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
+  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
+  check_hypotheses(a, b, q, true, "DARE");
+  RiccatiSolution out;
+  if (initial_gain.size() > 0 && newton_from_gain(a, b, q, r, initial_gain, true, out)) return out;
+  return solve_dare(a, b, q_in, r_in);
+}
+
 }  // namespace vvt::linalg

@@ -54,8 +54,9 @@ struct RiccatiSolution {
   // (||Q|| + 2||A|| ||X|| + ||G|| ||X||^2) ||Omega^-1|| / ||X||, Omega the closed-loop Lyapunov /
   // Stein operator (||Omega^-1|| estimated from below). Large means ill-conditioned.
   double condition_estimate = 0.0;
-  int iterations = 0;    // sign-function or doubling iterations
-  int newton_steps = 0;  // accepted refinement steps
+  int iterations = 0;         // sign-function or doubling iterations
+  int newton_steps = 0;       // accepted refinement steps
+  bool warm_started = false;  // true: Newton from the given gain; false: cold sign/doubling solve
 };
 
 RiccatiSolution solve_care(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
@@ -63,5 +64,19 @@ RiccatiSolution solve_care(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
 
 RiccatiSolution solve_dare(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
                            const Eigen::MatrixXd& q, const Eigen::MatrixXd& r);
+
+// Warm start for a sequence of nearby problems (e.g. the OCC weight iteration): Newton-Kleinman
+// (CARE) / Hewer (DARE) iteration from the gain `initial_gain` of a neighbouring problem, a few
+// closed-loop Lyapunov / Stein solves instead of a sign / doubling iteration. The hypotheses are
+// checked as in the cold solvers. Falls back to solve_care / solve_dare (warm_started == false)
+// when the initial gain is empty, of the wrong shape, not stabilising, or the iteration does not
+// reach the cold solver's accuracy. The returned residual is that of the returned X.
+RiccatiSolution solve_care_warm(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                const Eigen::MatrixXd& q, const Eigen::MatrixXd& r,
+                                const Eigen::MatrixXd& initial_gain);
+
+RiccatiSolution solve_dare_warm(const Eigen::MatrixXd& a, const Eigen::MatrixXd& b,
+                                const Eigen::MatrixXd& q, const Eigen::MatrixXd& r,
+                                const Eigen::MatrixXd& initial_gain);
 
 }  // namespace vvt::linalg
