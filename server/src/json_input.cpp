@@ -23,6 +23,9 @@ json parse_json_object_body(const Request& request) {
       (void)again;
     } catch (const json::parse_error& e) {
       throw bad_request("malformed JSON: " + std::string(e.what()), "body");
+    } catch (const json::out_of_range& e) {
+      // Valid syntax but a number no double holds (1e999): bad input, never infinity.
+      throw bad_request("number out of range: " + std::string(e.what()), "body");
     }
     throw bad_request("malformed JSON", "body");
   }
