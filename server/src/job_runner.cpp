@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "clock.hpp"
+#include "thread_priority.hpp"
 
 namespace vvt::server {
 
@@ -68,6 +69,8 @@ int JobRunner::queued() const {
 }
 
 void JobRunner::worker_loop() {
+  // Numerics must not delay the HTTP threads (see thread_priority.cpp for the choice).
+  worker_nice_ = lower_current_thread_priority();
   while (true) {
     std::int64_t id = 0;
     {

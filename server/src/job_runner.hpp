@@ -55,6 +55,8 @@ class JobRunner {
   void enqueue(std::int64_t job_id);
   int queued() const;
   int running() const { return running_.load(); }
+  // The nice value the workers run at (after lowering their priority at start; for tests).
+  int worker_nice() const { return worker_nice_.load(); }
 
  private:
   void worker_loop();
@@ -70,6 +72,7 @@ class JobRunner {
   std::deque<std::int64_t> queue_;
   bool stopping_ = false;
   std::atomic<int> running_{0};
+  std::atomic<int> worker_nice_{0};
   std::vector<std::thread> workers_;
 };
 
