@@ -1,5 +1,6 @@
 #include "vvt/control/lqg.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -77,45 +78,62 @@ lti::StateSpace LqgDesign::error_form_controller() const {
   return lti::StateSpace{ac, f, -g, MatrixXd::Zero(g.rows(), f.cols()), ts};
 }
 
-LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& w) {
-  validate(plant);
-  const Eigen::Index n = plant.a.rows(), nu = plant.b.cols(), ny = plant.cy.rows(),
-                     nz = plant.m.rows(), nw = plant.dp.cols();
-  require(w.q, ny, ny, "Q");
-  require(w.r, nu, nu, "R");
-  require(w.wp, nw, nw, "Wp");
-  require(w.v, nz, nz, "V");
-  const bool discrete = plant.ts > 0.0;
-  const MatrixXd& a = plant.a;
-  const MatrixXd& b = plant.b;
-  const MatrixXd& mm = plant.m;
-  const MatrixXd du = plant.du.size() > 0 ? plant.du : MatrixXd::Zero(nz, nu);
-  const MatrixXd state_weight = plant.cy.transpose() * w.q * plant.cy;
-  const MatrixXd process = plant.dp * w.wp * plant.dp.transpose();
+namespace {
 
-  LqgDesign d;
-  d.ts = plant.ts;
-  linalg::RiccatiSolution control, filter;
+void require_weights(const LqgPlant& plant, const LqgWeights& w) {
+  require(w.q, plant.cy.rows(), plant.cy.rows(), "Q");
+  require(w.r, plant.b.cols(), plant.b.cols(), "R");
+  require(w.wp, plant.dp.cols(), plant.dp.cols(), "Wp");
+  require(w.v, plant.m.rows(), plant.m.rows(), "V");
+}
+
+linalg::RiccatiSolution solve_control(const LqgPlant& plant, const LqgWeights& w,
+                                      const MatrixXd& warm_gain) {
+  const MatrixXd state_weight = plant.cy.transpose() * w.q * plant.cy;
   try {
-    control = discrete ? linalg::solve_dare(a, b, state_weight, w.r)
-                       : linalg::solve_care(a, b, state_weight, w.r);
+    return plant.ts > 0.0 ? linalg::solve_dare_warm(plant.a, plant.b, state_weight, w.r, warm_gain)
+                          : linalg::solve_care_warm(plant.a, plant.b, state_weight, w.r, warm_gain);
   } catch (const linalg::RiccatiError& e) {
     rethrow_design(e, false);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string("LQG control weights: ") + e.what());
   }
+}
+
+LqgFilter solve_filter(const LqgPlant& plant, const LqgWeights& w) {
+  const MatrixXd process = plant.dp * w.wp * plant.dp.transpose();
+  linalg::RiccatiSolution filter;
   try {
-    filter = discrete ? linalg::solve_dare(a.transpose(), mm.transpose(), process, w.v)
-                      : linalg::solve_care(a.transpose(), mm.transpose(), process, w.v);
+    filter = plant.ts > 0.0
+                 ? linalg::solve_dare(plant.a.transpose(), plant.m.transpose(), process, w.v)
+                 : linalg::solve_care(plant.a.transpose(), plant.m.transpose(), process, w.v);
   } catch (const linalg::RiccatiError& e) {
     rethrow_design(e, true);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string("LQG noise intensities: ") + e.what());
   }
+  LqgFilter out;
+  out.p = filter.x;
+  out.f = filter.gain.transpose();  // continuous: P M' V^-1; discrete: A P M' (V + M P M')^-1
+  out.residual = filter.residual;
+  out.poles = filter.closed_loop_eigenvalues;  // eig(A' - M' F') = eig(A - F M)
+  return out;
+}
+
+LqgDesign assemble(const LqgPlant& plant, const LqgWeights& w, const LqgFilter& filter,
+                   const linalg::RiccatiSolution& control) {
+  const Eigen::Index n = plant.a.rows(), nu = plant.b.cols(), nz = plant.m.rows();
+  const bool discrete = plant.ts > 0.0;
+  const MatrixXd& a = plant.a;
+  const MatrixXd& b = plant.b;
+  const MatrixXd& mm = plant.m;
+  const MatrixXd du = plant.du.size() > 0 ? plant.du : MatrixXd::Zero(nz, nu);
+  LqgDesign d;
+  d.ts = plant.ts;
   d.k = control.x;
-  d.p = filter.x;
-  d.g = -control.gain;            // u = G x^
-  d.f = filter.gain.transpose();  // continuous: P M' V^-1; discrete: A P M' (V + M P M')^-1
+  d.p = filter.p;
+  d.g = -control.gain;  // u = G x^
+  d.f = filter.f;
   d.control_residual = control.residual;
   d.filter_residual = filter.residual;
   d.ac = a + b * d.g - d.f * mm - d.f * du * d.g;
@@ -123,21 +141,61 @@ LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& w) {
   // Closed loop on [x; xc]: the feedthrough terms cancel (observer subtracts Du u).
   d.closed_loop_a.resize(2 * n, 2 * n);
   d.closed_loop_a << a, b * d.g, d.f * mm, d.ac + d.f * du * d.g;
+  const MatrixXd fvf = d.f * w.v * d.f.transpose();
+  // §5.3 shortcut: covariance of the estimate from the n x n equation of A + B G.
+  const MatrixXd a_cl = a + b * d.g;
+  const MatrixXd estimate_noise =
+      discrete ? MatrixXd(d.f * (w.v + mm * d.p * mm.transpose()) * d.f.transpose()) : fvf;
+  const linalg::LyapunovSolution est =
+      discrete ? linalg::solve_discrete_lyapunov(a_cl, estimate_noise)
+               : linalg::solve_continuous_lyapunov(a_cl, estimate_noise);
+  MatrixXd& x = d.closed_loop_covariance;
+  x.resize(2 * n, 2 * n);
+  x << est.x + d.p, est.x, est.x, est.x;
+  // Honest residual: of the full closed-loop equation for the assembled X~.
   MatrixXd noise = MatrixXd::Zero(2 * n, 2 * n);
-  noise.topLeftCorner(n, n) = process;
-  noise.bottomRightCorner(n, n) = d.f * w.v * d.f.transpose();
-  const linalg::LyapunovSolution cov =
-      discrete ? linalg::solve_discrete_lyapunov(d.closed_loop_a, noise)
-               : linalg::solve_continuous_lyapunov(d.closed_loop_a, noise);
-  d.closed_loop_covariance = cov.x;
-  d.covariance_residual = cov.residual;
-  d.y = plant.cy * cov.x.topLeftCorner(n, n) * plant.cy.transpose();
-  d.u = d.g * cov.x.bottomRightCorner(n, n) * d.g.transpose();
+  noise.topLeftCorner(n, n) = plant.dp * w.wp * plant.dp.transpose();
+  noise.bottomRightCorner(n, n) = fvf;
+  const MatrixXd ax = d.closed_loop_a * x;
+  const MatrixXd equation = discrete ? MatrixXd(ax * d.closed_loop_a.transpose() - x + noise)
+                                     : MatrixXd(ax + ax.transpose() + noise);
+  d.covariance_residual = equation.norm() / std::max(1.0, noise.norm());
+  d.y = plant.cy * x.topLeftCorner(n, n) * plant.cy.transpose();
+  d.u = d.g * est.x * d.g.transpose();
   d.cost = (w.r * d.u).trace();
-  d.closed_loop_poles = d.closed_loop_a.eigenvalues();
+  d.closed_loop_poles.resize(2 * n);
+  d.closed_loop_poles << control.closed_loop_eigenvalues, filter.poles;
   if (!d.y.allFinite() || !d.u.allFinite())
     throw NumericalError("LQG: closed-loop covariance is not finite");
   return d;
+}
+
+}  // namespace
+
+LqgFilter design_lqg_filter(const LqgPlant& plant, const LqgWeights& w) {
+  validate(plant);
+  require_weights(plant, w);
+  return solve_filter(plant, w);
+}
+
+LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& w) {
+  validate(plant);
+  require_weights(plant, w);
+  // Control first, so that its failure reason is the one reported when both fail.
+  const linalg::RiccatiSolution control = solve_control(plant, w, MatrixXd());
+  const LqgFilter filter = solve_filter(plant, w);
+  return assemble(plant, w, filter, control);
+}
+
+LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& w, const LqgFilter& filter,
+                     const MatrixXd& warm_gain) {
+  validate(plant);
+  require_weights(plant, w);
+  const Eigen::Index n = plant.a.rows();
+  if (filter.p.rows() != n || filter.p.cols() != n || filter.f.rows() != n ||
+      filter.f.cols() != plant.m.rows() || filter.poles.size() != n)
+    throw InvalidArgument("LQG: the given filter does not match the plant");
+  return assemble(plant, w, filter, solve_control(plant, w, warm_gain));
 }
 
 }  // namespace vvt::control

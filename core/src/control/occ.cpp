@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -44,14 +46,30 @@ void check_inputs(const LqgPlant& plant, const VectorXd& ybar, const OccOptions&
   }
 }
 
+// One LQG design per weight vector. The filter does not depend on q: it is solved once; the control
+// Riccati equation is warm-started from the previous successful design's gain (falling back to the
+// cold solver inside linalg when that gain does not work).
 struct Evaluator {
   const LqgPlant& plant;
   LqgWeights weights;
   std::vector<OccIteration>* log;
+  std::optional<LqgFilter> filter;
+  MatrixXd last_gain;
 
   LqgDesign operator()(const VectorXd& q) {
     weights.q = q.asDiagonal();
-    LqgDesign d = design_lqg(plant, weights);
+    if (!filter) {
+      try {
+        filter = design_lqg_filter(plant, weights);
+      } catch (const std::exception&) {
+        // Report failures exactly as a full design does (control reason first).
+        LqgDesign d = design_lqg(plant, weights);
+        log->push_back({q, d.y, d.u});
+        return d;
+      }
+    }
+    LqgDesign d = design_lqg(plant, weights, *filter, last_gain);
+    last_gain = -d.g;
     log->push_back({q, d.y, d.u});
     return d;
   }
@@ -100,7 +118,7 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
   const Eigen::Index ny = ybar.size();
   OccResult out;
   out.method = "iteration";
-  Evaluator eval{plant, weights, &out.iterations};
+  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd()};
   VectorXd q = o.q0.size() > 0 ? o.q0 : VectorXd(ybar.cwiseInverse());
   out.active.assign(static_cast<size_t>(ny), true);
   LqgDesign d;
@@ -159,7 +177,7 @@ OccResult design_occ_bracketing(const LqgPlant& plant, const LqgWeights& weights
   OccResult out;
   out.method = "bracketing";
   out.active = {true};
-  Evaluator eval{plant, weights, &out.iterations};
+  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd()};
   auto f_of = [&](double log_q, LqgDesign& d) {
     d = eval(VectorXd::Constant(1, std::exp(log_q)));
     return std::log(d.y(0, 0) / ybar);

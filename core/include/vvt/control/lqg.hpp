@@ -7,8 +7,11 @@
 //   continuous: CARE for K (weight Cy' Q Cy, R), G = -R^-1 B'K; filter CARE for P, F = P M' V^-1
 //   discrete (one-step predictor): DAREs, G = -(R + B'KB)^-1 B'KA, F = A P M' (V + M P M')^-1
 //   Ac = A + B G - F M - F Du G (the observer uses z - Du u).
-// Closed-loop covariance X~ of [x; xc] from the Lyapunov / Stein equation of the closed loop;
-// Y = Cy X11 Cy', U = G X22 G'. (Y ignores Du: the performance output is Cy x.)
+// Closed-loop covariance X~ of [x; xc] by the §5.3 shortcut (estimate and error are uncorrelated
+// for the optimal filter / one-step predictor): X^ from the n x n Lyapunov / Stein equation of
+// A + B G, X~ = [[X^ + P, X^], [X^, X^]]; its residual is that of the full 2n x 2n equation.
+// Y = Cy X11 Cy', U = G X22 G'. (Y ignores Du: the performance output is Cy x.) Closed-loop poles
+// by separation: eig(A + B G) and eig(A - F M).
 // The error-form controller (e = r - z -> u) is (Ac, F, -G, 0).
 
 #include <Eigen/Dense>
@@ -52,6 +55,21 @@ struct LqgDesign {
 // "(A, B) not stabilisable", "(A, M) not detectable", ...) when a Riccati equation has no
 // stabilising solution.
 LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& weights);
+
+// The filter half of the design; it does not depend on Q, so a sequence of designs on the same
+// plant and noise (the OCC iteration) solves it once.
+struct LqgFilter {
+  Eigen::MatrixXd p, f;    // filter Riccati solution and gain
+  Eigen::VectorXcd poles;  // eig(A - F M)
+  double residual = 0.0;
+};
+LqgFilter design_lqg_filter(const LqgPlant& plant, const LqgWeights& weights);
+
+// design_lqg with the filter given and the control Riccati equation warm-started from the gain
+// `warm_gain` (= -G of a neighbouring design; empty: cold solve). Same result as design_lqg to
+// rounding; the control residual reported is that of the returned solution.
+LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& weights, const LqgFilter& filter,
+                     const Eigen::MatrixXd& warm_gain);
 
 void validate(const LqgPlant& plant);
 
