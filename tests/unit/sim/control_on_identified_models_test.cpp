@@ -2,6 +2,8 @@
 // experiment on the Eq. 25 plant are stable in closed loop with the true plant, continuous and
 // sampled at 5 ms. (Lives in test_sim because that binary links both ident and control.)
 
+#include <iostream>
+
 #include <gtest/gtest.h>
 
 #include "reference_data.hpp"
