@@ -52,7 +52,11 @@ std::string query_string(const ParsedArguments& args,
   std::string out;
   for (const auto& [option, parameter] : mapping) {
     if (auto v = args.value(option)) {
-      out += (out.empty() ? "?" : "&") + std::string(parameter) + "=" + vvt::client::url_encode(*v);
+      // Appended piece by piece: "?" + std::string(...) trips GCC 12's -Wrestrict at -O3.
+      out += out.empty() ? '?' : '&';
+      out += parameter;
+      out += '=';
+      out += vvt::client::url_encode(*v);
     }
   }
   return out;

@@ -21,7 +21,10 @@ int common_action(vvt::client::HttpClient& client, const ParsedArguments& args,
   if (action == "list") {
     std::string q = query_string(args, {{"limit", "limit"}, {"offset", "offset"}});
     std::string f = query_string(args, filters);
-    if (!f.empty()) q += (q.empty() ? "?" : "&") + f.substr(1);
+    if (!f.empty()) {  // piecewise: "?" + std::string trips GCC 12's -Wrestrict at -O3
+      q += q.empty() ? '?' : '&';
+      q.append(f, 1);
+    }
     return print_response(client.get(collection + q));
   }
   if (action == "get") return print_response(client.get(collection + "/" + id_of(args, usage)));
