@@ -20,6 +20,9 @@ if(VVT_WERROR)
 endif()
 if(VVT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 reports false maybe-uninitialized warnings inside Boost.Beast's parser (boost::optional)
+  # once ASan instrumentation changes inlining; -Werror would turn them into build failures.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
