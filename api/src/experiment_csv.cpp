@@ -51,7 +51,8 @@ void set_metadata(ExperimentMetadata& meta, const std::string& key, const std::s
   auto number = [&] { return parse_finite(value, line, "# " + key); };
   if (key == "input_period_s") {
     meta.input_period_s = number();
-    if (*meta.input_period_s <= 0) throw CsvError(where(line, "# input_period_s") + ": must be > 0");
+    if (*meta.input_period_s <= 0)
+      throw CsvError(where(line, "# input_period_s") + ": must be > 0");
   } else if (key == "kp") {
     meta.kp = number();
   } else if (key == "rpm") {
@@ -98,12 +99,16 @@ ExperimentCsv read_experiment_csv(std::istream& in) {
                     : name == "y"   ? &col_y
                     : name == "y_t" ? &col_yt
                                     : nullptr;
-        if (!slot) throw CsvError("line " + std::to_string(line_no) + ": unknown column '" + name + "'");
-        if (*slot >= 0) throw CsvError("line " + std::to_string(line_no) + ": column '" + name + "' twice");
+        if (!slot)
+          throw CsvError("line " + std::to_string(line_no) + ": unknown column '" + name + "'");
+        if (*slot >= 0)
+          throw CsvError("line " + std::to_string(line_no) + ": column '" + name + "' twice");
         *slot = static_cast<int>(i);
       }
       for (auto [col, name] : {std::pair{col_t, "t"}, {col_r, "r"}, {col_u, "u"}, {col_y, "y"}}) {
-        if (col < 0) throw CsvError("line " + std::to_string(line_no) + ": header lacks column '" + name + "'");
+        if (col < 0)
+          throw CsvError("line " + std::to_string(line_no) + ": header lacks column '" + name +
+                         "'");
       }
       columns = fields.size();
       continue;
@@ -113,7 +118,8 @@ ExperimentCsv read_experiment_csv(std::istream& in) {
                      " fields, got " + std::to_string(fields.size()));
     }
     const double tk = parse_finite(fields[col_t], line_no, "t");
-    if (!t.empty() && !(tk > t.back())) throw CsvError(where(line_no, "t") + ": time must increase");
+    if (!t.empty() && !(tk > t.back()))
+      throw CsvError(where(line_no, "t") + ": time must increase");
     t.push_back(tk);
     r.push_back(parse_finite(fields[col_r], line_no, "r"));
     u.push_back(parse_finite(fields[col_u], line_no, "u"));
@@ -121,7 +127,8 @@ ExperimentCsv read_experiment_csv(std::istream& in) {
       double when = tk;
       if (col_yt >= 0 && !fields[col_yt].empty()) {
         when = parse_finite(fields[col_yt], line_no, "y_t");
-        if (when < tk - 1e-9) throw CsvError(where(line_no, "y_t") + ": measurement time before its row");
+        if (when < tk - 1e-9)
+          throw CsvError(where(line_no, "y_t") + ": measurement time before its row");
       }
       if (!y_time.empty() && !(when > y_time.back())) {
         throw CsvError(where(line_no, "y_t") + ": measurement times must increase");
@@ -135,12 +142,14 @@ ExperimentCsv read_experiment_csv(std::istream& in) {
   if (columns == 0) throw CsvError("no header row (expected t,r,u,y)");
   if (t.size() < 2) throw CsvError("too few rows: " + std::to_string(t.size()));
 
-  double period = out.metadata.input_period_s.value_or((t.back() - t.front()) / static_cast<double>(t.size() - 1));
+  double period = out.metadata.input_period_s.value_or((t.back() - t.front()) /
+                                                       static_cast<double>(t.size() - 1));
   for (size_t k = 0; k < t.size(); ++k) {
     const double expected = t.front() + static_cast<double>(k) * period;
     if (std::abs(t[k] - expected) > 1e-3 * period + 1e-9) {
       throw CsvError("row " + std::to_string(k + 1) + " (t = " + std::to_string(t[k]) +
-                     "): rows must be one control tick apart (period " + std::to_string(period) + " s)");
+                     "): rows must be one control tick apart (period " + std::to_string(period) +
+                     " s)");
     }
   }
   out.t = Eigen::Map<const Eigen::VectorXd>(t.data(), static_cast<Eigen::Index>(t.size()));
@@ -149,7 +158,8 @@ ExperimentCsv read_experiment_csv(std::istream& in) {
   rec.r = Eigen::Map<const Eigen::VectorXd>(r.data(), static_cast<Eigen::Index>(r.size()));
   rec.u = Eigen::Map<const Eigen::VectorXd>(u.data(), static_cast<Eigen::Index>(u.size()));
   rec.y = Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
-  rec.y_time = Eigen::Map<const Eigen::VectorXd>(y_time.data(), static_cast<Eigen::Index>(y_time.size()));
+  rec.y_time =
+      Eigen::Map<const Eigen::VectorXd>(y_time.data(), static_cast<Eigen::Index>(y_time.size()));
   rec.y_time.array() -= t.front();
   try {
     ident::validate(rec);

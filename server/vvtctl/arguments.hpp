@@ -25,7 +25,9 @@ class ParsedArguments {
   ParsedArguments(Args args, const std::set<std::string>& value_options,
                   const std::set<std::string>& flag_options);
 
-  bool has(const std::string& name) const { return values_.count(name) > 0 || flags_.count(name) > 0; }
+  bool has(const std::string& name) const {
+    return values_.count(name) > 0 || flags_.count(name) > 0;
+  }
   std::optional<std::string> value(const std::string& name) const;
   // Parses a finite double; UsageError naming the option otherwise.
   std::optional<double> number(const std::string& name) const;

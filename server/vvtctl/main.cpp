@@ -17,9 +17,11 @@ struct Verb {
 };
 
 constexpr Verb kVerbs[] = {
-    {"identify", vvtctl::identify_command, "identify FILE.csv: closed-loop multirate q-Markov Cover"},
+    {"identify", vvtctl::identify_command,
+     "identify FILE.csv: closed-loop multirate q-Markov Cover"},
     {"design", vvtctl::design_command, "design --model M.json --variant V: OCC / PI controller"},
-    {"analyze", vvtctl::analyze_command, "analyze --model M.json --controller C.json: loop analysis"},
+    {"analyze", vvtctl::analyze_command,
+     "analyze --model M.json --controller C.json: loop analysis"},
     {"simulate", vvtctl::simulate_command, "simulate --plan P: run the simulated phaser bench"},
     {"health", vvtctl::health_command, "health: server status (online: --server URL --token T)"},
     {"benches", vvtctl::benches_command, "benches list|get|create|delete"},

@@ -1,5 +1,6 @@
 #pragma once
-// Access to ../shared/reference/paper-numbers.json and the paper's models, for tests and benchmarks.
+// Access to ../shared/reference/paper-numbers.json and the paper's models, for tests and
+// benchmarks.
 
 #include <fstream>
 #include <stdexcept>

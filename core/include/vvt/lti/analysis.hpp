@@ -13,12 +13,13 @@ namespace vvt::lti {
 Eigen::VectorXcd poles(const StateSpace& sys);
 
 // Invariant (transmission) zeros of a square system, finite zeros only. MIMO: generalized
-// eigenvalues of the Rosenbrock pencil [[A, B], [C, D]] - z [[I, 0], [0, 0]]. SISO: eig(A - B C / D)
-// if D != 0, else orthogonal deflation of the relative degree (no infinite eigenvalues computed).
+// eigenvalues of the Rosenbrock pencil [[A, B], [C, D]] - z [[I, 0], [0, 0]]. SISO: eig(A - B C /
+// D) if D != 0, else orthogonal deflation of the relative degree (no infinite eigenvalues
+// computed).
 Eigen::VectorXcd zeros(const StateSpace& sys);
 
-// Continuous: -C A^-1 B + D; discrete: C (I - A)^-1 B + D. Throws NumericalError if the system has a
-// pole at s = 0 / z = 1 (integrator), saying so.
+// Continuous: -C A^-1 B + D; discrete: C (I - A)^-1 B + D. Throws NumericalError if the system has
+// a pole at s = 0 / z = 1 (integrator), saying so.
 Eigen::MatrixXd dc_gain(const StateSpace& sys);
 
 // Asymptotic stability: Re(p) < 0 (continuous) or |p| < 1 (discrete) for every pole.

@@ -8,8 +8,8 @@ namespace vvt::lti {
 enum class Discretization { zoh, tustin };
 
 // c2d. For tustin, prewarp_rad_s > 0 matches the response at that frequency.
-StateSpace c2d(const StateSpace& continuous_sys, double ts, Discretization method = Discretization::zoh,
-               double prewarp_rad_s = 0.0);
+StateSpace c2d(const StateSpace& continuous_sys, double ts,
+               Discretization method = Discretization::zoh, double prewarp_rad_s = 0.0);
 
 // d2c. ZOH uses the principal matrix logarithm of [[A, B], [0, I]] and throws NumericalError if A
 // has an eigenvalue on the closed negative real axis (no real ZOH equivalent: suggests Tustin or

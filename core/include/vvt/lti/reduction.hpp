@@ -8,9 +8,9 @@
 namespace vvt::lti {
 
 // Removes the oscillatory pole pair whose natural frequency (Hz) is closest to target_hz, by modal
-// decomposition (real Schur form + Sylvester decoupling) and truncation. keep_dc_gain residualises the
-// removed mode so the DC gain is unchanged. Throws InvalidArgument if no complex pair lies within
-// `tolerance_rel` (relative) of the target.
+// decomposition (real Schur form + Sylvester decoupling) and truncation. keep_dc_gain residualises
+// the removed mode so the DC gain is unchanged. Throws InvalidArgument if no complex pair lies
+// within `tolerance_rel` (relative) of the target.
 struct ResonanceRemoval {
   StateSpace reduced;
   double removed_frequency_hz = 0.0;
@@ -26,6 +26,7 @@ struct BalancedReduction {
   Eigen::VectorXd hankel_singular_values;
   double error_bound = 0.0;  // 2 * sum of discarded HSVs (H-infinity norm bound)
 };
-BalancedReduction balanced_truncation(const StateSpace& stable_sys, int order, bool match_dc = false);
+BalancedReduction balanced_truncation(const StateSpace& stable_sys, int order,
+                                      bool match_dc = false);
 
 }  // namespace vvt::lti
