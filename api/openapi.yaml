@@ -578,7 +578,8 @@ components:
         drift. Result {"model_id"}; the model body is the identification JSON.
         design: model_id, optional name; params as vvtctl design: variant (single|integrator|
         dual_input|pi; occ, occ_integrator, occ_dual_input also accepted), wp, v, r (1 or 2
-        entries), ybar or q, bench_ts, alpha, max_iterations, limits {u_min, u_max}, kp and ki
+        entries), ybar or q, bench_ts, alpha, update
+        (secant, the default, or fixed: the paper's q <- q (Y/Ybar)^alpha), max_iterations, limits {u_min, u_max}, kp and ki
         (pi), domain (discrete: the stored model as is, the default; continuous: its continuous
         form). Result {"controller_id"}.
         analyze: model_id, controller_id; params as vvtctl analyze: step, duration, band, sampled,

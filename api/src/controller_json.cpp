@@ -21,6 +21,7 @@ json design_to_json(const control::DesignInfo& d) {
   j["method"] = d.method;
   j["verdict"] = d.verdict;
   j["alpha"] = d.alpha;
+  if (!d.update.empty()) j["update"] = d.update;
   j["r"] = matrix_to_json(d.r);
   j["wp"] = matrix_to_json(d.wp);
   j["v"] = matrix_to_json(d.v);
@@ -68,6 +69,7 @@ control::DesignInfo design_from_json(const json& j, const std::string& field) {
   d.method = optional_string(j, "method", field);
   d.verdict = optional_string(j, "verdict", field);
   if (j.contains("alpha")) d.alpha = number_from_json(j, "alpha", field);
+  d.update = optional_string(j, "update", field);
   if (j.contains("cost")) d.cost = number_from_json(j, "cost", field);
   d.r = optional_matrix(j, "r", field);
   d.wp = optional_matrix(j, "wp", field);

@@ -163,6 +163,11 @@ DesignParams design_params(const json& params) {
   if (!d.occ.ybar && !d.occ.q)
     throw bad_request("params.ybar (or params.q) is required", "params.ybar");
   d.occ.options.alpha = positive(in, "alpha", d.occ.options.alpha);
+  if (auto update = in.optional_string("update", 20)) {
+    if (*update != "fixed" && *update != "secant")
+      throw unprocessable("params.update must be fixed or secant", "params.update");
+    d.occ.options.update = vvt::control::occ_update_from_string(*update);
+  }
   if (auto m = in.optional_integer("max_iterations")) {
     if (*m < 1 || *m > 100000) {
       throw unprocessable("params.max_iterations must be in [1, 100000]", "params.max_iterations");

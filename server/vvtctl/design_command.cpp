@@ -1,6 +1,7 @@
 // vvtctl design (--model M.json | --num b0,b1,.. --den a0,a1,.. [--model-ts T])
 //               --variant single|integrator|dual_input|pi
 //               [--wp 1] [--v 0.01] [--r 1[,20]] (--ybar Y | --q Q) [--ts 0.005] [--alpha A]
+//               [--update secant|fixed]
 //               [--kp 0.2 --ki 0.1]   (variant pi)
 // Prints Controller JSON (design.md §3) on success; a one-line reason on stderr and nothing on
 // stdout otherwise. A continuous model gets a continuous design (Tustin at --ts for the bench); a
@@ -24,7 +25,7 @@ namespace vvtctl {
 int design_command(Args args) {
   const ParsedArguments parsed(args,
                                {"model", "num", "den", "model-ts", "variant", "wp", "v", "r",
-                                "ybar", "q", "ts", "alpha", "kp", "ki", "umin", "umax"},
+                                "ybar", "q", "ts", "alpha", "update", "kp", "ki", "umin", "umax"},
                                {});
   if (!parsed.positional().empty())
     throw UsageError("unexpected argument '" + parsed.positional()[0] + "'");
@@ -39,7 +40,7 @@ int design_command(Args args) {
 
   vvt::control::Controller controller;
   if (*variant == "pi") {
-    for (const char* bad : {"ybar", "q", "r", "alpha"}) {
+    for (const char* bad : {"ybar", "q", "r", "alpha", "update"}) {
       if (parsed.has(bad))
         throw UsageError(std::string("--") + bad + " does not apply to --variant pi");
     }
@@ -62,6 +63,8 @@ int design_command(Args args) {
     if (auto y = parsed.number("ybar")) spec.ybar = *y;
     if (auto q = parsed.number("q")) spec.q = *q;
     if (auto a = parsed.number("alpha")) spec.options.alpha = *a;
+    if (auto s = parsed.value("update"))
+      spec.options.update = vvt::control::occ_update_from_string(*s);
     const vvt::lti::StateSpace plant = read_model_input(parsed);
     controller = vvt::control::design_occ_controller(plant, spec);
   }

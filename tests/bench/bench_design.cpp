@@ -1,10 +1,9 @@
 // OCC design speed: the paper's example (all three variants, full design incl. Tustin) and random
 // stable 2nd- and 8th-order plants (single variant), one core. Target < 1 ms per design.
 
-#include <random>
-
 #include <benchmark/benchmark.h>
 
+#include "random_plant.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/linalg/lyapunov.hpp"
 
@@ -19,24 +18,6 @@ vvt::lti::StateSpace eq27() {
   g.b = Eigen::Vector2d(1, 0);
   g.c.resize(1, 2);
   g.c << -0.063, 647.39;
-  g.d = Eigen::MatrixXd::Zero(1, 1);
-  return g;
-}
-
-// Random stable SISO plant of order n (spectral abscissa -0.5) with a fixed seed.
-vvt::lti::StateSpace random_plant(int n, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> dist(0.0, 1.0);
-  vvt::lti::StateSpace g;
-  g.a.resize(n, n);
-  g.b.resize(n, 1);
-  g.c.resize(1, n);
-  for (int i = 0; i < n; ++i) {
-    for (int j = 0; j < n; ++j) g.a(i, j) = dist(gen);
-    g.b(i, 0) = dist(gen);
-    g.c(0, i) = dist(gen);
-  }
-  g.a -= (g.a.eigenvalues().real().maxCoeff() + 0.5) * Eigen::MatrixXd::Identity(n, n);
   g.d = Eigen::MatrixXd::Zero(1, 1);
   return g;
 }
@@ -73,7 +54,7 @@ void BM_PaperDualInputEq31(benchmark::State& st) {
 // Random plants: Ybar = half the open-loop output variance, so the constraint is active.
 void BM_RandomPlant(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
-  const auto g = random_plant(n, 7u + static_cast<unsigned>(n));
+  const auto g = vvt::test::random_stable_plant(n, 7u + static_cast<unsigned>(n));
   const double open_loop =
       (g.c * vvt::linalg::solve_continuous_lyapunov(g.a, g.b * g.b.transpose()).x *
        g.c.transpose())(0, 0);

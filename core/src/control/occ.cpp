@@ -112,6 +112,16 @@ bool satisfied(const MatrixXd& y, const VectorXd& ybar, const std::vector<bool>&
 
 }  // namespace
 
+std::string_view to_string(OccUpdate update) {
+  return update == OccUpdate::fixed ? "fixed" : "secant";
+}
+
+OccUpdate occ_update_from_string(std::string_view name) {
+  if (name == "fixed") return OccUpdate::fixed;
+  if (name == "secant") return OccUpdate::secant;
+  throw InvalidArgument("OCC: update must be fixed or secant, got '" + std::string(name) + "'");
+}
+
 OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const VectorXd& ybar,
                      const OccOptions& o) {
   check_inputs(plant, ybar, o);
@@ -122,6 +132,10 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
   VectorXd q = o.q0.size() > 0 ? o.q0 : VectorXd(ybar.cwiseInverse());
   out.active.assign(static_cast<size_t>(ny), true);
   LqgDesign d;
+  // Secant state: log q and log(Y / Ybar) of the previous iterate, per output.
+  bool secant = o.update == OccUpdate::secant;
+  VectorXd prev_log_q, prev_log_ratio;
+  double prev_worst = std::numeric_limits<double>::infinity();
   for (int it = 0; it < o.max_iterations; ++it) {
     try {
       d = eval(q);
@@ -143,6 +157,14 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
                         : "inactive_constraint";
       return out;
     }
+    VectorXd log_q(ny), log_ratio(ny);
+    double worst = 0.0;
+    for (Eigen::Index i = 0; i < ny; ++i) {
+      log_q(i) = q(i) > 0.0 ? std::log(q(i)) : -std::numeric_limits<double>::infinity();
+      log_ratio(i) = std::log(d.y(i, i) / ybar(i));
+      if (out.active[static_cast<size_t>(i)]) worst = std::max(worst, std::abs(log_ratio(i)));
+    }
+    if (secant && worst > prev_worst) secant = false;  // the secant step made things worse
     for (Eigen::Index i = 0; i < ny; ++i) {
       const double ratio = d.y(i, i) / ybar(i);
       if (!out.active[static_cast<size_t>(i)]) {
@@ -150,7 +172,18 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
           out.active[static_cast<size_t>(i)] = true, q(i) = o.q_min;  // revived
         continue;
       }
-      q(i) *= std::pow(ratio, o.alpha);
+      if (secant && prev_log_q.size() == ny && std::isfinite(prev_log_q(i)) &&
+          std::abs(log_q(i) - prev_log_q(i)) > 1e-14) {
+        const double slope = (log_ratio(i) - prev_log_ratio(i)) / (log_q(i) - prev_log_q(i));
+        if (std::isfinite(slope) && slope < 0.0) {
+          constexpr double kMaxLogStep = 4.605170185988091;  // log(100): two decades
+          q(i) *= std::exp(std::clamp(-log_ratio(i) / slope, -kMaxLogStep, kMaxLogStep));
+        } else {
+          q(i) *= std::pow(ratio, o.alpha);
+        }
+      } else {
+        q(i) *= std::pow(ratio, o.alpha);
+      }
       if (q(i) < o.q_min && ratio < 1.0) {
         out.active[static_cast<size_t>(i)] = false;
         q(i) = 0.0;
@@ -159,6 +192,9 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
                          smallest_achievable(eval, q, static_cast<int>(i), d.y(i, i)));
       }
     }
+    prev_log_q = log_q;
+    prev_log_ratio = log_ratio;
+    prev_worst = worst;
   }
   if (ny == 1 && o.bracketing_fallback) {
     OccResult b = design_occ_bracketing(plant, weights, ybar(0), o);

@@ -189,6 +189,7 @@ Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSp
     const OccResult occ = design_occ(p, w, VectorXd::Constant(1, *spec.ybar), spec.options);
     d = occ.lqg;
     info.method = occ.method;
+    info.update = std::string(to_string(spec.options.update));
     info.verdict = occ.verdict;
     info.q = occ.q;
     info.ybar = VectorXd::Constant(1, *spec.ybar);

@@ -3,30 +3,10 @@
 
 #include "vvt/control/controller_executor.hpp"
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include <gtest/gtest.h>
 
+#include "allocation_counter.hpp"
 #include "vvt/error.hpp"
-
-namespace {
-std::atomic<long> g_allocations{0};
-}  // namespace
-
-// Count every allocation in this test binary so that step() can be shown to allocate nothing.
-void* operator new(std::size_t size) {
-  g_allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
 
 namespace {
 
@@ -135,11 +115,11 @@ TEST(ControllerExecutor, BumplessWithoutIntegralActionIsOnlyInstantaneous) {
 TEST(ControllerExecutor, StepDoesNotAllocate) {
   ControllerExecutor ex(lowpass(), Limits{}, 2.5);
   ControllerExecutor pi(pi_tustin(), Limits{}, 2.5);
-  const long before = g_allocations.load();
+  const long before = vvt::test::allocation_count();
   double sink = 0;
   for (int i = 0; i < 10000; ++i)
     sink += ex.step(0.01 * (i % 7)) + pi.step(100.0 * ((i / 500) % 2 ? 1 : -1));
-  const long after = g_allocations.load();
+  const long after = vvt::test::allocation_count();
   EXPECT_EQ(after, before);
   EXPECT_TRUE(std::isfinite(sink));
 }

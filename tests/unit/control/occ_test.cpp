@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "random_plant.hpp"
 #include "vvt/control/loop_analysis.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/linalg/lyapunov.hpp"
@@ -93,6 +94,7 @@ TEST(Occ, IterationAndBracketingAgreeOnAllVariants) {
     for (double alpha : {0.5, 1.0, 2.0}) {
       OccOptions o;
       o.alpha = alpha;
+      o.update = OccUpdate::fixed;
       const OccResult it = design_occ(p, w, VectorXd::Constant(1, c.ybar), o);
       EXPECT_EQ(it.method, "iteration");
       EXPECT_LT(std::abs(it.lqg.y(0, 0) / c.ybar - 1.0), 1e-6);
@@ -108,9 +110,83 @@ TEST(Occ, IterationAndBracketingAgreeOnAllVariants) {
   }
 }
 
+// The secant update reaches the same design as the paper's fixed-exponent iteration and the
+// bracketing solve, in far fewer LQG solves.
+TEST(Occ, SecantUpdateAgreesWithFixedIterationInFewerSolves) {
+  struct Case {
+    OccVariant v;
+    double ybar;
+    VectorXd r;
+  };
+  for (const Case& c : {Case{OccVariant::single, 50.0, VectorXd::Ones(1)},
+                        Case{OccVariant::integrator, 10.0, VectorXd::Ones(1)},
+                        Case{OccVariant::dual_input, 200.0, VectorXd(Eigen::Vector2d(1, 20))}}) {
+    const LqgPlant p = occ_design_plant(eq27(), c.v);
+    LqgWeights w = weights(0.0, static_cast<int>(c.r.size()), static_cast<int>(c.r.size()));
+    w.r = c.r.asDiagonal();
+    OccOptions fixed;
+    fixed.update = OccUpdate::fixed;
+    const OccResult f = design_occ(p, w, VectorXd::Constant(1, c.ybar), fixed);
+    const OccResult s = design_occ(p, w, VectorXd::Constant(1, c.ybar));  // secant: the default
+    EXPECT_LT(std::abs(s.lqg.y(0, 0) / c.ybar - 1.0), 1e-9) << to_string(c.v);
+    EXPECT_NEAR(s.q(0) / f.q(0), 1.0, 1e-6) << to_string(c.v);
+    EXPECT_NEAR(s.lqg.cost / f.lqg.cost, 1.0, 1e-6) << to_string(c.v);
+    EXPECT_LE(s.iterations.size(), 12u) << to_string(c.v);
+    EXPECT_LT(s.iterations.size(), f.iterations.size()) << to_string(c.v);
+    // The first step is the paper's q <- q (Y / Ybar)^alpha.
+    ASSERT_GE(s.iterations.size(), 2u);
+    EXPECT_NEAR(s.iterations[1].q(0), s.iterations[0].q(0) * s.iterations[0].y(0, 0) / c.ybar,
+                1e-12 * s.iterations[0].q(0));
+    std::cout << to_string(c.v) << ": secant " << s.iterations.size() << " solves, fixed alpha=1 "
+              << f.iterations.size() << "\n";
+  }
+}
+
+// Random stable plants up to 8th order (the benchmark's cases and more seeds): the secant update
+// and the bracketing solve find the same weight, and the secant needs only a few solves.
+TEST(Occ, SecantUpdateAgreesWithBracketingOnRandomPlants) {
+  int feasible = 0;
+  for (int n : {2, 4, 8}) {
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+      const auto g = vvt::test::random_stable_plant(n, seed + 7u * static_cast<unsigned>(n));
+      const double open_loop =
+          (g.c * vvt::linalg::solve_continuous_lyapunov(g.a, g.b * g.b.transpose()).x *
+           g.c.transpose())(0, 0);
+      const double ybar = 0.5 * open_loop;
+      const LqgPlant p = occ_design_plant(g, OccVariant::single);
+      // Half the open-loop variance is out of reach for some plants (non-minimum-phase zeros):
+      // then both solvers must say so.
+      OccResult s, b;
+      try {
+        s = design_occ(p, weights(0.0), VectorXd::Constant(1, ybar));
+      } catch (const OccInfeasible& e) {
+        EXPECT_THROW(design_occ_bracketing(p, weights(0.0), ybar), OccInfeasible);
+        EXPECT_GT(e.smallest_achievable(), ybar);
+        continue;
+      }
+      ++feasible;
+      b = design_occ_bracketing(p, weights(0.0), ybar);
+      EXPECT_EQ(s.method, "iteration") << "n " << n << " seed " << seed;
+      EXPECT_LT(std::abs(s.lqg.y(0, 0) / ybar - 1.0), 1e-9) << "n " << n << " seed " << seed;
+      EXPECT_NEAR(s.q(0) / b.q(0), 1.0, 1e-6) << "n " << n << " seed " << seed;
+      EXPECT_LE(s.iterations.size(), 15u) << "n " << n << " seed " << seed;
+    }
+  }
+  EXPECT_GE(feasible, 10);
+}
+
+TEST(Occ, UpdateRuleNamesRoundTrip) {
+  EXPECT_EQ(occ_update_from_string("fixed"), OccUpdate::fixed);
+  EXPECT_EQ(occ_update_from_string("secant"), OccUpdate::secant);
+  EXPECT_EQ(to_string(OccUpdate::fixed), "fixed");
+  EXPECT_THROW(occ_update_from_string("newton"), vvt::InvalidArgument);
+}
+
 TEST(Occ, IterationRecordsEveryStep) {
   const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
-  const OccResult r = design_occ(p, weights(0.0), VectorXd::Constant(1, 50.0));
+  OccOptions fixed;
+  fixed.update = OccUpdate::fixed;
+  const OccResult r = design_occ(p, weights(0.0), VectorXd::Constant(1, 50.0), fixed);
   EXPECT_NEAR(r.iterations.front().q(0), 1.0 / 50.0, 1e-15);  // q0 = 1 / Ybar
   // q_{k+1} = q_k (Y_k / Ybar)^alpha, alpha = 1.
   for (size_t k = 0; k + 1 < r.iterations.size(); ++k) {

@@ -44,6 +44,7 @@ struct DesignInfo {
   std::string method;    // "iteration" | "bracketing" | "fixed_q" | "" (PI/manual)
   std::string verdict;   // "converged" | "inactive_constraint" | "fixed_q" | "given"
   double alpha = 1.0;    // OCC update exponent
+  std::string update;    // OCC weight update: "fixed" | "secant" | "" (not an iteration)
   Eigen::MatrixXd r;     // control weight R
   Eigen::MatrixXd wp;    // process-noise intensity Wp
   Eigen::MatrixXd v;     // measurement-noise intensity V

@@ -7,6 +7,7 @@
 // iteration does not converge, and an independent oracle.
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -17,8 +18,21 @@
 
 namespace vvt::control {
 
+// How the weight update picks its exponent.
+//  fixed:  q_i <- q_i (Y_ii / Ybar_i)^alpha every iteration (the paper's iteration).
+//  secant: the first step uses alpha; later steps use the exponent -1 / s_i, with s_i the
+//          secant slope d log Y_ii / d log q_i of the last two iterates (Newton on log Y = log
+//          Ybar), limited to two decades per step. If a secant step makes the largest |log(Y/Ybar)|
+//          grow, the rest of the run falls back to `fixed`. Converges in a handful of LQG solves
+//          where alpha = 1 can need hundreds (weakly sensitive outputs).
+enum class OccUpdate { fixed, secant };
+std::string_view to_string(OccUpdate update);
+OccUpdate occ_update_from_string(
+    std::string_view name);  // "fixed" | "secant"; else InvalidArgument
+
 struct OccOptions {
-  double alpha = 1.0;       // update exponent (> 0)
+  double alpha = 1.0;  // update exponent (> 0)
+  OccUpdate update = OccUpdate::secant;
   double tolerance = 1e-9;  // on |Y_ii / Ybar_i - 1| for active constraints
   int max_iterations = 300;
   double q_min = 1e-10;  // below this (and satisfied): inactive
