@@ -108,6 +108,27 @@ Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int 
   return f;
 }
 
+Eigen::VectorXd predict_from_markov(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
+                                    const OutputInstants& instants) {
+  const Eigen::Index n = x.size(), lags = h.size();
+  Eigen::VectorXd out(instants.tick.size());
+  for (Eigen::Index j = 0; j < instants.tick.size(); ++j) {
+    const long k = instants.tick(j);
+    const double a = instants.frac(j);
+    if (k < 0 || k >= n || (a > 0.0 && k + 1 >= n)) {
+      throw InvalidArgument("predict_from_markov: output instant beyond the input record");
+    }
+    auto at = [&](long i) { return i >= 0 ? x(i) : 0.0; };
+    double sum = 0.0;
+    for (Eigen::Index l = 0; l < lags && l <= k + 1; ++l) {
+      const double xl = a > 0.0 ? (1.0 - a) * at(k - l) + a * at(k + 1 - l) : at(k - l);
+      sum += h(l) * xl;
+    }
+    out(j) = sum;
+  }
+  return out;
+}
+
 namespace {
 
 struct Design {

@@ -59,6 +59,11 @@ struct LeastSquaresOptions {
   int first_sample = 0;  // ignore output instants before this tick (transient)
 };
 
+// The FIR prediction sum_l h_l x~_j(l) at the instants j (h_0 .. h_{L-1}; x~ interpolated as
+// above; inputs before tick 0 count as 0). InvalidArgument if an instant lies beyond the record.
+Eigen::VectorXd predict_from_markov(const Eigen::VectorXd& x, const Eigen::VectorXd& h,
+                                    const OutputInstants& instants);
+
 // §2.4: y(j) = sum_l h_l x~_j(l) + c_0 [+ c_1 j] + e(j) over every output instant whose lags lie
 // inside the record. x~ is the (interpolated, see above) regressor. DataError if there are too
 // few usable samples or the regressors are not excited.
