@@ -574,7 +574,8 @@ components:
       description: |
         identify: experiment_id, optional family_id and name; params as vvtctl identify: markov,
         order (integer or "auto"), method (indirect|direct), kp (default the CSV's "# kp:"),
-        remove_mode_hz, and further reference_nominal, settle_s, impulse_length, max_auto_order,
+        remove_mode_hz, covariance (markov: R_i from the Markov parameters, the default; data: plus the
+        residual's resonance, so 4th-order models carry the engine-cycle mode), and further reference_nominal, settle_s, impulse_length, max_auto_order,
         drift. Result {"model_id"}; the model body is the identification JSON.
         design: model_id, optional name; params as vvtctl design: variant (single|integrator|
         dual_input|pi; occ, occ_integrator, occ_dual_input also accepted), wp, v, r (1 or 2

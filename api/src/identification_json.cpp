@@ -33,6 +33,14 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
               {"eigenvalue_gap_ratio", finite_or_null(r.fit.eigenvalue_gap_ratio)},
               {"max_pole_magnitude", r.fit.max_pole_magnitude},
               {"estimator", r.fit.estimator}};
+  j["covariance"] = ident::to_string(r.covariance);
+  if (r.covariance == ident::IdentifyCovariance::data) {
+    const auto& res = r.residual_resonance;
+    j["residual_resonance"] = res.found ? nlohmann::json{{"frequency_hz", res.frequency_hz},
+                                                         {"damping", res.damping},
+                                                         {"variance", res.variance}}
+                                        : nlohmann::json(nullptr);
+  }
   if (r.removed_mode_hz) {
     j["removed_mode_hz"] = *r.removed_mode_hz;
     j["open_loop_full"] = model_to_json(r.open_loop_full);

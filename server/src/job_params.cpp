@@ -33,6 +33,12 @@ ident::IdentifyOptions identify_options(const json& params, std::optional<double
     }
     o.method = ident::identify_method_from_string(*method);
   }
+  if (auto covariance = in.optional_string("covariance", 20)) {
+    if (*covariance != "markov" && *covariance != "data") {
+      throw unprocessable("params.covariance must be markov or data", "params.covariance");
+    }
+    o.covariance = ident::identify_covariance_from_string(*covariance);
+  }
   if (auto q = in.optional_integer("markov")) {
     if (*q < 0 || *q > 10000)
       throw unprocessable("params.markov must be in [0, 10000]", "params.markov");

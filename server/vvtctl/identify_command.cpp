@@ -1,5 +1,5 @@
 // vvtctl identify FILE.csv [--method indirect|direct] [--markov Q] [--order N|auto] [--kp K]
-//                          [--remove-mode-hz F]
+//                          [--remove-mode-hz F] [--covariance markov|data]
 // Reads an experiment CSV (design.md §3), identifies the open-loop plant by the multirate q-Markov
 // Cover and prints the identification JSON. Metadata kp / input_period_s apply when flags are
 // absent.
@@ -32,7 +32,8 @@ bool all_finite(const nlohmann::json& j) {
 }  // namespace
 
 int identify_command(Args args) {
-  const ParsedArguments parsed(args, {"method", "markov", "order", "kp", "remove-mode-hz"}, {});
+  const ParsedArguments parsed(
+      args, {"method", "markov", "order", "kp", "remove-mode-hz", "covariance"}, {});
   if (parsed.positional().size() != 1) {
     throw UsageError("expected one experiment CSV file (vvtctl identify FILE.csv [options])");
   }
@@ -44,6 +45,11 @@ int identify_command(Args args) {
       throw UsageError("--method must be indirect or direct, got '" + *method + "'");
     }
     options.method = vvt::ident::identify_method_from_string(*method);
+  }
+  if (auto c = parsed.value("covariance")) {
+    if (*c != "markov" && *c != "data")
+      throw UsageError("--covariance must be markov or data, got '" + *c + "'");
+    options.covariance = vvt::ident::identify_covariance_from_string(*c);
   }
   if (auto q = parsed.integer("markov")) {
     if (*q < 0) throw UsageError("--markov must be >= 0 (0 = choose)");

@@ -21,6 +21,16 @@ const char* to_string(IdentifyMethod method) {
   return method == IdentifyMethod::indirect ? "indirect" : "direct";
 }
 
+const char* to_string(IdentifyCovariance covariance) {
+  return covariance == IdentifyCovariance::data ? "data" : "markov";
+}
+
+IdentifyCovariance identify_covariance_from_string(const std::string& text) {
+  if (text == "markov") return IdentifyCovariance::markov;
+  if (text == "data") return IdentifyCovariance::data;
+  throw InvalidArgument("unknown covariance source '" + text + "' (markov | data)");
+}
+
 IdentifyMethod identify_method_from_string(const std::string& text) {
   if (text == "indirect") return IdentifyMethod::indirect;
   if (text == "direct") return IdentifyMethod::direct;
@@ -67,6 +77,30 @@ Eigen::VectorXd model_output_at(const lti::StateSpace& sys, const Eigen::VectorX
     out(static_cast<Eigen::Index>(i)) = (1.0 - a) * y(k, 0) + a * next;
   }
   return out;
+}
+
+OutputInstants subset(const OutputInstants& in, const std::vector<Eigen::Index>& rows) {
+  OutputInstants out;
+  const auto n = static_cast<Eigen::Index>(rows.size());
+  out.tick.resize(n);
+  out.frac.resize(n);
+  out.y.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const Eigen::Index j = rows[static_cast<size_t>(i)];
+    out.tick(i) = in.tick(j);
+    out.frac(i) = in.frac(j);
+    out.y(i) = in.y(j);
+  }
+  return out;
+}
+
+// Output instants after the transient and one impulse length (the FIR prediction is complete).
+std::vector<Eigen::Index> steady_rows(const OutputInstants& in, int settle, int lags) {
+  std::vector<Eigen::Index> rows;
+  for (Eigen::Index j = 0; j < in.tick.size(); ++j) {
+    if (in.tick(j) >= std::max(settle, lags)) rows.push_back(j);
+  }
+  return rows;
 }
 
 }  // namespace
@@ -205,7 +239,28 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   cover.strictly_proper = true;
   cover.refine = true;
   cover.ts = T;
-  const CoverResult realized = q_markov_cover_from_data_matrix(h, hankel_data_matrix(h, q), cover);
+  // The regressor of the realized map: the PRBS excitation (indirect) or the fast input (direct).
+  const Eigen::VectorXd& x = o.method == IdentifyMethod::indirect ? e : record.u;
+  Eigen::MatrixXd dq;
+  result.covariance = o.covariance;
+  if (o.covariance == IdentifyCovariance::data) {
+    const std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
+    if (rows.size() < 8)
+      throw DataError("too few samples after the transient for data covariances");
+    const OutputInstants steady = subset(instants, rows);
+    const Eigen::VectorXd residual =
+        steady.y - predict_from_markov(x, h, steady) -
+        Eigen::VectorXd::Constant(steady.y.size(), result.output_offset);
+    const double slow_period = (record.y_time(rows.back()) - record.y_time(rows.front())) /
+                               static_cast<double>(rows.size() - 1);
+    result.residual_resonance = fit_residual_resonance(residual, slow_period, T);
+    const double mean = x.mean();
+    const double w = (x.array() - mean).square().mean();  // input intensity of the realized map
+    dq = hankel_data_matrix(h, q, w) + resonance_data_matrix(result.residual_resonance, q);
+  } else {
+    dq = hankel_data_matrix(h, q);
+  }
+  const CoverResult realized = q_markov_cover_from_data_matrix(h, dq, cover);
   result.eigenvalues = realized.eigenvalues;
   result.order = realized.order;
   result.fit.eigenvalue_gap_ratio =
@@ -247,10 +302,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   // Closed-loop output fit: the closed-loop model driven by the excitation, at the output
   // instants after the transient, plus the operating point fitted as their mean difference.
   {
-    std::vector<Eigen::Index> rows;
-    for (Eigen::Index j = 0; j < ns; ++j) {
-      if (instants.tick(j) >= std::max(settle, lags)) rows.push_back(j);
-    }
+    std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
     if (rows.size() < 2) rows.clear();
     if (!rows.empty()) {
       Eigen::VectorXd predicted = model_output_at(result.closed_loop, e, instants, rows);

@@ -68,6 +68,18 @@ TEST(DesignCli, FixedQAndAlpha) {
   EXPECT_NEAR(j.at("design").at("y").at(0).at(0).get<double>(), 10.0, 1e-3);
 }
 
+TEST(DesignCli, UpdateRuleIsRecorded) {
+  const fs::path model = write_file("eq27u.json", kEq27);
+  for (const char* rule : {"secant", "fixed"}) {
+    const CliRun r =
+        vvtctl("design --model " + model.string() + " --variant single --ybar 50 --update " + rule);
+    ASSERT_EQ(r.code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j.at("design").at("update"), rule);
+    EXPECT_NEAR(j.at("design").at("y").at(0).at(0).get<double>(), 50.0, 1e-4);
+  }
+}
+
 TEST(DesignCli, BadInputFailsCleanly) {
   const fs::path model = write_file("eq27c.json", kEq27);
   const std::string m = " --model " + model.string();
@@ -81,6 +93,8 @@ TEST(DesignCli, BadInputFailsCleanly) {
                        "one weight for dual");
   expect_clean_failure(vvtctl("design" + m + " --variant single --ybar 50 --bogus 1"),
                        "unknown option");
+  expect_clean_failure(vvtctl("design" + m + " --variant single --ybar 50 --update newton"),
+                       "unknown update rule");
   const fs::path malformed = write_file("bad.json", "{\"domain\": \"continuous\", \"a\": [[1, 2]");
   expect_clean_failure(
       vvtctl("design --model " + malformed.string() + " --variant single --ybar 50"), "malformed");

@@ -91,6 +91,17 @@ TEST(IdentifyCli, FlagsSelectMethodOrderAndMarkovCount) {
   EXPECT_EQ(j.at("order"), 2);
 }
 
+TEST(IdentifyCli, DataCovarianceIsReported) {
+  const CliRun r = vvtctl("identify " + kExample + " --order 2 --covariance data");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("covariance"), "data");
+  ASSERT_TRUE(j.contains("residual_resonance"));  // null when no line stands out of the noise
+  const CliRun bad = vvtctl("identify " + kExample + " --covariance both");
+  EXPECT_EQ(bad.code, 2);
+  expect_one_line_error(bad, "--covariance");
+}
+
 TEST(IdentifyCli, UnknownMethodIsAUsageError) {
   const CliRun r = vvtctl("identify " + kExample + " --method both");
   EXPECT_EQ(r.code, 2);
@@ -104,7 +115,7 @@ TEST(IdentifyCli, MissingColumn) {
 
 TEST(IdentifyCli, NonNumericValue) {
   std::string text = experiment_csv(400, 4);
-  text.replace(text.find("\n", text.find("t,r,u,y")) + 1, 1, "x");  // first t becomes "x..."
+  text[text.find("\n", text.find("t,r,u,y")) + 1] = 'x';  // first t becomes "x..."
   const fs::path p = write_file("nonnumeric.csv", text);
   const CliRun r = vvtctl("identify " + p.string());
   expect_one_line_error(r, "not a number");

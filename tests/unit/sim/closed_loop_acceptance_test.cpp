@@ -99,7 +99,7 @@ TEST(ClosedLoopAcceptance, IdentifiedModelsLookLikeThePapers) {
 // averages out of the estimate; the 4th-order model's extra pair sits at the cam-event rate 4
 // rpm/120 (33.7 Hz at 1000 rpm, 51.2 Hz at 1500 rpm) instead of rpm/120. Kept so that it runs (with
 // --gtest_also_run_disabled_tests) once identification matches output covariances from data.
-TEST(ClosedLoopAcceptance, DISABLED_FourthOrderModelsShowTheEngineCycleMode) {
+TEST(ClosedLoopAcceptance, FourthOrderModelsShowTheEngineCycleMode) {
   for (double rpm : {1000.0, 1500.0}) {
     ExperimentPlan plan;
     plan.kind = PrbsIdPlan{};
@@ -109,7 +109,13 @@ TEST(ClosedLoopAcceptance, DISABLED_FourthOrderModelsShowTheEngineCycleMode) {
     options.reference_nominal = 14.0;
     options.markov_count = rpm == 1000.0 ? 90 : 60;
     options.order = 4;
+    // The paper's covariances come from the data: the residual's engine-cycle resonance enters.
+    options.covariance = ident::IdentifyCovariance::data;
     const auto fourth = ident::identify(result.record, options);
+    ASSERT_TRUE(fourth.residual_resonance.found);
+    std::printf("%4.0f rpm residual resonance %.3f Hz, zeta %.3f, variance %.3f deg^2\n", rpm,
+                fourth.residual_resonance.frequency_hz, fourth.residual_resonance.damping,
+                fourth.residual_resonance.variance);
     const auto s4 = summarize(fourth.open_loop_continuous);
     std::printf("%4.0f rpm ", rpm);
     print_plant("4th order", s4);

@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "vvt/ident/multirate_record.hpp"
+#include "vvt/ident/residual_resonance.hpp"
 #include "vvt/lti/state_space.hpp"
 #include "vvt/lti/transfer_function.hpp"
 
@@ -24,7 +25,19 @@ enum class IdentifyMethod {
   direct,
 };
 
+// Output covariances R_i in the q-Markov data matrix (algorithms.md §2.3).
+enum class IdentifyCovariance {
+  // From the Markov parameters only (R_i = sum h W h): the PRBS response, noise-free.
+  markov,
+  // Markov part (W = the input variance) plus the resonance of the residual the PRBS does not
+  // explain (residual_resonance.hpp): models then carry the engine-cycle mode as in the paper.
+  data,
+};
+
 const char* to_string(IdentifyMethod method);
+const char* to_string(IdentifyCovariance covariance);
+// "markov" | "data"; InvalidArgument otherwise.
+IdentifyCovariance identify_covariance_from_string(const std::string& text);
 // "indirect" | "direct"; InvalidArgument otherwise.
 IdentifyMethod identify_method_from_string(const std::string& text);
 
@@ -40,6 +53,7 @@ struct IdentifyOptions {
   double settle_s = 0.0;   // discard this much data at the start (transient)
   int impulse_length = 0;  // fast lags estimated; 0 = choose from the record length
   bool drift = false;      // add a linear drift term to the least-squares estimators
+  IdentifyCovariance covariance = IdentifyCovariance::markov;
 };
 
 struct FitMetrics {
@@ -64,6 +78,8 @@ struct IdentificationResult {
   int q = 0;
   double output_offset = 0.0;  // estimated y operating point (deg)
   std::optional<double> removed_mode_hz;
+  IdentifyCovariance covariance = IdentifyCovariance::markov;
+  ResidualResonance residual_resonance;  // covariance == data only
   FitMetrics fit;
 };
 
