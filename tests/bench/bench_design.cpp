@@ -3,24 +3,14 @@
 
 #include <benchmark/benchmark.h>
 
-#include "random_plant.hpp"
+#include "paper_plants.hpp"
+#include "random_systems.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/linalg/lyapunov.hpp"
 
 namespace {
 
 using namespace vvt::control;
-
-vvt::lti::StateSpace eq27() {
-  vvt::lti::StateSpace g;
-  g.a.resize(2, 2);
-  g.a << -7.62, -20.68, 1, 0;
-  g.b = Eigen::Vector2d(1, 0);
-  g.c.resize(1, 2);
-  g.c << -0.063, 647.39;
-  g.d = Eigen::MatrixXd::Zero(1, 1);
-  return g;
-}
 
 OccDesignSpec spec(OccVariant v, double ybar) {
   OccDesignSpec s;
@@ -40,15 +30,15 @@ void run(benchmark::State& state, const vvt::lti::StateSpace& g, const OccDesign
 }
 
 void BM_PaperSingleEq29(benchmark::State& st) {
-  run(st, eq27(), spec(OccVariant::single, 50.0));
+  run(st, vvt::testing::paper_eq27_plant(), spec(OccVariant::single, 50.0));
 }
 void BM_PaperIntegratorEq30(benchmark::State& st) {
-  run(st, eq27(), spec(OccVariant::integrator, 10.0));
+  run(st, vvt::testing::paper_eq27_plant(), spec(OccVariant::integrator, 10.0));
 }
 void BM_PaperDualInputEq31(benchmark::State& st) {
   OccDesignSpec s = spec(OccVariant::dual_input, 200.0);
   s.r = Eigen::Vector2d(1.0, 20.0);
-  run(st, eq27(), s);
+  run(st, vvt::testing::paper_eq27_plant(), s);
 }
 
 // Random plants: Ybar = half the open-loop output variance, so the constraint is active.

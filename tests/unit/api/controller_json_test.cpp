@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "paper_plants.hpp"
 #include "vvt/control/occ_design.hpp"
 
 namespace {
@@ -14,22 +15,11 @@ using vvt::api::controller_from_json;
 using vvt::api::controller_to_json;
 using vvt::api::JsonError;
 
-vvt::lti::StateSpace eq27() {
-  vvt::lti::StateSpace g;
-  g.a.resize(2, 2);
-  g.a << -7.62, -20.68, 1, 0;
-  g.b = Eigen::Vector2d(1, 0);
-  g.c.resize(1, 2);
-  g.c << -0.063, 647.39;
-  g.d = Eigen::MatrixXd::Zero(1, 1);
-  return g;
-}
-
 vvt::control::Controller designed() {
   vvt::control::OccDesignSpec s;
   s.variant = vvt::control::OccVariant::dual_input;
   s.ybar = 200.0;
-  return vvt::control::design_occ_controller(eq27(), s);
+  return vvt::control::design_occ_controller(vvt::testing::paper_eq27_plant(), s);
 }
 
 TEST(ControllerJson, RoundTripKeepsEverything) {

@@ -7,6 +7,7 @@
 
 #include <gtest/gtest.h>
 
+#include "paper_plants.hpp"
 #include "vvt/control/lqg.hpp"
 #include "vvt/control/occ.hpp"
 #include "vvt/control/occ_design.hpp"
@@ -18,17 +19,6 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using namespace vvt::control;
-
-vvt::lti::StateSpace eq27() {
-  vvt::lti::StateSpace g;
-  g.a.resize(2, 2);
-  g.a << -7.62, -20.68, 1, 0;
-  g.b = Eigen::Vector2d(1, 0);
-  g.c.resize(1, 2);
-  g.c << -0.063, 647.39;
-  g.d = MatrixXd::Zero(1, 1);
-  return g;
-}
 
 LqgWeights weights(double q, int nu, int nw) {
   LqgWeights w;
@@ -71,17 +61,18 @@ void check_against_full_equation(const LqgPlant& p, const LqgWeights& w) {
 
 TEST(LqgFastPath, CovarianceShortcutSolvesTheFullClosedLoopEquation) {
   for (OccVariant v : {OccVariant::single, OccVariant::integrator, OccVariant::dual_input}) {
-    const LqgPlant p = occ_design_plant(eq27(), v);
+    const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), v);
     const int nu = static_cast<int>(p.b.cols());
     check_against_full_equation(p, weights(0.2, nu, static_cast<int>(p.dp.cols())));
-    const LqgPlant pd = occ_design_plant(vvt::lti::c2d(eq27(), 0.005), v);
+    const LqgPlant pd = occ_design_plant(vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005), v);
     check_against_full_equation(pd, weights(0.2, nu, static_cast<int>(pd.dp.cols())));
   }
 }
 
 TEST(LqgFastPath, GivenFilterAndWarmGainMatchColdDesign) {
   for (bool discrete : {false, true}) {
-    const auto g = discrete ? vvt::lti::c2d(eq27(), 0.005) : eq27();
+    const auto g = discrete ? vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005)
+                            : vvt::testing::paper_eq27_plant();
     const LqgPlant p = occ_design_plant(g, OccVariant::integrator);
     const LqgWeights w0 = weights(0.05, 1, 1), w1 = weights(0.065, 1, 1);
     const LqgFilter filter = design_lqg_filter(p, w1);
@@ -100,15 +91,15 @@ TEST(LqgFastPath, GivenFilterAndWarmGainMatchColdDesign) {
 }
 
 TEST(LqgFastPath, RejectsFilterOfAnotherPlant) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
-  const LqgPlant pi = occ_design_plant(eq27(), OccVariant::integrator);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
+  const LqgPlant pi = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::integrator);
   const LqgFilter other = design_lqg_filter(pi, weights(1.0, 1, 1));
   EXPECT_THROW(design_lqg(p, weights(1.0, 1, 1), other, MatrixXd()), vvt::InvalidArgument);
 }
 
 // The OCC iteration (warm-started) records the same Y sequence as cold designs at the recorded q.
 TEST(LqgFastPath, OccIterationsEqualColdDesignsAtTheRecordedWeights) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::dual_input);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::dual_input);
   const LqgWeights w = weights(1.0, 2, 2);
   const OccResult r = design_occ(p, w, VectorXd::Constant(1, 200.0));
   ASSERT_GT(r.iterations.size(), 5u);

@@ -4,10 +4,12 @@
 #include "vvt/control/occ.hpp"
 
 #include <cmath>
+#include <vector>
 
 #include <gtest/gtest.h>
 
-#include "random_plant.hpp"
+#include "paper_plants.hpp"
+#include "random_systems.hpp"
 #include "vvt/control/loop_analysis.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/linalg/lyapunov.hpp"
@@ -19,17 +21,6 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using namespace vvt::control;
 
-vvt::lti::StateSpace eq27() {
-  vvt::lti::StateSpace g;
-  g.a.resize(2, 2);
-  g.a << -7.62, -20.68, 1, 0;
-  g.b = Eigen::Vector2d(1, 0);
-  g.c.resize(1, 2);
-  g.c << -0.063, 647.39;
-  g.d = MatrixXd::Zero(1, 1);
-  return g;
-}
-
 LqgWeights weights(double q, int nu = 1, int nw = 1) {
   LqgWeights w;
   w.q = MatrixXd::Constant(1, 1, q);
@@ -40,7 +31,7 @@ LqgWeights weights(double q, int nu = 1, int nw = 1) {
 }
 
 TEST(Lqg, ContinuousCovarianceMatchesSeparationShortcut) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   const LqgDesign d = design_lqg(p, weights(0.21));
   // (A + B G) Xh + Xh (A + B G)' + F V F' = 0, Y = Cy (Xh + P) Cy', U = G Xh G'.
   const MatrixXd xh =
@@ -53,7 +44,7 @@ TEST(Lqg, ContinuousCovarianceMatchesSeparationShortcut) {
 }
 
 TEST(Lqg, DiscreteCovarianceMatchesSeparationShortcut) {
-  const auto gd = vvt::lti::c2d(eq27(), 0.005);
+  const auto gd = vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005);
   const LqgPlant p = occ_design_plant(gd, OccVariant::single);
   const LqgDesign d = design_lqg(p, weights(0.3));
   // Predictor form: Xh = (A+BG) Xh (A+BG)' + F (M P M' + V) F'.
@@ -66,7 +57,7 @@ TEST(Lqg, DiscreteCovarianceMatchesSeparationShortcut) {
 }
 
 TEST(Lqg, RefusesUndetectableMeasurement) {
-  LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   p.a(0, 0) = 1.0;  // make the plant unstable ...
   p.a(0, 1) = 0.0;
   p.a(1, 0) = 0.0;
@@ -74,21 +65,27 @@ TEST(Lqg, RefusesUndetectableMeasurement) {
   p.m(0, 1) = 1.0;  // ... with the unstable mode invisible to the measurement
   p.cy = p.m;
   EXPECT_THROW(design_lqg(p, weights(1.0)), vvt::NumericalError);
-  LqgPlant bad = occ_design_plant(eq27(), OccVariant::single);
+  LqgPlant bad = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   bad.m = MatrixXd::Zero(1, 3);
   EXPECT_THROW(design_lqg(bad, weights(1.0)), vvt::InvalidArgument);
 }
 
+// The paper's three designs (Eqs. 29-31): variant, Ybar and control weights.
+struct PaperCase {
+  OccVariant v;
+  double ybar;
+  VectorXd r;
+};
+
+std::vector<PaperCase> paper_cases() {
+  return {{OccVariant::single, 50.0, VectorXd::Ones(1)},
+          {OccVariant::integrator, 10.0, VectorXd::Ones(1)},
+          {OccVariant::dual_input, 200.0, VectorXd(Eigen::Vector2d(1, 20))}};
+}
+
 TEST(Occ, IterationAndBracketingAgreeOnAllVariants) {
-  struct Case {
-    OccVariant v;
-    double ybar;
-    VectorXd r;
-  };
-  for (const Case& c : {Case{OccVariant::single, 50.0, VectorXd::Ones(1)},
-                        Case{OccVariant::integrator, 10.0, VectorXd::Ones(1)},
-                        Case{OccVariant::dual_input, 200.0, VectorXd(Eigen::Vector2d(1, 20))}}) {
-    const LqgPlant p = occ_design_plant(eq27(), c.v);
+  for (const PaperCase& c : paper_cases()) {
+    const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), c.v);
     LqgWeights w = weights(0.0, static_cast<int>(c.r.size()), static_cast<int>(c.r.size()));
     w.r = c.r.asDiagonal();
     for (double alpha : {0.5, 1.0, 2.0}) {
@@ -113,15 +110,8 @@ TEST(Occ, IterationAndBracketingAgreeOnAllVariants) {
 // The secant update reaches the same design as the paper's fixed-exponent iteration and the
 // bracketing solve, in far fewer LQG solves.
 TEST(Occ, SecantUpdateAgreesWithFixedIterationInFewerSolves) {
-  struct Case {
-    OccVariant v;
-    double ybar;
-    VectorXd r;
-  };
-  for (const Case& c : {Case{OccVariant::single, 50.0, VectorXd::Ones(1)},
-                        Case{OccVariant::integrator, 10.0, VectorXd::Ones(1)},
-                        Case{OccVariant::dual_input, 200.0, VectorXd(Eigen::Vector2d(1, 20))}}) {
-    const LqgPlant p = occ_design_plant(eq27(), c.v);
+  for (const PaperCase& c : paper_cases()) {
+    const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), c.v);
     LqgWeights w = weights(0.0, static_cast<int>(c.r.size()), static_cast<int>(c.r.size()));
     w.r = c.r.asDiagonal();
     OccOptions fixed;
@@ -183,7 +173,7 @@ TEST(Occ, UpdateRuleNamesRoundTrip) {
 }
 
 TEST(Occ, IterationRecordsEveryStep) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   OccOptions fixed;
   fixed.update = OccUpdate::fixed;
   const OccResult r = design_occ(p, weights(0.0), VectorXd::Constant(1, 50.0), fixed);
@@ -198,7 +188,7 @@ TEST(Occ, IterationRecordsEveryStep) {
 
 TEST(Occ, CostDecreasesMonotonicallyInYbar) {
   for (OccVariant v : {OccVariant::single, OccVariant::integrator}) {
-    const LqgPlant p = occ_design_plant(eq27(), v);
+    const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), v);
     double last_cost = std::numeric_limits<double>::infinity(), last_q = last_cost;
     for (double ybar : {8.0, 12.0, 20.0, 35.0, 50.0, 80.0, 150.0}) {
       if (v == OccVariant::single && ybar < 12.0) continue;
@@ -214,7 +204,7 @@ TEST(Occ, CostDecreasesMonotonicallyInYbar) {
 TEST(Occ, InactiveConstraintOnAStablePlant) {
   // The open-loop variance of the stable Eq. 27 plant driven by Wp = 1 is finite; a bound above it
   // is met with no control at all (q = 0, U = 0).
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   const double open_loop =
       (p.cy * vvt::linalg::solve_continuous_lyapunov(p.a, p.dp * p.dp.transpose()).x *
        p.cy.transpose())(0, 0);
@@ -230,7 +220,7 @@ TEST(Occ, InactiveConstraintOnAStablePlant) {
 }
 
 TEST(Occ, InfeasibleReportsSmallestAchievableVariance) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   for (bool bracket : {false, true}) {
     try {
       if (bracket) {
@@ -253,22 +243,23 @@ TEST(Occ, InfeasibleReportsSmallestAchievableVariance) {
 }
 
 TEST(Occ, RejectsBadArguments) {
-  const LqgPlant p = occ_design_plant(eq27(), OccVariant::single);
+  const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   EXPECT_THROW(design_occ(p, weights(0.0), VectorXd::Constant(1, -1.0)), vvt::InvalidArgument);
   EXPECT_THROW(design_occ(p, weights(0.0), VectorXd::Constant(2, 1.0)), vvt::InvalidArgument);
   OccOptions o;
   o.alpha = 0.0;
   EXPECT_THROW(design_occ(p, weights(0.0), VectorXd::Constant(1, 50.0), o), vvt::InvalidArgument);
   OccDesignSpec s;
-  EXPECT_THROW(design_occ_controller(eq27(), s), vvt::InvalidArgument);  // neither Ybar nor Q
+  EXPECT_THROW(design_occ_controller(vvt::testing::paper_eq27_plant(), s),
+               vvt::InvalidArgument);  // neither Ybar nor Q
   s.ybar = 50.0;
   s.r = Eigen::Vector2d(1, 20);  // two weights for single
-  EXPECT_THROW(design_occ_controller(eq27(), s), vvt::InvalidArgument);
+  EXPECT_THROW(design_occ_controller(vvt::testing::paper_eq27_plant(), s), vvt::InvalidArgument);
   EXPECT_THROW(occ_variant_from_string("triple"), vvt::InvalidArgument);
 }
 
 TEST(OccDesign, DirectDiscreteDesignOnA5msModel) {
-  const auto gd = vvt::lti::c2d(eq27(), 0.005);
+  const auto gd = vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005);
   for (OccVariant v : {OccVariant::single, OccVariant::integrator, OccVariant::dual_input}) {
     // Wp and V are per-sample covariances here, so the open-loop variance of the stable plant is
     // only ~6.6 deg^2: bound it below that to make the constraint active.
@@ -289,13 +280,13 @@ TEST(OccDesign, DirectDiscreteDesignOnA5msModel) {
 }
 
 TEST(OccDesign, TustinControllersStabiliseTheSampledPlant) {
-  const auto gd = vvt::lti::c2d(eq27(), 0.005);
+  const auto gd = vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005);
   for (OccVariant v : {OccVariant::single, OccVariant::integrator, OccVariant::dual_input}) {
     OccDesignSpec s;
     s.variant = v;
     s.ybar = v == OccVariant::single ? 50.0 : (v == OccVariant::integrator ? 10.0 : 200.0);
-    const Controller c = design_occ_controller(eq27(), s);
-    EXPECT_TRUE(analyze_loop(eq27(), c.continuous).stable);
+    const Controller c = design_occ_controller(vvt::testing::paper_eq27_plant(), s);
+    EXPECT_TRUE(analyze_loop(vvt::testing::paper_eq27_plant(), c.continuous).stable);
     EXPECT_TRUE(analyze_loop(gd, c.discrete).stable) << to_string(v);
     validate(c);
   }

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "paper_plants.hpp"
 #include "reference_data.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/lti/transfer_function.hpp"
@@ -18,19 +19,6 @@ using vvt::control::Controller;
 using vvt::control::design_occ_controller;
 using vvt::control::OccDesignSpec;
 using vvt::control::OccVariant;
-
-vvt::lti::StateSpace eq27_plant() {
-  const auto& m = vvt::testing::paper_numbers().at("models").at("G_nominal_eq27_ss");
-  auto mat = [](const nlohmann::json& j) {
-    MatrixXd out(static_cast<Eigen::Index>(j.size()), static_cast<Eigen::Index>(j.at(0).size()));
-    for (Eigen::Index i = 0; i < out.rows(); ++i) {
-      for (Eigen::Index k = 0; k < out.cols(); ++k)
-        out(i, k) = j.at(static_cast<size_t>(i)).at(static_cast<size_t>(k)).get<double>();
-    }
-    return out;
-  };
-  return {mat(m.at("A")), mat(m.at("B")), mat(m.at("C")), mat(m.at("D")), 0.0};
-}
 
 const nlohmann::json& occ(const std::string& name) {
   return vvt::testing::paper_numbers().at("occ_reproduction").at(name);
@@ -71,8 +59,8 @@ OccDesignSpec spec_for(OccVariant variant, double ybar, VectorXd r) {
 TEST(PaperReproduction, Eq29SingleInput) {
   const auto& ref = occ("eq29_single_input");
   const double ybar = ref.at("Ybar").get<double>();
-  const Controller c =
-      design_occ_controller(eq27_plant(), spec_for(OccVariant::single, ybar, VectorXd::Ones(1)));
+  const Controller c = design_occ_controller(vvt::testing::paper_eq27_plant(),
+                                             spec_for(OccVariant::single, ybar, VectorXd::Ones(1)));
   EXPECT_LT(std::abs(c.design.y(0, 0) / ybar - 1.0), 1e-6);
   const double tol = ref.at("tolerance_rel").get<double>();
   EXPECT_NEAR(c.design.q(0) / ref.at("expected_Q").get<double>(), 1.0, tol);
@@ -95,7 +83,7 @@ TEST(PaperReproduction, Eq30IntegratorInSeries) {
   const auto& ref = occ("eq30_integrator_in_series");
   const double ybar = ref.at("Ybar").get<double>();
   const Controller c = design_occ_controller(
-      eq27_plant(), spec_for(OccVariant::integrator, ybar, VectorXd::Ones(1)));
+      vvt::testing::paper_eq27_plant(), spec_for(OccVariant::integrator, ybar, VectorXd::Ones(1)));
   EXPECT_LT(std::abs(c.design.y(0, 0) / ybar - 1.0), 1e-6);
   const double tol = ref.at("tolerance_rel").get<double>();
   EXPECT_NEAR(c.design.q(0) / ref.at("expected_Q").get<double>(), 1.0, tol);
@@ -111,8 +99,9 @@ TEST(PaperReproduction, Eq30IntegratorInSeries) {
 TEST(PaperReproduction, Eq31DualInput) {
   const auto& ref = occ("eq31_dual_input");
   const double ybar = ref.at("Ybar").get<double>();
-  const Controller c = design_occ_controller(
-      eq27_plant(), spec_for(OccVariant::dual_input, ybar, Eigen::Vector2d(1.0, 20.0)));
+  const Controller c =
+      design_occ_controller(vvt::testing::paper_eq27_plant(),
+                            spec_for(OccVariant::dual_input, ybar, Eigen::Vector2d(1.0, 20.0)));
   EXPECT_LT(std::abs(c.design.y(0, 0) / ybar - 1.0), 1e-6);
   const double tol = ref.at("tolerance_rel").get<double>();
   EXPECT_NEAR(c.design.q(0) / ref.at("expected_Q").get<double>(), 1.0, tol);

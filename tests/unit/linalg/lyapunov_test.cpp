@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "random_systems.hpp"
+
 #include "vvt/error.hpp"
 
 namespace {
@@ -16,15 +18,7 @@ using vvt::linalg::solve_continuous_lyapunov;
 using vvt::linalg::solve_discrete_lyapunov;
 using vvt::linalg::solve_sylvester;
 
-MatrixXd random_matrix(int rows, int cols, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> dist(0.0, 1.0);
-  MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) m(i, j) = dist(gen);
-  }
-  return m;
-}
+using vvt::test::random_matrix;
 
 // A random matrix shifted so that its spectral abscissa is -margin (continuous-stable).
 MatrixXd random_stable(int n, unsigned seed, double margin = 0.5) {

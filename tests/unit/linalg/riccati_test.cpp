@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "random_systems.hpp"
+
 namespace {
 
 using Eigen::MatrixXd;
@@ -15,15 +17,7 @@ using vvt::linalg::RiccatiFailure;
 using vvt::linalg::solve_care;
 using vvt::linalg::solve_dare;
 
-MatrixXd random_matrix(int rows, int cols, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> dist(0.0, 1.0);
-  MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) m(i, j) = dist(gen);
-  }
-  return m;
-}
+using vvt::test::random_matrix;
 
 MatrixXd m1(double v) {
   return MatrixXd::Constant(1, 1, v);

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include "random_systems.hpp"
+
 #include "vvt/linalg/riccati.hpp"
 
 namespace {
@@ -17,15 +19,7 @@ using vvt::linalg::solve_care_warm;
 using vvt::linalg::solve_dare;
 using vvt::linalg::solve_dare_warm;
 
-MatrixXd random_matrix(int rows, int cols, unsigned seed) {
-  std::mt19937 gen(seed);
-  std::normal_distribution<double> dist(0.0, 1.0);
-  MatrixXd m(rows, cols);
-  for (int i = 0; i < rows; ++i) {
-    for (int j = 0; j < cols; ++j) m(i, j) = dist(gen);
-  }
-  return m;
-}
+using vvt::test::random_matrix;
 
 double relative_difference(const MatrixXd& x, const MatrixXd& y) {
   return (x - y).norm() / y.norm();

@@ -1,6 +1,6 @@
 #pragma once
-// A random stable SISO continuous plant of order n (spectral abscissa -0.5), reproducible from the
-// seed. Shared by the design tests and the design benchmark.
+// Seeded random matrices and plants for the solver and design tests and the design benchmark
+// (std::mt19937 + normal_distribution: reproducible with this standard library).
 
 #include <random>
 
@@ -10,6 +10,17 @@
 
 namespace vvt::test {
 
+inline Eigen::MatrixXd random_matrix(int rows, int cols, unsigned seed) {
+  std::mt19937 gen(seed);
+  std::normal_distribution<double> dist(0.0, 1.0);
+  Eigen::MatrixXd m(rows, cols);
+  for (int i = 0; i < rows; ++i) {
+    for (int j = 0; j < cols; ++j) m(i, j) = dist(gen);
+  }
+  return m;
+}
+
+// A random stable SISO continuous plant of order n (spectral abscissa -0.5).
 inline vvt::lti::StateSpace random_stable_plant(int n, unsigned seed) {
   std::mt19937 gen(seed);
   std::normal_distribution<double> dist(0.0, 1.0);
