@@ -72,6 +72,12 @@ Response Application::dispatch(const Request& request, std::string& route_label)
   return match.route->handler(ctx);
 }
 
+bool Application::offloaded(const Request& request) const {
+  if (!request.target_valid) return false;
+  const auto match = router_.match(request.method, request.path);
+  return match.route != nullptr && match.route->offload;
+}
+
 Response Application::handle(const Request& request) {
   const auto started = std::chrono::steady_clock::now();
   std::string route_label = "unmatched";

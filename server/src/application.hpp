@@ -30,6 +30,9 @@ class Application {
   // Never throws: every failure becomes a problem+json response.
   Response handle(const Request& request);
 
+  // True if the request's route is to run off the I/O threads (Route::offload). Cheap.
+  bool offloaded(const Request& request) const;
+
   const Router& router() const { return router_; }
   Store& store() { return store_; }
   JobRunner& jobs() { return jobs_; }

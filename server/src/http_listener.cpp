@@ -2,8 +2,10 @@
 
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/post.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <boost/asio/strand.hpp>
+#include <boost/asio/thread_pool.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
 #include <iostream>
@@ -22,6 +24,10 @@ using tcp = asio::ip::tcp;
 
 namespace {
 
+// Threads for the offloaded routes (CSV import and export, Bode, validation of models and
+// controllers entered by hand).
+constexpr int kComputeThreads = 2;
+
 http::response<http::string_body> to_beast(Response&& r, unsigned version, bool keep_alive) {
   http::response<http::string_body> out{static_cast<http::status>(r.status), version};
   out.set(http::field::server, "vvt-server");
@@ -35,8 +41,8 @@ http::response<http::string_body> to_beast(Response&& r, unsigned version, bool 
 
 class Session : public std::enable_shared_from_this<Session> {
  public:
-  Session(tcp::socket socket, Application& app, std::int64_t max_body)
-      : stream_(std::move(socket)), app_(app), max_body_(max_body) {}
+  Session(tcp::socket socket, Application& app, asio::thread_pool& compute, std::int64_t max_body)
+      : stream_(std::move(socket)), app_(app), compute_(compute), max_body_(max_body) {}
 
   void start() {
     asio::dispatch(stream_.get_executor(),
@@ -79,7 +85,15 @@ class Session : public std::enable_shared_from_this<Session> {
     Request req = make_request(std::string(in.method_string()), std::string(in.target()),
                                std::move(in.body()), std::move(headers));
     const bool keep_alive = in.keep_alive();
-    write(to_beast(app_.handle(req), in.version(), keep_alive));
+    const unsigned version = in.version();
+    if (!app_.offloaded(req)) return write(to_beast(app_.handle(req), version, keep_alive));
+    // Heavy route: handle it on the compute pool, write the answer back on this session's strand.
+    asio::post(compute_, [self = shared_from_this(), req = std::move(req), version, keep_alive] {
+      auto response = std::make_shared<Response>(self->app_.handle(req));
+      asio::post(self->stream_.get_executor(), [self, response, version, keep_alive] {
+        self->write(to_beast(std::move(*response), version, keep_alive));
+      });
+    });
   }
 
   void write(http::response<http::string_body>&& response) {
@@ -106,6 +120,7 @@ class Session : public std::enable_shared_from_this<Session> {
   std::optional<http::request_parser<http::string_body>> parser_;
   std::shared_ptr<void> response_;
   Application& app_;
+  asio::thread_pool& compute_;
   std::int64_t max_body_;
 };
 
@@ -119,7 +134,7 @@ struct HttpListener::Impl {
       if (ec) {
         if (ec == asio::error::operation_aborted || !acceptor.is_open()) return;
       } else {
-        std::make_shared<Session>(std::move(socket), app, max_body_bytes)->start();
+        std::make_shared<Session>(std::move(socket), app, compute, max_body_bytes)->start();
       }
       accept();
     });
@@ -129,6 +144,9 @@ struct HttpListener::Impl {
   asio::io_context ioc;
   tcp::acceptor acceptor;
   std::int64_t max_body_bytes;
+  // Runs the offloaded routes (Route::offload). Declared after ioc so that it is joined first:
+  // its tasks post their answers to sockets of ioc.
+  asio::thread_pool compute{kComputeThreads};
 };
 
 HttpListener::HttpListener(Application& app, const std::string& bind, int port,

@@ -29,6 +29,12 @@ void Router::add(std::string method, std::string pattern, Role required_role, Ha
   routes_.push_back({std::move(method), std::move(pattern), required_role, std::move(handler)});
 }
 
+void Router::add_offloaded(std::string method, std::string pattern, Role required_role,
+                           Handler handler) {
+  add(std::move(method), std::move(pattern), required_role, std::move(handler));
+  routes_.back().offload = true;
+}
+
 namespace {
 
 // Matches path against pattern segment by segment, filling captures.

@@ -36,11 +36,16 @@ struct Route {
   std::string pattern;
   Role required_role;  // Role::none: public
   Handler handler;
+  // Parses a large body, serialises many samples or runs numerics: the listener runs it on its
+  // compute pool so that the I/O threads keep answering other requests meanwhile.
+  bool offload = false;
 };
 
 class Router {
  public:
   void add(std::string method, std::string pattern, Role required_role, Handler handler);
+  // Same, for a handler that must not run on an I/O thread (Route::offload).
+  void add_offloaded(std::string method, std::string pattern, Role required_role, Handler handler);
 
   struct Match {
     const Route* route = nullptr;  // null: no route (see allowed)

@@ -76,90 +76,94 @@ auto validated(const std::string& field, F&& fn) {
 }  // namespace
 
 void add_controller_routes(Router& router, AppContext& app) {
-  router.add("POST", "/api/v1/controllers", Role::operator_, [&app](RouteContext& ctx) -> Response {
-    check_query(ctx.request, {});
-    const json body = parse_json_object_body(ctx.request);
-    ObjectReader in(body, "");
-    NewController c;
-    c.name = in.optional_string("name", 200).value_or("");
-    c.model_id = in.optional_id("model_id");
-    const double ts = in.optional_number("ts").value_or(0.005);
-    const json* tf = in.optional_object("transfer_function");
-    const json* ss = in.optional_object("state_space");
-    const json* full = in.optional_object("controller");
-    control::Limits limits;
-    if (const json* l = in.optional_object("limits")) {
-      ObjectReader lr(*l, "limits");
-      limits.u_min = lr.required_number("u_min");
-      limits.u_max = lr.required_number("u_max");
-      lr.done();
-      validated("limits", [&] {
-        control::validate(limits);
-        return 0;
-      });
-    }
-    in.done();
-    if (ts <= 0) throw unprocessable("ts must be positive", "ts");
-    if ((tf != nullptr) + (ss != nullptr) + (full != nullptr) != 1) {
-      throw bad_request("give exactly one of transfer_function, state_space or controller",
-                        tf || ss || full ? "controller" : "transfer_function");
-    }
-#ifdef VVT_HAVE_CONTROLLER_JSON
-    control::Controller k;
-    if (full) {
-      k = validated("controller", [&] { return api::controller_from_json(*full, "controller"); });
-    } else {
-      const lti::StateSpace sys =
-          tf ? transfer_function_input(*tf)
-             : validated("state_space", [&] { return api::model_from_json(*ss, "state_space"); });
-      const std::string field = tf ? "transfer_function" : "state_space";
-      if (!sys.is_siso()) throw unprocessable(field + " must have one input and one output", field);
-      k.kind = control::ControllerKind::manual;
-      k.design.variant = "manual";
-      k.design.verdict = "given";
-      k.limits = limits;
-      if (sys.is_discrete()) {
-        k.discrete = sys;
-      } else {
-        k.continuous = sys;
-        k.discrete =
-            validated(field, [&] { return lti::c2d(sys, ts, lti::Discretization::tustin); });
-      }
-    }
-    validated("controller", [&] {
-      control::validate(k);
-      return 0;
-    });
-    c.kind = std::string(control::to_string(k.kind));
-    c.body = api::controller_to_json(k);
-    return app.store.with_db([&](Database& db) {
-      Transaction tx(db);
-      if (c.model_id) {
-        require_model(db, *c.model_id, "model_id");
-        const auto model = api::model_from_json(select_model_body(db, *c.model_id), "model");
-        const auto plant = plant_at(model, k.discrete.ts, *c.model_id);
-        const auto loop =
-            validated("model_id", [&] { return lti::unity_feedback_loop(k.discrete, plant); });
-        if (!lti::is_stable(loop)) {
-          throw unprocessable("the closed loop of this controller with model " +
-                                  std::to_string(*c.model_id) + " is unstable (max |pole| = " +
-                                  std::to_string(lti::stability_margin_measure(loop)) + ")",
-                              "model_id");
+  router.add_offloaded(
+      "POST", "/api/v1/controllers", Role::operator_, [&app](RouteContext& ctx) -> Response {
+        check_query(ctx.request, {});
+        const json body = parse_json_object_body(ctx.request);
+        ObjectReader in(body, "");
+        NewController c;
+        c.name = in.optional_string("name", 200).value_or("");
+        c.model_id = in.optional_id("model_id");
+        const double ts = in.optional_number("ts").value_or(0.005);
+        const json* tf = in.optional_object("transfer_function");
+        const json* ss = in.optional_object("state_space");
+        const json* full = in.optional_object("controller");
+        control::Limits limits;
+        if (const json* l = in.optional_object("limits")) {
+          ObjectReader lr(*l, "limits");
+          limits.u_min = lr.required_number("u_min");
+          limits.u_max = lr.required_number("u_max");
+          lr.done();
+          validated("limits", [&] {
+            control::validate(limits);
+            return 0;
+          });
         }
-      }
-      const auto id = insert_controller(db, c);
-      json out = select_controller(db, id);
-      tx.commit();
-      Response r = json_response(201, out);
-      r.headers.emplace_back("Location", "/api/v1/controllers/" + std::to_string(id));
-      return r;
-    });
+        in.done();
+        if (ts <= 0) throw unprocessable("ts must be positive", "ts");
+        if ((tf != nullptr) + (ss != nullptr) + (full != nullptr) != 1) {
+          throw bad_request("give exactly one of transfer_function, state_space or controller",
+                            tf || ss || full ? "controller" : "transfer_function");
+        }
+#ifdef VVT_HAVE_CONTROLLER_JSON
+        control::Controller k;
+        if (full) {
+          k = validated("controller",
+                        [&] { return api::controller_from_json(*full, "controller"); });
+        } else {
+          const lti::StateSpace sys =
+              tf ? transfer_function_input(*tf) : validated("state_space", [&] {
+                return api::model_from_json(*ss, "state_space");
+              });
+          const std::string field = tf ? "transfer_function" : "state_space";
+          if (!sys.is_siso())
+            throw unprocessable(field + " must have one input and one output", field);
+          k.kind = control::ControllerKind::manual;
+          k.design.variant = "manual";
+          k.design.verdict = "given";
+          k.limits = limits;
+          if (sys.is_discrete()) {
+            k.discrete = sys;
+          } else {
+            k.continuous = sys;
+            k.discrete =
+                validated(field, [&] { return lti::c2d(sys, ts, lti::Discretization::tustin); });
+          }
+        }
+        validated("controller", [&] {
+          control::validate(k);
+          return 0;
+        });
+        c.kind = std::string(control::to_string(k.kind));
+        c.body = api::controller_to_json(k);
+        return app.store.with_db([&](Database& db) {
+          Transaction tx(db);
+          if (c.model_id) {
+            require_model(db, *c.model_id, "model_id");
+            const auto model = api::model_from_json(select_model_body(db, *c.model_id), "model");
+            const auto plant = plant_at(model, k.discrete.ts, *c.model_id);
+            const auto loop =
+                validated("model_id", [&] { return lti::unity_feedback_loop(k.discrete, plant); });
+            if (!lti::is_stable(loop)) {
+              throw unprocessable("the closed loop of this controller with model " +
+                                      std::to_string(*c.model_id) + " is unstable (max |pole| = " +
+                                      std::to_string(lti::stability_margin_measure(loop)) + ")",
+                                  "model_id");
+            }
+          }
+          const auto id = insert_controller(db, c);
+          json out = select_controller(db, id);
+          tx.commit();
+          Response r = json_response(201, out);
+          r.headers.emplace_back("Location", "/api/v1/controllers/" + std::to_string(id));
+          return r;
+        });
 #else
     (void)app;
     (void)limits;
     throw Problem(503, "unavailable", "Not available", "controller JSON mapping not built yet");
 #endif
-  });
+      });
 
   router.add("GET", "/api/v1/controllers", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset", "model_id"});

@@ -80,7 +80,7 @@ struct ImportGauge {
 }  // namespace
 
 void add_experiment_routes(Router& router, AppContext& app) {
-  router.add("POST", "/api/v1/experiments", Role::operator_, [&app](RouteContext& ctx) {
+  router.add_offloaded("POST", "/api/v1/experiments", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"name", "bench_id"});
     if (ctx.request.media_type() != "text/csv") {
       throw unsupported_media_type("an experiment import needs Content-Type text/csv, got '" +
@@ -176,7 +176,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
         200, app.store.with_db([&](Database& db) { return select_experiment(db, id); }));
   });
 
-  router.add(
+  router.add_offloaded(
       "GET", "/api/v1/experiments/{id}/samples.csv", Role::viewer, [&app](RouteContext& ctx) {
         check_query(ctx.request, {});
         const auto id = path_id(ctx);
@@ -191,24 +191,25 @@ void add_experiment_routes(Router& router, AppContext& app) {
         return r;
       });
 
-  router.add("GET", "/api/v1/experiments/{id}/samples", Role::viewer, [&app](RouteContext& ctx) {
-    check_query(ctx.request, {});
-    const auto id = path_id(ctx);
-    const auto e = app.store.with_db([&](Database& db) { return load_experiment(db, id); });
-    Eigen::VectorXd t(e.record.r.size());
-    for (Eigen::Index k = 0; k < t.size(); ++k) {
-      t(k) = static_cast<double>(k) * e.record.input_period_s;
-    }
-    json out = {{"experiment_id", id},
-                {"input_period_s", e.record.input_period_s},
-                {"metadata", metadata_to_json(e.metadata)},
-                {"t", api::vector_to_json(t)},
-                {"r", api::vector_to_json(e.record.r)},
-                {"u", api::vector_to_json(e.record.u)},
-                {"y_time", api::vector_to_json(e.record.y_time)},
-                {"y", api::vector_to_json(e.record.y)}};
-    return json_response(200, out);
-  });
+  router.add_offloaded(
+      "GET", "/api/v1/experiments/{id}/samples", Role::viewer, [&app](RouteContext& ctx) {
+        check_query(ctx.request, {});
+        const auto id = path_id(ctx);
+        const auto e = app.store.with_db([&](Database& db) { return load_experiment(db, id); });
+        Eigen::VectorXd t(e.record.r.size());
+        for (Eigen::Index k = 0; k < t.size(); ++k) {
+          t(k) = static_cast<double>(k) * e.record.input_period_s;
+        }
+        json out = {{"experiment_id", id},
+                    {"input_period_s", e.record.input_period_s},
+                    {"metadata", metadata_to_json(e.metadata)},
+                    {"t", api::vector_to_json(t)},
+                    {"r", api::vector_to_json(e.record.r)},
+                    {"u", api::vector_to_json(e.record.u)},
+                    {"y_time", api::vector_to_json(e.record.y_time)},
+                    {"y", api::vector_to_json(e.record.y)}};
+        return json_response(200, out);
+      });
 
   router.add("DELETE", "/api/v1/experiments/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});

@@ -219,61 +219,64 @@ void add_family_routes(Router& router, AppContext& app) {
   });
 
   // Bode magnitude and phase of every model in the family on one frequency grid.
-  router.add("GET", "/api/v1/families/{id}/bode", Role::viewer, [&app](RouteContext& ctx) {
-    check_query(ctx.request, {"f_lo_hz", "f_hi_hz", "points"});
-    const auto id = path_id(ctx);
-    const double f_lo = query_number(ctx.request, "f_lo_hz").value_or(0.1);
-    const double f_hi = query_number(ctx.request, "f_hi_hz").value_or(50.0);
-    const double points_d = query_number(ctx.request, "points").value_or(200);
-    if (f_lo <= 0) throw unprocessable("f_lo_hz must be positive", "f_lo_hz");
-    if (f_hi <= f_lo) throw unprocessable("f_hi_hz must exceed f_lo_hz", "f_hi_hz");
-    if (points_d < 2 || points_d > 5000 || points_d != std::floor(points_d)) {
-      throw unprocessable("points must be an integer in [2, 5000]", "points");
-    }
-    const int points = static_cast<int>(points_d);
-    std::vector<std::pair<std::int64_t, json>> bodies;
-    json family = app.store.with_db([&](Database& db) {
-      json f = family_json(db, id);
-      for (const auto& m : f["models"]) {
-        const auto model_id = m["id"].get<std::int64_t>();
-        bodies.emplace_back(model_id, select_model_body(db, model_id));
-      }
-      return f;
-    });
-    const std::vector<double> omega = lti::log_frequencies_rad(f_lo, f_hi, points);
-    json frequencies = json::array();
-    for (double w : omega) frequencies.push_back(w / (2 * std::numbers::pi));
-    json curves = json::array();
-    for (const auto& [model_id, body] : bodies) {
-      const lti::StateSpace sys = api::model_from_json(body, "model " + std::to_string(model_id));
-      if (!sys.is_siso()) continue;
-      if (sys.is_discrete() && f_hi > 0.5 / sys.ts) {
-        throw unprocessable(
-            "f_hi_hz is above the Nyquist frequency of model " + std::to_string(model_id),
-            "f_hi_hz");
-      }
-      json magnitude = json::array(), phase = json::array();
-      double previous = 0.0, offset = 0.0;
-      for (size_t i = 0; i < omega.size(); ++i) {
-        const auto g = lti::frequency_response_siso(sys, omega[i]);
-        double p = std::arg(g) * 180.0 / std::numbers::pi;
-        // Unwrap so that the phase curve is continuous.
-        if (i > 0) {
-          while (p + offset - previous > 180.0) offset -= 360.0;
-          while (p + offset - previous < -180.0) offset += 360.0;
+  router.add_offloaded(
+      "GET", "/api/v1/families/{id}/bode", Role::viewer, [&app](RouteContext& ctx) {
+        check_query(ctx.request, {"f_lo_hz", "f_hi_hz", "points"});
+        const auto id = path_id(ctx);
+        const double f_lo = query_number(ctx.request, "f_lo_hz").value_or(0.1);
+        const double f_hi = query_number(ctx.request, "f_hi_hz").value_or(50.0);
+        const double points_d = query_number(ctx.request, "points").value_or(200);
+        if (f_lo <= 0) throw unprocessable("f_lo_hz must be positive", "f_lo_hz");
+        if (f_hi <= f_lo) throw unprocessable("f_hi_hz must exceed f_lo_hz", "f_hi_hz");
+        if (points_d < 2 || points_d > 5000 || points_d != std::floor(points_d)) {
+          throw unprocessable("points must be an integer in [2, 5000]", "points");
         }
-        previous = p + offset;
-        magnitude.push_back(20.0 * std::log10(std::max(std::abs(g), 1e-300)));
-        phase.push_back(previous);
-      }
-      curves.push_back({{"model_id", model_id}, {"magnitude_db", magnitude}, {"phase_deg", phase}});
-    }
-    json out = {{"family_id", id},
-                {"nominal_model_id", family["nominal_model_id"]},
-                {"frequencies_hz", frequencies},
-                {"models", curves}};
-    return json_response(200, out);
-  });
+        const int points = static_cast<int>(points_d);
+        std::vector<std::pair<std::int64_t, json>> bodies;
+        json family = app.store.with_db([&](Database& db) {
+          json f = family_json(db, id);
+          for (const auto& m : f["models"]) {
+            const auto model_id = m["id"].get<std::int64_t>();
+            bodies.emplace_back(model_id, select_model_body(db, model_id));
+          }
+          return f;
+        });
+        const std::vector<double> omega = lti::log_frequencies_rad(f_lo, f_hi, points);
+        json frequencies = json::array();
+        for (double w : omega) frequencies.push_back(w / (2 * std::numbers::pi));
+        json curves = json::array();
+        for (const auto& [model_id, body] : bodies) {
+          const lti::StateSpace sys =
+              api::model_from_json(body, "model " + std::to_string(model_id));
+          if (!sys.is_siso()) continue;
+          if (sys.is_discrete() && f_hi > 0.5 / sys.ts) {
+            throw unprocessable(
+                "f_hi_hz is above the Nyquist frequency of model " + std::to_string(model_id),
+                "f_hi_hz");
+          }
+          json magnitude = json::array(), phase = json::array();
+          double previous = 0.0, offset = 0.0;
+          for (size_t i = 0; i < omega.size(); ++i) {
+            const auto g = lti::frequency_response_siso(sys, omega[i]);
+            double p = std::arg(g) * 180.0 / std::numbers::pi;
+            // Unwrap so that the phase curve is continuous.
+            if (i > 0) {
+              while (p + offset - previous > 180.0) offset -= 360.0;
+              while (p + offset - previous < -180.0) offset += 360.0;
+            }
+            previous = p + offset;
+            magnitude.push_back(20.0 * std::log10(std::max(std::abs(g), 1e-300)));
+            phase.push_back(previous);
+          }
+          curves.push_back(
+              {{"model_id", model_id}, {"magnitude_db", magnitude}, {"phase_deg", phase}});
+        }
+        json out = {{"family_id", id},
+                    {"nominal_model_id", family["nominal_model_id"]},
+                    {"frequencies_hz", frequencies},
+                    {"models", curves}};
+        return json_response(200, out);
+      });
 }
 
 }  // namespace vvt::server

@@ -30,7 +30,7 @@ json validated_model_body(const json& model, const std::string& field) {
 }  // namespace
 
 void add_model_routes(Router& router, AppContext& app) {
-  router.add("POST", "/api/v1/models", Role::operator_, [&app](RouteContext& ctx) {
+  router.add_offloaded("POST", "/api/v1/models", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const json body = parse_json_object_body(ctx.request);
     ObjectReader in(body, "");
