@@ -8,35 +8,17 @@
 #include <set>
 #include <sstream>
 
+#include "openapi_operations.hpp"
 #include "server_process.hpp"
 
 namespace vvt::integration {
 namespace {
 
-std::vector<std::pair<std::string, std::string>> documented_operations() {
+std::set<std::pair<std::string, std::string>> documented_operations() {
   std::ifstream in(std::string(VVT_SOURCE_DIR) + "/api/openapi.yaml");
-  std::vector<std::pair<std::string, std::string>> out;
-  std::string line, current;
-  bool in_paths = false;
-  const std::regex path_line(R"(^  (/[^:\s]*):\s*$)");
-  const std::regex method_line(R"(^    (get|put|post|delete|patch):)");
-  std::smatch m;
-  while (std::getline(in, line)) {
-    if (line == "paths:") {
-      in_paths = true;
-      continue;
-    }
-    if (!in_paths) continue;
-    if (!line.empty() && line[0] != ' ' && line[0] != '#') break;
-    if (std::regex_search(line, m, path_line)) {
-      current = m[1];
-    } else if (!current.empty() && std::regex_search(line, m, method_line)) {
-      std::string method = m[1];
-      for (auto& c : method) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-      out.emplace_back(method, current);
-    }
-  }
-  return out;
+  std::stringstream text;
+  text << in.rdbuf();
+  return vvt::testing::documented_operations(text.str());
 }
 
 TEST(OpenApiServed, EveryDocumentedOperationIsAnswered) {

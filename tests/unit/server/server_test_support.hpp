@@ -15,8 +15,7 @@
 
 #include "application.hpp"
 #include "config.hpp"
-#include "vvt/api/experiment_csv.hpp"
-#include "vvt/ident/synthetic_experiment.hpp"
+#include "synthetic_csv.hpp"
 
 namespace vvt::server::testing {
 
@@ -32,19 +31,7 @@ inline std::filesystem::path make_temp_dir() {
 
 // A closed-loop PRBS experiment on a first-order-plus-lag plant, as CSV text.
 inline std::string example_csv(int prbs_order = 9) {
-  lti::TransferFunction plant;
-  plant.num = Eigen::VectorXd::Constant(1, 600.0);
-  plant.den = Eigen::Vector3d(1.0, 35.0, 200.0);
-  ident::SyntheticExperimentOptions options;
-  options.prbs.order = prbs_order;
-  const auto experiment = ident::simulate_prbs_experiment(plant, options);
-  api::ExperimentMetadata meta;
-  meta.kp = options.kp;
-  meta.rpm = 1500;
-  meta.oil_psi = 40;
-  std::ostringstream out;
-  api::write_experiment_csv(out, meta, experiment.record, false);
-  return out.str();
+  return vvt::testing::synthetic_experiment_csv(prbs_order);
 }
 
 class ServerTest : public ::testing::Test {
