@@ -65,6 +65,19 @@ std::int64_t read_model_id_body(const Request& request) {
   return model_id;
 }
 
+// Runs `change` on an existing family inside one transaction; answers with the changed family.
+template <class Change>
+Response change_family(AppContext& app, std::int64_t id, Change&& change) {
+  return app.store.with_db([&](Database& db) {
+    Transaction tx(db);
+    require_family_exists(db, id);
+    change(db);
+    json out = family_json(db, id);
+    tx.commit();
+    return json_response(200, out);
+  });
+}
+
 }  // namespace
 
 void add_family_routes(Router& router, AppContext& app) {
@@ -138,9 +151,7 @@ void add_family_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     const auto model_id = read_model_id_body(ctx.request);
-    return app.store.with_db([&](Database& db) {
-      Transaction tx(db);
-      require_family_exists(db, id);
+    return change_family(app, id, [&](Database& db) {
       auto m = db.prepare("SELECT family_id FROM models WHERE id = ?");
       m->bind(1, model_id);
       if (!m->step()) {
@@ -159,9 +170,6 @@ void add_family_routes(Router& router, AppContext& app) {
           ->bind(1, id)
           .bind(2, model_id)
           .run();
-      json out = family_json(db, id);
-      tx.commit();
-      return json_response(200, out);
     });
   });
 
@@ -171,9 +179,7 @@ void add_family_routes(Router& router, AppContext& app) {
         check_query(ctx.request, {});
         const auto id = path_id(ctx);
         const auto model_id = path_id(ctx, "model_id");
-        return app.store.with_db([&](Database& db) {
-          Transaction tx(db);
-          require_family_exists(db, id);
+        return change_family(app, id, [&](Database& db) {
           auto m = db.prepare("SELECT 1 FROM models WHERE id = ? AND family_id = ?");
           m->bind(1, model_id).bind(2, id);
           if (!m->step()) {
@@ -188,9 +194,6 @@ void add_family_routes(Router& router, AppContext& app) {
                            "model_id");
           }
           db.prepare("UPDATE models SET family_id = NULL WHERE id = ?")->bind(1, model_id).run();
-          json out = family_json(db, id);
-          tx.commit();
-          return json_response(200, out);
         });
       });
 
@@ -198,9 +201,7 @@ void add_family_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     const auto model_id = read_model_id_body(ctx.request);
-    return app.store.with_db([&](Database& db) {
-      Transaction tx(db);
-      require_family_exists(db, id);
+    return change_family(app, id, [&](Database& db) {
       auto m = db.prepare("SELECT 1 FROM models WHERE id = ? AND family_id = ?");
       m->bind(1, model_id).bind(2, id);
       if (!m->step()) {
@@ -212,9 +213,6 @@ void add_family_routes(Router& router, AppContext& app) {
           ->bind(1, model_id)
           .bind(2, id)
           .run();
-      json out = family_json(db, id);
-      tx.commit();
-      return json_response(200, out);
     });
   });
 
