@@ -1,9 +1,11 @@
 // Identification of one 16,382-sample closed-loop experiment (inverse PRBS order 13, 20 ms
 // output, G_nominal_eq25) as a whole and in its parts. Run on one core:
-//   taskset -c 0 ./bench_identify
+//   taskset -c 1 ./bench_identify
 #include <benchmark/benchmark.h>
 
 #include <exception>
+
+#include <Eigen/Eigenvalues>
 
 #include "vvt/ident/identify.hpp"
 #include "vvt/ident/markov_estimation.hpp"
@@ -14,15 +16,24 @@ namespace {
 
 using namespace vvt::ident;
 
+SyntheticExperiment simulate(double output_period_s) {
+  vvt::lti::TransferFunction plant{Eigen::Vector3d(0.0003, -0.06, 647.2),
+                                   Eigen::Vector3d(1.0, 7.615, 20.67), 0.0};
+  SyntheticExperimentOptions o;
+  o.noise_std_deg = 0.2;
+  o.seed = 2011;
+  o.output_period_s = output_period_s;
+  return simulate_prbs_experiment(plant, o);
+}
+
 const SyntheticExperiment& experiment() {
-  static const SyntheticExperiment ex = [] {
-    vvt::lti::TransferFunction plant{Eigen::Vector3d(0.0003, -0.06, 647.2),
-                                     Eigen::Vector3d(1.0, 7.615, 20.67), 0.0};
-    SyntheticExperimentOptions o;
-    o.noise_std_deg = 0.2;
-    o.seed = 2011;
-    return simulate_prbs_experiment(plant, o);
-  }();
+  static const SyntheticExperiment ex = simulate(0.0);  // every 4 ticks (20 ms)
+  return ex;
+}
+
+// 900 rpm: a measurement every 33.3 ms, off the 5 ms tick grid (the general periodic path).
+const SyntheticExperiment& off_grid_experiment() {
+  static const SyntheticExperiment ex = simulate(1.0 / 30.0);
   return ex;
 }
 
@@ -48,6 +59,15 @@ void BM_IdentifyWhole(benchmark::State& state) {
 BENCHMARK(BM_IdentifyWhole)
     ->ArgsProduct({{60, 90, 120}, {2, 4, 8}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
+
+void BM_IdentifyOffGrid(benchmark::State& state) {
+  IdentifyOptions o;
+  o.method = state.range(0) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
+  o.order = 2;
+  for (auto _ : state) benchmark::DoNotOptimize(identify(off_grid_experiment().record, o));
+  state.SetLabel(to_string(o.method));
+}
+BENCHMARK(BM_IdentifyOffGrid)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 LeastSquaresOptions lag_options() {
   LeastSquaresOptions ls;
@@ -86,6 +106,7 @@ void BM_DataMatrix(benchmark::State& state) {
 }
 BENCHMARK(BM_DataMatrix)->Arg(60)->Arg(120)->Unit(benchmark::kMicrosecond);
 
+// Full decomposition with all eigenvectors: what the cover did before (reference figure).
 void BM_Eigendecomposition(benchmark::State& state) {
   const Eigen::VectorXd h = markov_estimate();
   const Eigen::MatrixXd d = hankel_data_matrix(h, static_cast<int>(state.range(0)));
@@ -95,6 +116,20 @@ void BM_Eigendecomposition(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_Eigendecomposition)->Arg(60)->Arg(120)->Unit(benchmark::kMicrosecond);
+
+// What the cover does now for the order-selection values: tridiagonalisation + eigenvalues only
+// (the top-n eigenvectors by inverse iteration add O(q^2 n), see BM_Realization).
+void BM_EigenvaluesOnly(benchmark::State& state) {
+  const Eigen::VectorXd h = markov_estimate();
+  const Eigen::MatrixXd d = hankel_data_matrix(h, static_cast<int>(state.range(0)));
+  for (auto _ : state) {
+    const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(d);
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
+    eig.computeFromTridiagonal(tri.diagonal(), tri.subDiagonal(), Eigen::EigenvaluesOnly);
+    benchmark::DoNotOptimize(eig.eigenvalues());
+  }
+}
+BENCHMARK(BM_EigenvaluesOnly)->Arg(60)->Arg(120)->Unit(benchmark::kMicrosecond);
 
 void BM_Realization(benchmark::State& state) {
   // Whole cover: data matrix + eigendecomposition + [A B] solve + B refinement + stability check.

@@ -29,11 +29,16 @@ Eigen::MatrixXd simulate(const StateSpace& discrete_sys, const Eigen::MatrixXd& 
     x = x0;
   }
   Eigen::MatrixXd y(u.rows(), s.outputs());
-  // Work with row vectors of u/y via transposed products to avoid copies per step.
+  // Buffers reused across steps (no allocation per step); same sums as (C x + D u), (A x + B u).
+  Eigen::VectorXd uk(s.inputs()), yk(s.outputs()), next(s.order());
   for (Eigen::Index k = 0; k < u.rows(); ++k) {
-    const Eigen::VectorXd uk = u.row(k).transpose();
-    y.row(k) = (s.c * x + s.d * uk).transpose();
-    x = s.a * x + s.b * uk;
+    uk = u.row(k).transpose();
+    yk.noalias() = s.c * x;
+    yk.noalias() += s.d * uk;
+    y.row(k) = yk.transpose();
+    next.noalias() = s.a * x;
+    next.noalias() += s.b * uk;
+    x.swap(next);
   }
   if (!y.allFinite() || !x.allFinite()) {
     throw NumericalError("simulate: the response overflowed (unstable system over " +
