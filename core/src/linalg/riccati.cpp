@@ -421,28 +421,31 @@ bool newton_from_gain(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   return true;
 }
 
+// Warm start shared by CARE and DARE: Newton from the given gain, else the cold solver.
+RiccatiSolution solve_warm(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
+                           const MatrixXd& r_in, const MatrixXd& initial_gain, bool discrete) {
+  const char* name = discrete ? "DARE" : "CARE";
+  check_shapes(a, b, q_in, r_in, name);
+  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
+  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
+  check_hypotheses(a, b, q, discrete, name);
+  RiccatiSolution out;
+  if (initial_gain.size() > 0 && newton_from_gain(a, b, q, r, initial_gain, discrete, out)) {
+    return out;
+  }
+  return discrete ? solve_dare(a, b, q_in, r_in) : solve_care(a, b, q_in, r_in);
+}
+
 }  // namespace
 
 RiccatiSolution solve_care_warm(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
                                 const MatrixXd& r_in, const MatrixXd& initial_gain) {
-  check_shapes(a, b, q_in, r_in, "CARE");
-  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
-  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
-  check_hypotheses(a, b, q, false, "CARE");
-  RiccatiSolution out;
-  if (initial_gain.size() > 0 && newton_from_gain(a, b, q, r, initial_gain, false, out)) return out;
-  return solve_care(a, b, q_in, r_in);
+  return solve_warm(a, b, q_in, r_in, initial_gain, false);
 }
 
 RiccatiSolution solve_dare_warm(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q_in,
                                 const MatrixXd& r_in, const MatrixXd& initial_gain) {
-  check_shapes(a, b, q_in, r_in, "DARE");
-  const MatrixXd q = 0.5 * (q_in + q_in.transpose());
-  const MatrixXd r = 0.5 * (r_in + r_in.transpose());
-  check_hypotheses(a, b, q, true, "DARE");
-  RiccatiSolution out;
-  if (initial_gain.size() > 0 && newton_from_gain(a, b, q, r, initial_gain, true, out)) return out;
-  return solve_dare(a, b, q_in, r_in);
+  return solve_warm(a, b, q_in, r_in, initial_gain, true);
 }
 
 }  // namespace vvt::linalg
