@@ -4,7 +4,8 @@
 # through the public REST API:
 #   1. closed-loop PRBS experiments on the simulated phaser at 1000 and 1500 rpm, 60 psi
 #      (P gain 0.1 V/deg, inverse PRBS order 13, 14 +- 12 deg, 5 ms input, cam phase 4x per cycle);
-#   2. q-Markov Cover identification of each into one model family, 1500 rpm as the nominal model;
+#   2. q-Markov Cover identification of each into one model family, 1500 rpm as the nominal model,
+#      and the 4th-order model with the engine-cycle mode, which is then removed (paper §4);
 #   3. the PI baseline (Eq. 26) and the three OCC designs (Eq. 29-31) on the nominal model;
 #   4. closed-loop analysis of each on the nominal model (sampled bench loop, 20 deg step);
 # then prints a summary and keeps serving until Ctrl-C (VVT_MAIN_ONESHOT=1 stops after the campaign).
@@ -47,6 +48,13 @@ for rpm in 1000 1500; do
   model[$rpm]=$(jq -r .result.model_id <<<"$job")
   echo "-- $rpm rpm: experiment $experiment -> model ${model[$rpm]}:" \
     "$(ctl models get "${model[$rpm]}" | jq -c '{tf: .continuous.tf, order, q, fit: .fit}')"
+  # As in the paper: the 4th-order model (output covariances from the data) carries the
+  # engine-cycle mode at rpm/120 Hz; removing that pair gives a 2nd-order plant like the one above.
+  cycle_hz=$(awk -v r="$rpm" 'BEGIN { printf "%.4f", r / 120 }')
+  job=$(ctl jobs submit --kind identify --experiment "$experiment" --wait \
+    --params "{\"order\":4,\"covariance\":\"data\",\"remove_mode_hz\":$cycle_hz}")
+  echo "   4th order, data covariances: $(ctl models get "$(jq -r .result.model_id <<<"$job")" |
+    jq -c '{residual_resonance, removed_mode_hz, tf_after_removal: .continuous.tf}')"
 done
 ctl families nominal "$family" --model "${model[1500]}" >/dev/null
 nominal=${model[1500]}
