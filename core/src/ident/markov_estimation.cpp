@@ -531,12 +531,13 @@ MarkovFit least_squares_markov(const Eigen::VectorXd& x, const OutputInstants& i
   // Normal equations (Cholesky) on the Jacobi-scaled Gram matrix: the PRBS regressors are nearly
   // orthogonal (condition number close to 1), so this loses nothing against QR and is many times
   // faster; a rank-deficient Gram (no excitation) is caught by the pivot check below.
-  const CorrelationSystem sys = correlation_system(x, x, instants, rows, options);
+  CorrelationSystem sys = correlation_system(x, x, instants, rows, options);
   const Eigen::VectorXd scale = sys.m.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd scaled = scale.asDiagonal() * sys.m * scale.asDiagonal();
+  Eigen::MatrixXd& scaled = sys.m;  // scaled and factored in place (no copies of the 301 x 301)
+  scaled = scale.asDiagonal() * scaled * scale.asDiagonal();
   // Blocked Cholesky (LLT): its pivots L_kk^2 are the Schur complements, the same measure of
   // excitation as the LDLT pivots were, and it runs on matrix products instead of vector ones.
-  const Eigen::LLT<Eigen::MatrixXd> llt(scaled);
+  const Eigen::LLT<Eigen::Ref<Eigen::MatrixXd>> llt(scaled);
   const Eigen::VectorXd piv = llt.matrixLLT().diagonal().array().square();
   if (llt.info() != Eigen::Success || !(piv.minCoeff() > 1e-10 * piv.maxCoeff())) {
     throw DataError("regressors not excited: the input has too little variation to estimate " +
@@ -559,7 +560,7 @@ MarkovFit instrumental_variable_markov(const Eigen::VectorXd& x, const Eigen::Ve
   Eigen::MatrixXd& m = sys.m;
   const Eigen::VectorXd col_scale = m.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
   m = m * col_scale.asDiagonal();
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu(m);
+  const Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>> lu(m);  // in place
   const double rcond = lu.rcond();
   if (!(rcond > 1e-12)) {
     throw DataError("instrumental-variable equations are singular (rcond " + std::to_string(rcond) +

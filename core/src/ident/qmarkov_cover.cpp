@@ -132,65 +132,75 @@ Eigen::VectorXd solve_shifted_tridiagonal(const Eigen::VectorXd& d, const Eigen:
   return b;
 }
 
-// All eigenvalues of the symmetric dq (descending) and the eigenvectors of the largest `count`:
-// one Householder tridiagonalisation, eigenvalues by Eigen's tridiagonal QR without vectors (the
-// same values as SelfAdjointEigenSolver), vectors by inverse iteration on the tridiagonal form
-// (re-orthogonalised within clusters, as LAPACK dstein) and back-transformed by the Householder
-// reflectors. O(q^3 / 3 + q^2 count) instead of the full decomposition's ~9 q^3. Each vector's
-// sign is fixed so that its first nonnegligible component is positive (C of the realization).
-struct TopEigen {
-  Eigen::VectorXd values;
-  Eigen::MatrixXd vectors;
-};
-
-TopEigen top_eigen(const Eigen::MatrixXd& dq, Eigen::Index count) {
-  const Eigen::Index q = dq.rows();
-  // Scaled as SelfAdjointEigenSolver::compute does, so the eigenvalues are the same.
-  double scale = dq.cwiseAbs().maxCoeff();
-  if (scale == 0.0) scale = 1.0;
-  const Eigen::Tridiagonalization<Eigen::MatrixXd> tri(dq / scale);
-  const Eigen::VectorXd d = tri.diagonal();
-  const Eigen::VectorXd e = tri.subDiagonal();
-  Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> values;
-  values.computeFromTridiagonal(d, e, Eigen::EigenvaluesOnly);
-  if (values.info() != Eigen::Success) {
-    throw NumericalError("q-Markov Cover: eigendecomposition failed");
-  }
-  TopEigen out;
-  out.values = values.eigenvalues().reverse();
-  const double norm = std::max(d.cwiseAbs().maxCoeff() + 2.0 * e.cwiseAbs().maxCoeff(), 1e-300);
-  const double eps = std::numeric_limits<double>::epsilon();
-  const double cluster = 1e-3 * norm;
-  Eigen::MatrixXd v(q, count);
-  for (Eigen::Index k = 0; k < count; ++k) {
-    const double sigma = out.values(k);
-    // Start vector with no special alignment to any eigenvector (deterministic).
-    Eigen::VectorXd x(q);
-    for (Eigen::Index i = 0; i < q; ++i)
-      x(i) = 1.0 + 0.5 * std::sin(1.7 * static_cast<double>(i) + 0.3 * k);
-    for (int it = 0; it < 3; ++it) {
-      x = solve_shifted_tridiagonal(d, e, sigma, eps * norm, x);
-      for (Eigen::Index j = 0; j < k; ++j) {
-        if (std::abs(out.values(j) - sigma) < cluster) x -= v.col(j).dot(x) * v.col(j);
-      }
-      const double nx = x.norm();
-      if (!(nx > 0.0) || !std::isfinite(nx)) {
-        throw NumericalError("q-Markov Cover: eigenvector iteration failed");
-      }
-      x /= nx;
+// All eigenvalues of the symmetric dq (descending), then on request the eigenvectors of the
+// largest few: one Householder tridiagonalisation, eigenvalues by Eigen's tridiagonal QR without
+// vectors (the same values as SelfAdjointEigenSolver), vectors by inverse iteration on the
+// tridiagonal form (re-orthogonalised within clusters, as LAPACK dstein) back-transformed by the
+// Householder reflectors. O(q^3) with a small constant instead of the full decomposition's
+// accumulation of all q eigenvectors. Each vector's sign is fixed so that its first nonnegligible
+// component is positive (the realization's C).
+class TopEigen {
+ public:
+  explicit TopEigen(const Eigen::MatrixXd& dq) {
+    // Scaled as SelfAdjointEigenSolver::compute does, so the eigenvalues are the same.
+    scale_ = dq.cwiseAbs().maxCoeff();
+    if (scale_ == 0.0) scale_ = 1.0;
+    tri_.compute(dq / scale_);
+    d_ = tri_.diagonal();
+    e_ = tri_.subDiagonal();
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
+    eig.computeFromTridiagonal(d_, e_, Eigen::EigenvaluesOnly);
+    if (eig.info() != Eigen::Success) {
+      throw NumericalError("q-Markov Cover: eigendecomposition failed");
     }
-    v.col(k) = x;
+    scaled_values_ = eig.eigenvalues().reverse();
+    values = scaled_values_ * scale_;
   }
-  out.vectors = tri.matrixQ() * v;
-  for (Eigen::Index k = 0; k < count; ++k) {
-    Eigen::Index lead = 0;
-    const double big = out.vectors.col(k).cwiseAbs().maxCoeff();
-    while (std::abs(out.vectors(lead, k)) < 1e-6 * big) ++lead;
-    if (out.vectors(lead, k) < 0.0) out.vectors.col(k) = -out.vectors.col(k);
+
+  Eigen::VectorXd values;  // descending
+
+  // Unit eigenvectors of values(0 .. count-1), q x count.
+  Eigen::MatrixXd vectors(Eigen::Index count) const {
+    const Eigen::Index q = d_.size();
+    const double norm = std::max(d_.cwiseAbs().maxCoeff() + 2.0 * e_.cwiseAbs().maxCoeff(), 1e-300);
+    const double eps = std::numeric_limits<double>::epsilon();
+    const double cluster = 1e-3 * norm;
+    Eigen::MatrixXd v(q, count);
+    for (Eigen::Index k = 0; k < count; ++k) {
+      const double sigma = scaled_values_(k);
+      // Start vector with no special alignment to any eigenvector (deterministic).
+      Eigen::VectorXd x(q);
+      for (Eigen::Index i = 0; i < q; ++i) {
+        x(i) = 1.0 + 0.5 * std::sin(1.7 * static_cast<double>(i) + 0.3 * static_cast<double>(k));
+      }
+      for (int it = 0; it < 3; ++it) {
+        x = solve_shifted_tridiagonal(d_, e_, sigma, eps * norm, x);
+        for (Eigen::Index j = 0; j < k; ++j) {
+          if (std::abs(scaled_values_(j) - sigma) < cluster) x -= v.col(j).dot(x) * v.col(j);
+        }
+        const double nx = x.norm();
+        if (!(nx > 0.0) || !std::isfinite(nx)) {
+          throw NumericalError("q-Markov Cover: eigenvector iteration failed");
+        }
+        x /= nx;
+      }
+      v.col(k) = x;
+    }
+    Eigen::MatrixXd out = tri_.matrixQ() * v;
+    for (Eigen::Index k = 0; k < count; ++k) {
+      Eigen::Index lead = 0;
+      const double big = out.col(k).cwiseAbs().maxCoeff();
+      while (std::abs(out(lead, k)) < 1e-6 * big) ++lead;
+      if (out(lead, k) < 0.0) out.col(k) = -out.col(k);
+    }
+    return out;
   }
-  out.values *= scale;
-  return out;
-}
+
+ private:
+  Eigen::Tridiagonalization<Eigen::MatrixXd> tri_;
+  Eigen::VectorXd d_, e_, scaled_values_;
+  double scale_ = 1.0;
+};
 
 }  // namespace
 
@@ -203,11 +213,8 @@ CoverResult q_markov_cover_from_data_matrix(const Eigen::VectorXd& h, const Eige
   }
   if (!h.allFinite() || !dq.allFinite()) throw DataError("q-Markov Cover: non-finite parameters");
   CoverResult result;
-  // Only the vectors of the chosen order are used: the requested one or at most max_auto_order.
-  const int vectors = std::clamp(o.order > 0 ? o.order : std::min(o.max_auto_order, q - 1), 1, q);
-  const TopEigen eig = top_eigen(dq, vectors);
+  const TopEigen eig(dq);
   result.eigenvalues = eig.values;
-  const Eigen::MatrixXd& u = eig.vectors;
   result.suggestion = suggest_order(result.eigenvalues, std::min(o.max_auto_order, q - 1));
   const int n = o.order > 0 ? o.order : result.suggestion.order;
   if (n < 1) {
@@ -225,6 +232,7 @@ CoverResult q_markov_cover_from_data_matrix(const Eigen::VectorXd& h, const Eige
                     std::to_string(result.eigenvalues(n - 1)) + ")");
   }
   result.order = n;
+  const Eigen::MatrixXd u = eig.vectors(n);  // only the n eigenvectors the realization uses
   // P_q = U_n Lambda_n^(1/2): the observability matrix in coordinates where X = I.
   const Eigen::MatrixXd pq = u.leftCols(n) * result.eigenvalues.head(n).cwiseSqrt().asDiagonal();
   const Eigen::MatrixXd p_top = pq.topRows(q - 1);
