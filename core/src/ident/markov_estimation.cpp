@@ -312,8 +312,8 @@ class PolyphaseSignal {
 };
 
 // The lag block of Z' Phi and the lag sums of both sides, accumulated class by class.
+// (The p x p lag block of Z' Phi itself is written straight into the caller's matrix.)
 struct LagProducts {
-  Eigen::MatrixXd m;       // p x p, lag block of Z' Phi
   Eigen::MatrixXd sums;    // p x 3: sum_j [1 d_j y_j] z~_j(lag), as lag_sums
   Eigen::MatrixXd x_sums;  // the same for x (empty when z is x)
 };
@@ -343,7 +343,8 @@ void accumulate_lag_rows(const PolyphaseSignal& v, Eigen::Index k_first, Eigen::
 // back to the dense product of the regressor matrices. x_sums is left empty when z is x.
 bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
                            const OutputInstants& in, const std::vector<Eigen::Index>& rows,
-                           const LeastSquaresOptions& o, LagProducts& out) {
+                           const LeastSquaresOptions& o, Eigen::Ref<Eigen::MatrixXd> m,
+                           LagProducts& out) {
   Periodicity per;
   if (!find_periodicity(in, rows, &per)) return false;
   const bool same = &z == &x;
@@ -353,7 +354,6 @@ bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
   const auto n_rows = static_cast<Eigen::Index>(rows.size());
   const Eigen::Index r0 = rows.front();
   const Eigen::Index tail = p - P;
-  out.m = Eigen::MatrixXd::Zero(p, p);
   // Products with [y (d) | the other side's lags 0..P-1]: z side gives Z'y (Z'd) and M(i, 0..P-1),
   // the x side Phi'y (Phi'd) and M(0..P-1, l)'. The sums of 1 come from prefix sums.
   const Eigen::Index lead = o.drift ? 2 : 1;
@@ -406,13 +406,13 @@ bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
       xr(i, c) = xs.at(k_last - lag(i));
     }
   }
-  out.m.leftCols(P) = z_side.middleCols(lead, P);
-  out.m.topRows(P) =
+  m.leftCols(P) = z_side.middleCols(lead, P);
+  m.topRows(P) =
       same ? z_side.middleCols(lead, P).transpose() : x_side.middleCols(lead_x, P).transpose();
   for (Eigen::Index l = P; l < p; ++l) {
-    out.m.col(l).tail(tail) = out.m.col(l - P).head(tail);
-    out.m.col(l).tail(tail).noalias() += za * xa.row(l - P).transpose();
-    out.m.col(l).tail(tail).noalias() -= zr * xr.row(l - P).transpose();
+    m.col(l).tail(tail) = m.col(l - P).head(tail);
+    m.col(l).tail(tail).noalias() += za * xa.row(l - P).transpose();
+    m.col(l).tail(tail).noalias() -= zr * xr.row(l - P).transpose();
   }
   // As lag_sums: columns 1, d, y.
   out.sums = Eigen::MatrixXd::Zero(p, 3);
@@ -429,14 +429,14 @@ bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
 
 LagProducts lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
                          const OutputInstants& in, const std::vector<Eigen::Index>& rows,
-                         const LeastSquaresOptions& o) {
+                         const LeastSquaresOptions& o, Eigen::Ref<Eigen::MatrixXd> m) {
   LagProducts out;
-  if (periodic_lag_products(z, x, in, rows, o, out)) return out;
+  if (periodic_lag_products(z, x, in, rows, o, m, out)) return out;
   const Eigen::MatrixXd phi = lag_regressors(x, in, rows, o);
   if (&z == &x) {
-    out.m = phi.transpose() * phi;
+    m.noalias() = phi.transpose() * phi;
   } else {
-    out.m = lag_regressors(z, in, rows, o).transpose() * phi;
+    m.noalias() = lag_regressors(z, in, rows, o).transpose() * phi;
     out.x_sums = lag_sums(x, in, rows, o);
   }
   out.sums = lag_sums(z, in, rows, o);
@@ -458,8 +458,7 @@ CorrelationSystem correlation_system(const Eigen::VectorXd& z, const Eigen::Vect
   const Eigen::Index cols = p + 1 + (o.drift ? 1 : 0);
   CorrelationSystem s;
   s.m.resize(cols, cols);
-  const LagProducts lp = lag_products(z, x, in, rows, o);
-  s.m.topLeftCorner(p, p) = lp.m;
+  const LagProducts lp = lag_products(z, x, in, rows, o, s.m.topLeftCorner(p, p));
   const Eigen::MatrixXd& zs = lp.sums;
   const Eigen::MatrixXd& xs = &z == &x ? lp.sums : lp.x_sums;
   double sum_d = 0.0, sum_dd = 0.0, sum_y = 0.0, sum_dy = 0.0;
