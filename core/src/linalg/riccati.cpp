@@ -192,6 +192,14 @@ void symmetrize(MatrixXd& x) {
   x = 0.5 * (x + x.transpose()).eval();
 }
 
+// X >= 0 up to rounding: the pivots of a pivoted LDLT are not below -1e3 eps max|pivot|.
+bool positive_semidefinite(const MatrixXd& x) {
+  const Eigen::LDLT<MatrixXd> ldlt(0.5 * (x + x.transpose()));
+  if (ldlt.info() != Eigen::Success) return false;
+  const Eigen::VectorXd d = ldlt.vectorD();
+  return d.allFinite() && d.minCoeff() >= -1e3 * kEps * d.cwiseAbs().maxCoeff();
+}
+
 }  // namespace
 
 const char* to_string(RiccatiFailure reason) {
@@ -377,7 +385,6 @@ bool newton_from_gain(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
   symmetrize(g);
   MatrixXd gain = initial_gain;
   MatrixXd closed_loop = a - b * gain;
-  if (!is_stable(closed_loop.eigenvalues(), discrete)) return false;
   constexpr int kMaxSteps = 50;
   double best_residual = std::numeric_limits<double>::infinity(), previous = best_residual;
   double omega_inverse = 0.0;
@@ -390,6 +397,10 @@ bool newton_from_gain(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, c
       const LyapunovSolution ly = discrete
                                       ? solve_discrete_lyapunov(closed_loop.transpose(), rhs)
                                       : solve_continuous_lyapunov(closed_loop.transpose(), rhs);
+      // The initial gain must be stabilising. With (A, Q) detectable (checked by the caller) and
+      // R > 0, the closed loop of a gain is stable iff its Lyapunov / Stein solution is positive
+      // semidefinite: an LDLT test instead of an eigenvalue decomposition.
+      if (steps == 0 && !positive_semidefinite(ly.x)) return false;
       const Evaluation ev =
           discrete ? evaluate_dare(a, b, q, r, ly.x) : evaluate_care(a, b, q, r_llt, g, ly.x);
       if (!std::isfinite(ev.residual)) return false;

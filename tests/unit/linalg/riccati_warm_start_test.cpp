@@ -78,6 +78,24 @@ TEST(CareWarmStart, FallsBackToColdSolveWhenGainIsNotStabilising) {
   EXPECT_LT(relative_difference(empty.x, cold.x), 1e-12);
 }
 
+// The warm start is taken exactly for the stabilising gains (tested through the sign of the first
+// Lyapunov solution, not an eigenvalue decomposition): random gains around the optimal one.
+TEST(CareWarmStart, TakenExactlyForStabilisingGains) {
+  const Problem p = random_problem(4, 1, 5u, 1.0);
+  const auto cold = solve_care(p.a, p.b, p.q, p.r);
+  int stabilising = 0, not_stabilising = 0;
+  for (unsigned seed = 0; seed < 60; ++seed) {
+    const MatrixXd gain = cold.gain + 2.0 * random_matrix(1, 4, 100u + seed);
+    const bool stable = (p.a - p.b * gain).eigenvalues().real().maxCoeff() < 0.0;
+    const auto warm = solve_care_warm(p.a, p.b, p.q, p.r, gain);
+    EXPECT_EQ(warm.warm_started, stable) << "seed " << seed;
+    EXPECT_LT(relative_difference(warm.x, cold.x), 1e-9) << "seed " << seed;
+    ++(stable ? stabilising : not_stabilising);
+  }
+  EXPECT_GT(stabilising, 5);
+  EXPECT_GT(not_stabilising, 5);
+}
+
 TEST(CareWarmStart, StableOpenLoopStartsFromZeroGain) {
   MatrixXd a = random_matrix(4, 4, 3u);
   a -= (a.eigenvalues().real().maxCoeff() + 0.5) * MatrixXd::Identity(4, 4);
