@@ -81,9 +81,7 @@ void add_bench_routes(Router& router, AppContext& app) {
       s->step();
       json out = bench_json(*s);
       out["agent_token"] = agent_token;  // shown once; the agent presents it in its hello
-      Response r = json_response(201, out);
-      r.headers.emplace_back("Location", "/api/v1/benches/" + std::to_string(id));
-      return r;
+      return created_response(out, "/api/v1/benches/" + std::to_string(id));
     });
   });
 

@@ -17,6 +17,12 @@ Response json_response(int status, const json& body) {
   return r;
 }
 
+Response created_response(const json& body, const std::string& location) {
+  Response r = json_response(201, body);
+  r.headers.emplace_back("Location", location);
+  return r;
+}
+
 Response no_content() {
   Response r;
   r.status = 204;

@@ -14,6 +14,8 @@
 namespace vvt::server {
 
 Response json_response(int status, const nlohmann::json& body);
+// 201 Created with the new resource's JSON and its Location.
+Response created_response(const nlohmann::json& body, const std::string& location);
 Response no_content();
 
 // The positive integer capture `name` of the route; 400 naming it otherwise.

@@ -154,9 +154,7 @@ void add_controller_routes(Router& router, AppContext& app) {
           const auto id = insert_controller(db, c);
           json out = select_controller(db, id);
           tx.commit();
-          Response r = json_response(201, out);
-          r.headers.emplace_back("Location", "/api/v1/controllers/" + std::to_string(id));
-          return r;
+          return created_response(out, "/api/v1/controllers/" + std::to_string(id));
         });
 #else
     (void)app;

@@ -146,9 +146,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
       return new_id;
     });
     const json out = app.store.with_db([&](Database& db) { return select_experiment(db, id); });
-    Response r = json_response(201, out);
-    r.headers.emplace_back("Location", "/api/v1/experiments/" + std::to_string(id));
-    return r;
+    return created_response(out, "/api/v1/experiments/" + std::to_string(id));
   });
 
   router.add("GET", "/api/v1/experiments", Role::viewer, [&app](RouteContext& ctx) {

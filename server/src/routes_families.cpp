@@ -102,9 +102,7 @@ void add_family_routes(Router& router, AppContext& app) {
       const auto id = db.last_insert_rowid();
       json out = family_json(db, id);
       tx.commit();
-      Response r = json_response(201, out);
-      r.headers.emplace_back("Location", "/api/v1/families/" + std::to_string(id));
-      return r;
+      return created_response(out, "/api/v1/families/" + std::to_string(id));
     });
   });
 

@@ -57,9 +57,7 @@ void add_model_routes(Router& router, AppContext& app) {
       const auto id = insert_model(db, m);
       json out = select_model(db, id);
       tx.commit();
-      Response r = json_response(201, out);
-      r.headers.emplace_back("Location", "/api/v1/models/" + std::to_string(id));
-      return r;
+      return created_response(out, "/api/v1/models/" + std::to_string(id));
     });
   });
 

@@ -52,9 +52,7 @@ void add_token_routes(Router& router, AppContext& app) {
                 {"created_at", created},
                 {"revoked_at", nullptr},
                 {"token", secret}};
-    Response r = json_response(201, out);
-    r.headers.emplace_back("Location", "/api/v1/tokens/" + std::to_string(id));
-    return r;
+    return created_response(out, "/api/v1/tokens/" + std::to_string(id));
   });
 
   router.add("GET", "/api/v1/tokens", Role::admin, [&app](RouteContext& ctx) {
