@@ -5,6 +5,7 @@
 #include "controller_records.hpp"
 #include "experiment_records.hpp"
 #include "json_input.hpp"
+#include "limits_input.hpp"
 #include "model_records.hpp"
 #include "problem.hpp"
 #include "vvt/api/controller_json.hpp"
@@ -97,20 +98,6 @@ struct DesignParams {
   double kp = 0.2, ki = 0.1;  // PI baseline (Eq. 26)
   control::OccDesignSpec occ;
 };
-
-control::Limits read_limits(ObjectReader& in) {
-  control::Limits limits;
-  if (const json* l = in.optional_object("limits")) {
-    ObjectReader lr(*l, "params.limits");
-    limits.u_min = lr.required_number("u_min");
-    limits.u_max = lr.required_number("u_max");
-    lr.done();
-    if (!(limits.u_min < limits.u_max)) {
-      throw unprocessable("params.limits.u_min must be below u_max", "params.limits");
-    }
-  }
-  return limits;
-}
 
 double positive(ObjectReader& in, const char* key, double fallback) {
   auto v = in.optional_number(key);

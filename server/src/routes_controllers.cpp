@@ -8,6 +8,7 @@
 #include "app_context.hpp"
 #include "controller_records.hpp"
 #include "json_input.hpp"
+#include "limits_input.hpp"
 #include "model_records.hpp"
 #include "problem.hpp"
 #include "routes_common.hpp"
@@ -88,17 +89,7 @@ void add_controller_routes(Router& router, AppContext& app) {
         const json* tf = in.optional_object("transfer_function");
         const json* ss = in.optional_object("state_space");
         const json* full = in.optional_object("controller");
-        control::Limits limits;
-        if (const json* l = in.optional_object("limits")) {
-          ObjectReader lr(*l, "limits");
-          limits.u_min = lr.required_number("u_min");
-          limits.u_max = lr.required_number("u_max");
-          lr.done();
-          validated("limits", [&] {
-            control::validate(limits);
-            return 0;
-          });
-        }
+        const control::Limits limits = read_limits(in);
         in.done();
         if (ts <= 0) throw unprocessable("ts must be positive", "ts");
         if ((tf != nullptr) + (ss != nullptr) + (full != nullptr) != 1) {

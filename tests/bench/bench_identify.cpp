@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include <exception>
+#include <string>
 
 #include <Eigen/Eigenvalues>
 
@@ -11,6 +12,7 @@
 #include "vvt/ident/markov_estimation.hpp"
 #include "vvt/ident/qmarkov_cover.hpp"
 #include "vvt/ident/synthetic_experiment.hpp"
+#include "vvt/linalg/hankel_products.hpp"
 
 namespace {
 
@@ -41,6 +43,12 @@ Eigen::VectorXd excitation() {
   return experiment().record.r.array() - 14.0;
 }
 
+// The method and the lag-product kernel this processor runs (avx2_fma or portable).
+std::string label(IdentifyMethod method) {
+  return std::string(to_string(method)) + " " +
+         vvt::linalg::to_string(vvt::linalg::best_kernel_path());
+}
+
 void BM_IdentifyWhole(benchmark::State& state) {
   IdentifyOptions o;
   o.method = state.range(2) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
@@ -54,7 +62,7 @@ void BM_IdentifyWhole(benchmark::State& state) {
     return;
   }
   for (auto _ : state) benchmark::DoNotOptimize(identify(experiment().record, o));
-  state.SetLabel(to_string(o.method));
+  state.SetLabel(label(o.method));
 }
 BENCHMARK(BM_IdentifyWhole)
     ->ArgsProduct({{60, 90, 120}, {2, 4, 8}, {0, 1}})
@@ -65,9 +73,30 @@ void BM_IdentifyOffGrid(benchmark::State& state) {
   o.method = state.range(0) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
   o.order = 2;
   for (auto _ : state) benchmark::DoNotOptimize(identify(off_grid_experiment().record, o));
-  state.SetLabel(to_string(o.method));
+  state.SetLabel(label(o.method));
 }
 BENCHMARK(BM_IdentifyOffGrid)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The lag-product kernel alone, on the shape of one polyphase component of the 20 ms experiment:
+// 4,096 samples, 75 lags, 5 columns (y and the other side's four first lags).
+void BM_HankelProductsKernel(benchmark::State& state) {
+  const auto path =
+      state.range(0) == 0 ? vvt::linalg::KernelPath::portable : vvt::linalg::KernelPath::avx2_fma;
+  if (path == vvt::linalg::KernelPath::avx2_fma &&
+      vvt::linalg::best_kernel_path() != vvt::linalg::KernelPath::avx2_fma) {
+    state.SkipWithError("no AVX2 + FMA on this processor");
+    return;
+  }
+  const Eigen::VectorXd v = Eigen::VectorXd::Random(4096 + 74);
+  const Eigen::MatrixXd w = Eigen::MatrixXd::Random(4096, 5);
+  Eigen::MatrixXd out = Eigen::MatrixXd::Zero(75, 5);
+  for (auto _ : state) {
+    vvt::linalg::add_hankel_products(v, w, out, path);
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.SetLabel(vvt::linalg::to_string(path));
+}
+BENCHMARK(BM_HankelProductsKernel)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
 
 LeastSquaresOptions lag_options() {
   LeastSquaresOptions ls;

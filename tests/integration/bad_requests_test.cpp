@@ -116,6 +116,13 @@ TEST(BadRequests, EachGetsItsStatusAndAProblemAndNothingChanges) {
       {"unknown OCC update rule", "POST", "/api/v1/jobs", J,
        R"({"kind":"design","model_id":)" + model_id + R"(,"params":{"ybar":50,"update":"newton"}})",
        A, 422, "params.update"},
+      {"design limits upside down", "POST", "/api/v1/jobs", J,
+       R"({"kind":"design","model_id":)" + model_id +
+           R"(,"params":{"ybar":50,"limits":{"u_min":5,"u_max":0}}})",
+       A, 422, "params.limits"},
+      {"design limits incomplete", "POST", "/api/v1/jobs", J,
+       R"({"kind":"design","model_id":)" + model_id + R"(,"params":{"limits":{"u_min":0}}})", A,
+       400, "params.limits.u_max"},
       {"absent experiment", "POST", "/api/v1/jobs", J, R"({"kind":"identify","experiment_id":999})",
        A, 422, "experiment_id"},
       {"absent family for job", "POST", "/api/v1/jobs", J,

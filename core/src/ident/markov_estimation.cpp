@@ -6,6 +6,8 @@
 #include <string>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/hankel_products.hpp"
+#include "vvt/linalg/refined_solve.hpp"
 
 namespace vvt::ident {
 
@@ -262,8 +264,6 @@ bool find_periodicity(const OutputInstants& in, const std::vector<Eigen::Index>&
 // samples at lags s, s + P, s + 2P, .. are the columns of a Hankel matrix over one component.
 class PolyphaseSignal {
  public:
-  using HankelMap = Eigen::Map<const Eigen::MatrixXd, Eigen::Unaligned, Eigen::OuterStride<>>;
-
   PolyphaseSignal(const Eigen::VectorXd& v, double a, int period) : period_(period) {
     const Eigen::Index n = v.size();
     phases_.resize(static_cast<size_t>(period));
@@ -276,39 +276,16 @@ class PolyphaseSignal {
         ph(m) = a > 0.0 ? (1.0 - a) * v(t) + (t + 1 < n ? a * v(t + 1) : 0.0) : v(t);
       }
     }
-    prefix_.resize(static_cast<size_t>(period));
-    for (int r = 0; r < period; ++r) {
-      const Eigen::VectorXd& ph = phases_[static_cast<size_t>(r)];
-      auto& pre = prefix_[static_cast<size_t>(r)];
-      pre.assign(static_cast<size_t>(ph.size()) + 1, 0.0L);
-      for (Eigen::Index m = 0; m < ph.size(); ++m) {
-        pre[static_cast<size_t>(m) + 1] = pre[static_cast<size_t>(m)] + ph(m);
-      }
-    }
   }
   // The interpolated values at ticks t0, t0 + P, .. (count of them), t0 >= 0.
   auto samples(Eigen::Index t0, Eigen::Index count) const {
     return phases_[static_cast<size_t>(t0 % period_)].segment(t0 / period_, count);
   }
   double at(Eigen::Index t) const { return phases_[static_cast<size_t>(t % period_)](t / period_); }
-  // Sum of samples(t0, count), from prefix sums kept in extended precision (no cancellation
-  // beyond rounding of the result).
-  double sum(Eigen::Index t0, Eigen::Index count) const {
-    const auto& pre = prefix_[static_cast<size_t>(t0 % period_)];
-    const auto q = static_cast<size_t>(t0 / period_);
-    return static_cast<double>(pre[q + static_cast<size_t>(count)] - pre[q]);
-  }
-  // count x cols matrix whose column c holds the samples from tick t0 + c P on (t0 >= 0): the
-  // columns overlap in memory (outer stride 1), nothing is copied.
-  HankelMap hankel(Eigen::Index t0, Eigen::Index count, Eigen::Index cols) const {
-    const Eigen::VectorXd& ph = phases_[static_cast<size_t>(t0 % period_)];
-    return HankelMap(ph.data() + t0 / period_, count, cols, Eigen::OuterStride<>(1));
-  }
 
  private:
   int period_;
   std::vector<Eigen::VectorXd> phases_;
-  std::vector<std::vector<long double>> prefix_;
 };
 
 // The lag block of Z' Phi and the lag sums of both sides, accumulated class by class.
@@ -319,17 +296,26 @@ struct LagProducts {
 };
 
 // For every lag index i = s + P t (t = 0 .. T_s - 1) of residue s: rows of hankel' * rhs, i.e.
-// out(i, :) += sum over the class of v~(lag i) rhs(row, :).
+// out(i, :) += sum over the class of v~(lag i) rhs(row, :), and sums(i) += sum of v~(lag i).
 void accumulate_lag_rows(const PolyphaseSignal& v, Eigen::Index k_first, Eigen::Index count,
                          const LeastSquaresOptions& o, int period, const Eigen::MatrixXd& rhs,
-                         Eigen::MatrixXd& out) {
+                         Eigen::MatrixXd& out, Eigen::VectorXd& sums) {
   const Eigen::Index p = o.lags;
+  Eigen::MatrixXd prod;
+  Eigen::VectorXd sum;
   for (Eigen::Index s = 0; s < std::min<Eigen::Index>(period, p); ++s) {
     const Eigen::Index cols = (p - 1 - s) / period + 1;
     // Lag index s + P (cols - 1 - c) sits at tick k_first - first_lag - s - P (cols - 1 - c).
     const Eigen::Index t0 = k_first - o.first_lag - s - period * (cols - 1);
-    const Eigen::MatrixXd prod = v.hankel(t0, count, cols).transpose() * rhs;
-    for (Eigen::Index c = 0; c < cols; ++c) out.row(s + period * (cols - 1 - c)) += prod.row(c);
+    const auto window = v.samples(t0, count + cols - 1);
+    prod.setZero(cols, rhs.cols());
+    linalg::add_hankel_products(window, rhs, prod);
+    sum.setZero(cols);
+    linalg::add_hankel_sums(window, count, sum);
+    for (Eigen::Index c = 0; c < cols; ++c) {
+      out.row(s + period * (cols - 1 - c)) += prod.row(c);
+      sums(s + period * (cols - 1 - c)) += sum(c);
+    }
   }
 }
 
@@ -355,7 +341,7 @@ bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
   const Eigen::Index r0 = rows.front();
   const Eigen::Index tail = p - P;
   // Products with [y (d) | the other side's lags 0..P-1]: z side gives Z'y (Z'd) and M(i, 0..P-1),
-  // the x side Phi'y (Phi'd) and M(0..P-1, l)'. The sums of 1 come from prefix sums.
+  // the x side Phi'y (Phi'd) and M(0..P-1, l)'; both sides' lag sums of 1 come with them.
   const Eigen::Index lead = o.drift ? 2 : 1;
   const Eigen::Index width = lead + P;
   Eigen::MatrixXd z_side = Eigen::MatrixXd::Zero(p, width);
@@ -387,17 +373,13 @@ bool periodic_lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
     for (Eigen::Index l = 0; l < P; ++l) {
       rhs_z.col(lead + l) = xs.samples(k_first - lag(l), count);
     }
-    accumulate_lag_rows(zs, k_first, count, o, per.ticks, rhs_z, z_side);
+    accumulate_lag_rows(zs, k_first, count, o, per.ticks, rhs_z, z_side, z_ones);
     if (!same) {
       if (o.drift) rhs_x.col(0) = rhs_z.col(1);
       for (Eigen::Index l = 0; l < P; ++l) {
         rhs_x.col(lead_x + l) = zs.samples(k_first - lag(l), count);
       }
-      accumulate_lag_rows(xs, k_first, count, o, per.ticks, rhs_x, x_side);
-    }
-    for (Eigen::Index i = 0; i < p; ++i) {
-      z_ones(i) += zs.sum(k_first - lag(i), count);
-      if (!same) x_ones(i) += xs.sum(k_first - lag(i), count);
+      accumulate_lag_rows(xs, k_first, count, o, per.ticks, rhs_x, x_side, x_ones);
     }
     for (Eigen::Index i = 0; i < tail; ++i) {
       za(i, c) = zs.at(k_first - per.ticks - lag(i));
@@ -559,6 +541,13 @@ MarkovFit instrumental_variable_markov(const Eigen::VectorXd& x, const Eigen::Ve
   Eigen::MatrixXd& m = sys.m;
   const Eigen::VectorXd col_scale = m.colwise().norm().transpose().cwiseMax(1e-300).cwiseInverse();
   m = m * col_scale.asDiagonal();
+  // The scaled equations are well conditioned when the excitation reaches the input, and then a
+  // single-precision LU refined to double precision solves them in about half the time. When the
+  // refinement does not converge (condition number near 1 / eps_single or worse), the double LU
+  // decides and measures the conditioning.
+  if (const auto refined = linalg::solve_single_precision_refined(m, sys.rhs)) {
+    return unpack(col_scale.asDiagonal() * refined->x, options, x, instants, rows);
+  }
   const Eigen::PartialPivLU<Eigen::Ref<Eigen::MatrixXd>> lu(m);  // in place
   const double rcond = lu.rcond();
   if (!(rcond > 1e-12)) {

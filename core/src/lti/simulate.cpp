@@ -8,6 +8,79 @@
 
 namespace vvt::lti {
 
+namespace {
+
+// Single input and output, the identification's fit simulations: the few states in fixed-size
+// Eigen types (unrolled, in registers), where dynamic matrix-vector products cost more in set-up
+// than in arithmetic. Returns false when the order has no fixed-size instance.
+template <int N>
+void simulate_siso_fixed(const StateSpace& s, const Eigen::Ref<const Eigen::VectorXd>& u,
+                         Eigen::VectorXd& x_io, Eigen::Ref<Eigen::VectorXd> y) {
+  const Eigen::Matrix<double, N, N> a = s.a;
+  const Eigen::Matrix<double, N, 1> b = s.b;
+  const Eigen::Matrix<double, 1, N> c = s.c;
+  const double d = s.d(0, 0);
+  Eigen::Matrix<double, N, 1> x = x_io;
+  for (Eigen::Index k = 0; k < u.size(); ++k) {
+    const double uk = u(k);
+    y(k) = c.dot(x) + d * uk;
+    x = (a * x + b * uk).eval();
+  }
+  x_io = x;
+}
+
+bool simulate_siso(const StateSpace& s, const Eigen::Ref<const Eigen::VectorXd>& u,
+                   Eigen::VectorXd& x, Eigen::Ref<Eigen::VectorXd> y) {
+  switch (s.order()) {
+    case 1:
+      simulate_siso_fixed<1>(s, u, x, y);
+      return true;
+    case 2:
+      simulate_siso_fixed<2>(s, u, x, y);
+      return true;
+    case 3:
+      simulate_siso_fixed<3>(s, u, x, y);
+      return true;
+    case 4:
+      simulate_siso_fixed<4>(s, u, x, y);
+      return true;
+    case 5:
+      simulate_siso_fixed<5>(s, u, x, y);
+      return true;
+    case 6:
+      simulate_siso_fixed<6>(s, u, x, y);
+      return true;
+    case 7:
+      simulate_siso_fixed<7>(s, u, x, y);
+      return true;
+    case 8:
+      simulate_siso_fixed<8>(s, u, x, y);
+      return true;
+    case 9:
+      simulate_siso_fixed<9>(s, u, x, y);
+      return true;
+    default:
+      return false;
+  }
+}
+
+void simulate_mimo(const StateSpace& s, const Eigen::MatrixXd& u, Eigen::VectorXd& x,
+                   Eigen::MatrixXd& y) {
+  // Buffers reused across steps (no allocation per step); same sums as (C x + D u), (A x + B u).
+  Eigen::VectorXd uk(s.inputs()), yk(s.outputs()), next(s.order());
+  for (Eigen::Index k = 0; k < u.rows(); ++k) {
+    uk = u.row(k).transpose();
+    yk.noalias() = s.c * x;
+    yk.noalias() += s.d * uk;
+    y.row(k) = yk.transpose();
+    next.noalias() = s.a * x;
+    next.noalias() += s.b * uk;
+    x.swap(next);
+  }
+}
+
+}  // namespace
+
 Eigen::MatrixXd simulate(const StateSpace& discrete_sys, const Eigen::MatrixXd& u,
                          const Eigen::VectorXd& x0) {
   validate(discrete_sys);
@@ -29,16 +102,8 @@ Eigen::MatrixXd simulate(const StateSpace& discrete_sys, const Eigen::MatrixXd& 
     x = x0;
   }
   Eigen::MatrixXd y(u.rows(), s.outputs());
-  // Buffers reused across steps (no allocation per step); same sums as (C x + D u), (A x + B u).
-  Eigen::VectorXd uk(s.inputs()), yk(s.outputs()), next(s.order());
-  for (Eigen::Index k = 0; k < u.rows(); ++k) {
-    uk = u.row(k).transpose();
-    yk.noalias() = s.c * x;
-    yk.noalias() += s.d * uk;
-    y.row(k) = yk.transpose();
-    next.noalias() = s.a * x;
-    next.noalias() += s.b * uk;
-    x.swap(next);
+  if (!(s.inputs() == 1 && s.outputs() == 1 && simulate_siso(s, u.col(0), x, y.col(0)))) {
+    simulate_mimo(s, u, x, y);
   }
   if (!y.allFinite() || !x.allFinite()) {
     throw NumericalError("simulate: the response overflowed (unstable system over " +

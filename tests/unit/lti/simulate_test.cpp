@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "lti_test_support.hpp"
+#include "random_systems.hpp"
 #include "vvt/error.hpp"
 #include "vvt/lti/discretize.hpp"
 
@@ -20,6 +21,28 @@ TEST(Simulate, FirstOrderStepMatchesClosedForm) {
   const Eigen::MatrixXd y = simulate(s, Eigen::MatrixXd::Ones(50, 1));
   for (int k = 0; k < 50; ++k)
     EXPECT_NEAR(y(k, 0), d + c * b * (1 - std::pow(a, k)) / (1 - a), 1e-13) << k;
+}
+
+TEST(Simulate, SingleInputFastPathMatchesTheGeneralOne) {
+  // Orders 1..9 take the fixed-size single-input path; the same plant with a second (zero-gain)
+  // input takes the general one. Both must give the same response to rounding.
+  for (int n = 1; n <= 11; ++n) {
+    const StateSpace g =
+        c2d(vvt::test::random_stable_plant(n, static_cast<unsigned>(n)), 0.01, Discretization::zoh);
+    StateSpace two = g;
+    two.b.conservativeResize(n, 2);
+    two.b.col(1).setZero();
+    two.d = Eigen::MatrixXd::Constant(1, 2, 0.0);
+    two.d(0, 0) = 0.25;
+    StateSpace one = g;
+    one.d(0, 0) = 0.25;
+    const Eigen::MatrixXd u = vvt::test::random_matrix(400, 2, 100 + static_cast<unsigned>(n));
+    const Eigen::VectorXd x0 = vvt::test::random_matrix(n, 1, 200 + static_cast<unsigned>(n));
+    const Eigen::MatrixXd fast = simulate(one, u.col(0), x0);
+    const Eigen::MatrixXd general = simulate(two, u, x0);
+    EXPECT_LE((fast - general).cwiseAbs().maxCoeff(), 1e-12 * general.cwiseAbs().maxCoeff())
+        << "order " << n;
+  }
 }
 
 TEST(Simulate, InitialStateResponse) {
