@@ -230,6 +230,20 @@ TEST(IdentifyBadInput, ConstantActuatorForTheDirectMethod) {
   EXPECT_THROW(identify(rec, {}), DataError);
 }
 
+TEST(IdentifyBadInput, ActuatorThatCannotResolveTheImpulseResponse) {
+  // u alternates +-1 V: it varies, but lags l and l + 2 of it are the same regressor, so the
+  // instrumental-variable equations are singular. The single-precision solve must not hide that:
+  // its refinement fails, and the double LU reports the singular equations.
+  MultirateRecord rec = small_valid_record();
+  for (Eigen::Index k = 0; k < rec.u.size(); ++k) rec.u(k) = k % 2 == 0 ? 1.0 : -1.0;
+  try {
+    identify(rec, {});
+    FAIL() << "expected DataError";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("singular"), std::string::npos) << e.what();
+  }
+}
+
 TEST(IdentifyBadInput, OrderAboveWhatTheDataSupport) {
   MultirateRecord rec = small_valid_record();
   IdentifyOptions o;
