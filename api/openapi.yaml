@@ -585,7 +585,10 @@ components:
         form). Result {"controller_id"}.
         analyze: model_id, controller_id; params as vvtctl analyze: step, duration, band, sampled,
         ratio, quant, u0, umin, umax. Result {"model_id", "controller_id", "analysis": the vvtctl
-        analyze JSON}.
+        analyze JSON}. With sampled, analysis.sampled.loop is the loop measured every tick and
+        analysis.sampled.multirate {ratio, period_s, spectral_radius, stable} the bench loop with
+        the measurement held for ratio ticks (stable iff the spectral radius of its transition
+        over one measurement period is below 1).
       properties:
         kind: {type: string, enum: [identify, design, analyze]}
         experiment_id: {type: integer, minimum: 1}

@@ -60,7 +60,8 @@ ctl families nominal "$family" --model "${model[1500]}" >/dev/null
 nominal=${model[1500]}
 
 printf '\n== designs on the nominal model %s, analysed on it (sampled loop, 20 deg step)\n' "$nominal"
-printf '%-12s %-7s %10s %10s %10s %10s %10s\n' design stable "OS lin" "OS bench" "Ts bench" "Tr bench" "int|u|"
+printf '%-12s %-7s %-7s %10s %10s %10s %10s %10s\n' design stable "bench" "OS lin" "OS bench" \
+  "Ts bench" "Tr bench" "int|u|"
 for spec in 'pi|{"variant":"pi"}' \
   'single|{"variant":"single","domain":"continuous","wp":1,"v":0.01,"r":[1],"ybar":50}' \
   'integrator|{"variant":"integrator","domain":"continuous","wp":1,"v":0.01,"r":[1],"ybar":10}' \
@@ -71,13 +72,17 @@ for spec in 'pi|{"variant":"pi"}' \
   job=$(ctl jobs submit --kind analyze --model "$nominal" --controller "$controller" \
     --params '{"step":20,"sampled":true,"ratio":4,"quant":1,"u0":2.5}' --wait)
   ctl jobs get "$(jq -r .id <<<"$job")" | jq .result >"var/analysis-$name.json"
-  # Linear loop overshoot, then the sampled bench loop (5 ms controller, cam phase every 20 ms,
-  # 1 deg quantisation, 0-5 V): overshoot (deg), settling into +-1 deg (s), rise 10-90 % (s).
+  # Stability of the linear loop and of the bench loop (cam phase every 20 ms, held: the spectral
+  # radius over one measurement period), linear overshoot, then the sampled bench loop (5 ms
+  # controller, 1 deg quantisation, 0-5 V): overshoot (deg), settling into +-1 deg (s), rise
+  # 10-90 % (s).
   jq -r --arg n "$name" '.analysis as $a | def f: if . == null then "n/a" else (. * 1000 | round / 1000 | tostring) end;
-      [$n, ($a.loop.stable | tostring), ($a.step.metrics.overshoot_deg | f),
+      [$n, ($a.loop.stable | tostring), ($a.sampled.multirate.stable | tostring),
+       ($a.step.metrics.overshoot_deg | f),
        ($a.sampled.metrics.overshoot_deg | f), ($a.sampled.metrics.settling_time_s | f),
        ($a.sampled.metrics.rise_time_10_90_s | f), ($a.sampled.metrics.effort.int_abs_u | f)] | @tsv' \
-    "var/analysis-$name.json" | awk -F'\t' '{printf "%-12s %-7s %10s %10s %10s %10s %10s\n",$1,$2,$3,$4,$5,$6,$7}'
+    "var/analysis-$name.json" |
+    awk -F'\t' '{printf "%-12s %-7s %-7s %10s %10s %10s %10s %10s\n",$1,$2,$3,$4,$5,$6,$7,$8}'
 done
 
 echo

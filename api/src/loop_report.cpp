@@ -80,6 +80,8 @@ nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controll
         plant.is_discrete() ? plant
                             : lti::c2d(plant, controller.discrete.ts, lti::Discretization::zoh);
     const control::LoopAnalysis sampled_loop = control::analyze_loop(plant_d, controller.discrete);
+    const control::MultirateStability multirate =
+        control::analyze_multirate_loop(plant_d, controller.discrete, o.ratio);
     const auto sim = control::simulate_sampled_step(plant, controller.discrete, limits, o);
     const double u_start = std::clamp(o.u0, limits.u_min, limits.u_max);
     out["sampled"] = {
@@ -89,6 +91,11 @@ nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controll
         {"u0", o.u0},
         {"limits", {{"u_min", limits.u_min}, {"u_max", limits.u_max}}},
         {"loop", loop_analysis_to_json(sampled_loop)},
+        {"multirate",
+         {{"ratio", multirate.ratio},
+          {"period_s", multirate.period_s},
+          {"spectral_radius", multirate.spectral_radius},
+          {"stable", multirate.stable}}},
         {"metrics", step_metrics_to_json(metrics_of(sim, options.step_deg, options.band_deg,
                                                     options.duration_s, u_start))}};
   }

@@ -152,6 +152,53 @@ StepSimulation simulate_linear_step(const lti::StateSpace& g, const lti::StateSp
   return s;
 }
 
+MultirateStability analyze_multirate_loop(const lti::StateSpace& g, const lti::StateSpace& k,
+                                          int ratio) {
+  check_pair(g, k);
+  if (!g.is_discrete())
+    throw InvalidArgument("multirate loop: plant and controller must be discrete");
+  if (ratio < 1) {
+    throw InvalidArgument("multirate loop: ratio must be >= 1, got " + std::to_string(ratio));
+  }
+  const Eigen::Index np = g.order(), nk = k.order(), n = np + nk + 2;
+  const Eigen::Index ih = np + nk, iu = ih + 1;  // the held measurement, the applied command
+  // One tick on the held measurement h (r = 0, so e = -h): u = Ck xk - Dk h,
+  // xg+ = Ag xg + Bg u, xk+ = Ak xk - Bk h, h+ = h, u_prev+ = u.
+  MatrixXd hold = MatrixXd::Zero(n, n);
+  MatrixXd u_row = MatrixXd::Zero(1, n);
+  u_row.block(0, np, 1, nk) = k.c;
+  u_row(0, ih) = -k.d(0, 0);
+  hold.topLeftCorner(np, np) = g.a;
+  hold.topRows(np) += g.b * u_row;
+  hold.block(np, np, nk, nk) = k.a;
+  hold.block(np, ih, nk, 1) = -k.b;
+  hold(ih, ih) = 1.0;
+  hold.row(iu) = u_row;
+  // The measurement instant: h = Cg xg + Dg u_prev, the rest unchanged.
+  MatrixXd measure = MatrixXd::Identity(n, n);
+  measure.row(ih).setZero();
+  measure.block(ih, 0, 1, np) = g.c;
+  measure(ih, iu) = g.d(0, 0);
+  MatrixXd monodromy = measure;
+  for (int i = 0; i < ratio; ++i) monodromy = (hold * monodromy).eval();
+  if (!monodromy.allFinite()) throw NumericalError("multirate loop: transition is not finite");
+  Eigen::EigenSolver<MatrixXd> eig(monodromy, false);
+  if (eig.info() != Eigen::Success) {
+    throw NumericalError("multirate loop: eigenvalues of the transition did not converge");
+  }
+  MultirateStability out;
+  out.ratio = ratio;
+  out.period_s = ratio * g.ts;
+  out.eigenvalues = eig.eigenvalues();
+  std::sort(out.eigenvalues.begin(), out.eigenvalues.end(),
+            [](const std::complex<double>& a, const std::complex<double>& b) {
+              return std::abs(a) > std::abs(b);
+            });
+  out.spectral_radius = out.eigenvalues.size() > 0 ? std::abs(out.eigenvalues(0)) : 0.0;
+  out.stable = out.spectral_radius < 1.0;
+  return out;
+}
+
 StepSimulation simulate_sampled_step(const lti::StateSpace& plant, const lti::StateSpace& k,
                                      const Limits& limits, const SampledLoopOptions& o) {
   lti::validate(plant);

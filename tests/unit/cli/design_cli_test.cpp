@@ -140,6 +140,13 @@ TEST(AnalyzeCli, PaperControllersOnEq25) {
   EXPECT_NEAR(m.at("settling_time_s").get<double>(), 2.162, 0.03);
   EXPECT_TRUE(j.at("sampled").at("loop").at("stable").get<bool>());
   EXPECT_TRUE(j.at("sampled").at("metrics").contains("overshoot_deg"));
+  // The bench loop with the cam phase held for 4 ticks (20 ms): Eq. 31 stays stable there.
+  const auto& multirate = j.at("sampled").at("multirate");
+  EXPECT_EQ(multirate.at("ratio").get<int>(), 4);
+  EXPECT_NEAR(multirate.at("period_s").get<double>(), 0.02, 1e-12);
+  EXPECT_TRUE(multirate.at("stable").get<bool>());
+  EXPECT_GT(multirate.at("spectral_radius").get<double>(), 0.0);
+  EXPECT_LT(multirate.at("spectral_radius").get<double>(), 1.0);
 }
 
 TEST(AnalyzeCli, BadInputFailsCleanly) {

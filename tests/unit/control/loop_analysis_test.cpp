@@ -53,6 +53,70 @@ TEST(LoopAnalysis, RejectsMixedDomains) {
   EXPECT_THROW(analyze_loop(g, gd), vvt::InvalidArgument);
 }
 
+// x+ = a x + b u, y = x, u = -K h with h the measurement held for N ticks: over one period
+// x_N = (a^N - K b (1 - a^N) / (1 - a)) x_0, the one nonzero eigenvalue of the monodromy matrix.
+TEST(MultirateLoop, FirstOrderPlantUnderHeldStaticGainHasTheClosedForm) {
+  const double a = 0.9, b = 0.5, gain = 3.0, ts = 0.005;
+  const vvt::lti::StateSpace g{Eigen::MatrixXd::Constant(1, 1, a),
+                               Eigen::MatrixXd::Constant(1, 1, b), Eigen::MatrixXd::Ones(1, 1),
+                               Eigen::MatrixXd::Zero(1, 1), ts};
+  const vvt::lti::StateSpace k = vvt::lti::static_gain(Eigen::MatrixXd::Constant(1, 1, gain), ts);
+  for (int n = 1; n <= 6; ++n) {
+    const double an = std::pow(a, n);
+    const double expected = std::abs(an - gain * b * (1.0 - an) / (1.0 - a));
+    const MultirateStability m = analyze_multirate_loop(g, k, n);
+    EXPECT_NEAR(m.spectral_radius, expected, 1e-12) << n;
+    EXPECT_EQ(m.stable, expected < 1.0) << n;
+    EXPECT_NEAR(m.period_s, n * ts, 1e-15);
+  }
+  // |0.9 - 1.5| = 0.6 at every tick; at N = 4 the same gain is unstable (-4.50).
+  EXPECT_TRUE(analyze_multirate_loop(g, k, 1).stable);
+  EXPECT_FALSE(analyze_multirate_loop(g, k, 4).stable);
+}
+
+TEST(MultirateLoop, RatioOneGivesTheClosedLoopPoles) {
+  // Strictly proper (the bench loop applies a feedthrough to the previous command, the linear
+  // loop algebraically, so only then are the two the same loop).
+  const auto g = vvt::lti::c2d(tf({647.2}, {1, 7.615, 20.67}), 0.005);
+  const Controller pi = pi_controller(0.2, 0.1, 0.005, Limits{});
+  const LoopAnalysis linear = analyze_loop(g, pi.discrete);
+  const MultirateStability m = analyze_multirate_loop(g, pi.discrete, 1);
+  double largest = 0.0;
+  for (const auto& p : linear.closed_loop_poles) largest = std::max(largest, std::abs(p));
+  EXPECT_NEAR(m.spectral_radius, largest, 1e-10);
+  // Every closed-loop pole is an eigenvalue of the one-tick transition.
+  for (const auto& p : linear.closed_loop_poles) {
+    double nearest = 1e300;
+    for (const auto& e : m.eigenvalues) nearest = std::min(nearest, std::abs(e - p));
+    EXPECT_LT(nearest, 1e-9) << p;
+  }
+}
+
+TEST(MultirateLoop, AgreesWithTheSampledSimulation) {
+  // The held static gain of the closed-form test in the bench simulation (no limits, no
+  // quantisation): the step response settles at ratio 1 and grows without bound at ratio 4.
+  const vvt::lti::StateSpace g{Eigen::MatrixXd::Constant(1, 1, 0.9),
+                               Eigen::MatrixXd::Constant(1, 1, 0.5), Eigen::MatrixXd::Ones(1, 1),
+                               Eigen::MatrixXd::Zero(1, 1), 0.005};
+  const vvt::lti::StateSpace k = vvt::lti::static_gain(Eigen::MatrixXd::Constant(1, 1, 3.0), 0.005);
+  SampledLoopOptions o;
+  o.quant_deg = 0.0;
+  o.duration_s = 0.5;
+  o.step_deg = 1.0;
+  o.anti_windup = AntiWindup::none;
+  for (const int ratio : {1, 4}) {
+    o.ratio = ratio;
+    const StepSimulation s = simulate_sampled_step(g, k, Limits{-1e12, 1e12}, o);
+    const double tail = s.y.tail(20).cwiseAbs().maxCoeff();
+    if (analyze_multirate_loop(g, k, ratio).stable) {
+      EXPECT_LT(tail, 10.0) << ratio;
+    } else {
+      EXPECT_GT(tail, 1e6) << ratio;
+    }
+  }
+  EXPECT_THROW(analyze_multirate_loop(g, k, 0), vvt::InvalidArgument);
+}
+
 TEST(SampledLoop, WithoutLimitsOrQuantisationItApproachesTheLinearLoop) {
   const auto g = tf({0.0003, -0.06, 647.2}, {1, 7.615, 20.67});
   const Controller pi = pi_controller(0.2, 0.1, 0.005, Limits{-1e6, 1e6});

@@ -39,6 +39,25 @@ LoopAnalysis analyze_loop(const lti::StateSpace& plant, const lti::StateSpace& c
 lti::StateSpace closed_loop_with_command(const lti::StateSpace& plant,
                                          const lti::StateSpace& controller);
 
+// The loop as it runs on the bench, without limits or quantisation: the discrete controller every
+// tick on the measurement taken every `ratio` ticks and held in between (the command's feedthrough
+// into y uses the command being applied, as in simulate_sampled_step). That loop is periodic, not
+// LTI, so the poles of analyze_loop do not decide its stability: it is stable iff the transition
+// of its state over one measurement period (the monodromy matrix) has spectral radius < 1. With
+// ratio 1 and a strictly proper plant its eigenvalues are the closed-loop poles of analyze_loop.
+struct MultirateStability {
+  int ratio = 1;
+  double period_s = 0.0;         // ratio * ts, one measurement period
+  double spectral_radius = 0.0;  // of the monodromy matrix
+  bool stable = false;           // spectral_radius < 1
+  Eigen::VectorXcd eigenvalues;  // of the monodromy matrix, largest modulus first
+};
+
+// Plant and controller discrete at the same period. Throws InvalidArgument otherwise or for
+// ratio < 1, NumericalError if the eigenvalues cannot be computed.
+MultirateStability analyze_multirate_loop(const lti::StateSpace& discrete_plant,
+                                          const lti::StateSpace& discrete_controller, int ratio);
+
 struct StepSimulation {
   Eigen::VectorXd t, r, y, u;  // u: command (relative to the operating point for the linear loop,
                                // absolute for the sampled loop)
