@@ -5,8 +5,34 @@
 #include <string>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/riccati.hpp"
 
 namespace vvt::control {
+
+namespace {
+
+// Kalman predictor gain L of (A, C) with unit weights (A - L C Schur), from the dual DARE; empty
+// when (C, A) is not detectable (or has an unobservable mode on the unit circle).
+Eigen::VectorXd observer_gain(const Eigen::MatrixXd& a, const Eigen::VectorXd& c) {
+  const Eigen::Index n = a.rows();
+  try {
+    const linalg::RiccatiSolution s = linalg::solve_dare(
+        a.transpose(), c, Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(1, 1));
+    const Eigen::VectorXd l = s.gain.row(0).transpose();
+    if (!l.allFinite()) return {};
+    const Eigen::VectorXcd poles = (a - l * c.transpose()).eigenvalues();
+    for (const auto& p : poles) {
+      if (!(std::abs(p) < 1.0)) return {};
+    }
+    return l;
+  } catch (const NumericalError&) {
+    return {};
+  } catch (const InvalidArgument&) {
+    return {};
+  }
+}
+
+}  // namespace
 
 ControllerExecutor::ControllerExecutor(const lti::StateSpace& k, const Limits& limits, double u0,
                                        AntiWindup anti_windup)
@@ -28,8 +54,13 @@ ControllerExecutor::ControllerExecutor(const lti::StateSpace& k, const Limits& l
   x_ = Eigen::VectorXd::Zero(n);
   x_next_ = Eigen::VectorXd::Zero(n);
   integral_action_ = has_integral_action(k);
-  anti_windup_ = anti_windup == AntiWindup::conditional ||
+  anti_windup_ = anti_windup == AntiWindup::conditional || anti_windup == AntiWindup::observer ||
                  (anti_windup == AntiWindup::automatic && integral_action_);
+  if (anti_windup == AntiWindup::observer ||
+      (anti_windup == AntiWindup::automatic && integral_action_ && n > 1)) {
+    observer_gain_ = observer_gain(a_, c_);
+    observer_ = observer_gain_.size() == n;
+  }
 
   // Equilibria with zero error: (I - A) x = 0. With integral action the null space is non-trivial;
   // pick the null vector v with C v = 1 so that the output is exactly the requested command.
@@ -66,7 +97,9 @@ double ControllerExecutor::step(double error) {
   x_next_.noalias() = a_ * x_;
   x_next_ += b_ * error;
   bool hold = false;
-  if (anti_windup_ && saturated_) {
+  if (observer_) {
+    if (saturated_) x_next_ += observer_gain_ * (u - u_unsat);
+  } else if (anti_windup_ && saturated_) {
     const double push = c_.dot(x_next_) - c_.dot(x_);  // change of the state part of the output
     hold = (u_unsat > limits_.u_max && push > 0.0) || (u_unsat < limits_.u_min && push < 0.0);
   }

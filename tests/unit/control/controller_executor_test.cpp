@@ -3,6 +3,8 @@
 
 #include "vvt/control/controller_executor.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "allocation_counter.hpp"
@@ -55,6 +57,59 @@ TEST(ControllerExecutor, LinearRecursionInsideLimits) {
   }
   EXPECT_FALSE(ex.integral_action());
   EXPECT_FALSE(ex.anti_windup_active());
+}
+
+// Third order with integral action: the low-pass in series with a discrete integrator.
+StateSpace lowpass_with_integrator() {
+  const StateSpace lp = lowpass();
+  StateSpace k;
+  k.a = Eigen::MatrixXd::Zero(3, 3);
+  k.a.topLeftCorner(2, 2) = lp.a;
+  k.a(2, 2) = 1.0;  // x3+ = x3 + T e
+  k.b = Eigen::Vector3d(lp.b(0), lp.b(1), kTs);
+  k.c.resize(1, 3);
+  k.c << lp.c(0, 0), lp.c(0, 1), 2.0;
+  k.d = lp.d;
+  k.ts = kTs;
+  return k;
+}
+
+TEST(ControllerExecutor, ObserverAntiWindupIsTheLinearControllerInsideTheLimits) {
+  const StateSpace k = lowpass_with_integrator();
+  ControllerExecutor ex(k, Limits{-1e9, 1e9}, 0.5);
+  EXPECT_TRUE(ex.integral_action());
+  EXPECT_TRUE(ex.observer_anti_windup());  // automatic: order > 1 with integral action
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();
+  for (int i = 0; i < 200; ++i) {
+    const double e = std::sin(0.05 * i);
+    EXPECT_NEAR(ex.step(e), 0.5 + (k.c * x)(0) + k.d(0, 0) * e, 1e-12) << i;
+    x = k.a * x + k.b * e;
+  }
+  // A PI (order 1) keeps the conditional update.
+  EXPECT_FALSE(ControllerExecutor(pi_tustin(), Limits{}, 2.5).observer_anti_windup());
+}
+
+TEST(ControllerExecutor, ObserverAntiWindupBoundsTheStateWhileSaturated) {
+  // A constant error the command can never answer (limits 0..5 V): without anti-windup the
+  // integrator grows without bound; in the observer form the state settles where the applied
+  // command (the limit) is what the controller asks for.
+  const StateSpace k = lowpass_with_integrator();
+  ControllerExecutor observer(k, Limits{0.0, 5.0}, 2.5, AntiWindup::observer);
+  ControllerExecutor none(k, Limits{0.0, 5.0}, 2.5, AntiWindup::none);
+  ASSERT_TRUE(observer.observer_anti_windup());
+  for (int i = 0; i < 20000; ++i) {
+    observer.step(10.0);
+    none.step(10.0);
+  }
+  EXPECT_DOUBLE_EQ(observer.last_command(), 5.0);
+  EXPECT_TRUE(observer.saturated());
+  EXPECT_LT(observer.state().norm(), 100.0);
+  EXPECT_GT(none.state().norm(), 900.0);  // the integral of 10 over 100 s
+  // Released at once when the error reverses: the command leaves the upper limit on the next
+  // ticks instead of first unwinding 100 s of integral.
+  int ticks_at_limit = 0;
+  while (observer.step(-10.0) >= 5.0 && ticks_at_limit < 1000) ++ticks_at_limit;
+  EXPECT_LT(ticks_at_limit, 5);
 }
 
 TEST(ControllerExecutor, PiIntegratesConstantError) {

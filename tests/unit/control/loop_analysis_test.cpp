@@ -4,6 +4,7 @@
 #include "vvt/control/loop_analysis.hpp"
 
 #include <cmath>
+#include <iostream>
 
 #include <gtest/gtest.h>
 
@@ -115,6 +116,40 @@ TEST(MultirateLoop, AgreesWithTheSampledSimulation) {
     }
   }
   EXPECT_THROW(analyze_multirate_loop(g, k, 0), vvt::InvalidArgument);
+}
+
+TEST(SampledLoop, ObserverAntiWindupKeepsTheEq30DesignFromLocking) {
+  // The main job's Eq. 30 design (integrator in series, Ybar = 10) on the nominal Eq. 25 plant, in
+  // the 20 ms bench loop (0-5 V around 2.5 V, 1 deg resolution), 20 deg step: the command
+  // saturates at once. Holding the whole 4-state controller while saturated (conditional update)
+  // can leave it locked at the limit; the observer form tracks the applied command and recovers.
+  const auto g = tf({0.0003, -0.06, 647.2}, {1, 7.615, 20.67});
+  OccDesignSpec spec;
+  spec.variant = OccVariant::integrator;
+  spec.ybar = 10.0;
+  spec.r = Eigen::VectorXd::Ones(1);
+  const Controller c = design_occ_controller(g, spec);
+  ASSERT_TRUE(analyze_multirate_loop(vvt::lti::c2d(g, 0.005), c.discrete, 4).stable);
+  SampledLoopOptions o;  // 20 deg step, ratio 4, 1 deg, u0 2.5 V, 3 s
+  StepMetricsOptions m;
+  m.y_final = o.step_deg;
+  m.band_deg = 1.0;
+  m.effort_window_s = o.duration_s;
+  m.u_reference = o.u0;
+  ControllerExecutor automatic(c.discrete, Limits{}, o.u0);
+  EXPECT_TRUE(automatic.observer_anti_windup());
+  o.anti_windup = AntiWindup::automatic;
+  StepSimulation s = simulate_sampled_step(g, c.discrete, Limits{}, o);
+  const StepMetrics observer = step_metrics(s.t, s.y, s.u, m);
+  o.anti_windup = AntiWindup::conditional;
+  s = simulate_sampled_step(g, c.discrete, Limits{}, o);
+  const StepMetrics conditional = step_metrics(s.t, s.y, s.u, m);
+  std::cout << "Eq. 30 on the 20 ms bench loop: observer OS " << observer.overshoot_deg
+            << " deg, settled " << observer.settled << "; conditional OS "
+            << conditional.overshoot_deg << " deg, settled " << conditional.settled << "\n";
+  EXPECT_TRUE(observer.settled);
+  EXPECT_LT(observer.overshoot_deg, 10.0);
+  EXPECT_GT(conditional.overshoot_deg, 3.0 * observer.overshoot_deg);
 }
 
 TEST(SampledLoop, WithoutLimitsOrQuantisationItApproachesTheLinearLoop) {

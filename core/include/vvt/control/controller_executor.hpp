@@ -3,13 +3,20 @@
 //   u_rel = C x + D e,   u = clamp(u0 + u_rel, u_min, u_max),   x+ = A x + B e.
 // step() does no allocation and throws nothing; all checks happen in the constructor.
 //
-// Anti-windup (controllers with integral action, i.e. a pole at z = 1): conditional update. While
-// the output is saturated, the state update is skipped when it would push the unsaturated output
-// further beyond the active limit (C (x+ - x) of the same sign as the violation); otherwise it
-// proceeds. For a PI controller this is classic integrator clamping; for a general controller the
-// whole state is held, which keeps the integral from growing and leaves the controller exactly
-// where it was when the actuator comes back into range. Simple, parameter-free and valid for any
-// realization.
+// Anti-windup (controllers with integral action, i.e. a pole at z = 1), two schemes:
+// - conditional update (PI and other first-order controllers): while the output is saturated, the
+//   state update is skipped when it would push the unsaturated output further beyond the active
+//   limit (C (x+ - x) of the same sign as the violation). For a PI controller this is classic
+//   integrator clamping.
+// - observer form (higher-order controllers): x+ = A x + B e + L (u - u0 - C x - D e), i.e. the
+//   state is driven by the command actually applied. Inside the limits the correction is zero and
+//   the controller is exactly the linear one; while clamped, the state evolves with A - L C, which
+//   is stable, so no mode (the integrator included) winds up. L is the steady-state Kalman
+//   predictor gain of (A, C) with unit weights. Holding the whole state of such a controller (the
+//   conditional scheme) can lock: with the state held, C (A - I) x keeps its sign whatever the
+//   error does, the update stays skipped and the command stays at the limit while the plant runs
+//   away (seen with the Eq. 30 integrator design on the sampled 20 ms bench loop).
+// If (C, A) is not detectable the observer cannot be built and the conditional update is used.
 //
 // Bumpless initialisation: initialize_bumpless(u) sets the state so that, with zero error, the
 // output equals the absolute command u now and stays there (an equilibrium x = A x with C x = u -
@@ -24,8 +31,10 @@
 namespace vvt::control {
 
 enum class AntiWindup {
-  automatic,    // conditional update if the controller has integral action, none otherwise
+  automatic,    // with integral action: conditional update for order 1, observer form above;
+                // without integral action: none
   conditional,  // always use the conditional update
+  observer,     // always use the observer form (conditional if (C, A) is not detectable)
   none,         // never (pure linear controller followed by a clamp)
 };
 
@@ -49,6 +58,7 @@ class ControllerExecutor {
   double last_unsaturated() const { return last_unsaturated_; }  // u0 + C x + D e
   bool saturated() const { return saturated_; }
   bool anti_windup_active() const { return anti_windup_; }
+  bool observer_anti_windup() const { return observer_; }  // observer form (else conditional)
   bool integral_action() const { return integral_action_; }
   double u0() const { return u0_; }
   double ts() const { return ts_; }
@@ -64,6 +74,8 @@ class ControllerExecutor {
   double u0_ = 0.0;
   bool integral_action_ = false;
   bool anti_windup_ = false;
+  bool observer_ = false;
+  Eigen::VectorXd observer_gain_;  // L of the observer form
   bool has_equilibrium_direction_ = false;
   Eigen::VectorXd equilibrium_direction_;  // x with x = A x and C x = 1 (if integral action)
   Eigen::VectorXd min_norm_direction_;     // x with C x = 1 and minimum norm (if C != 0)
