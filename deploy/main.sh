@@ -36,7 +36,9 @@ export VVT_SERVER="http://127.0.0.1:$port" VVT_TOKEN="$token"
 ctl() { "$bin/vvtctl" "$@"; }
 
 echo "== vvt-server on $VVT_SERVER (database $db)"
-family=$(ctl families create --name "simulated phaser, 60 psi" | jq -r .id)
+# One family per campaign run (family names are unique, and the database keeps earlier runs).
+campaign=$(date -u +%Y-%m-%dT%H:%M:%SZ)
+family=$(ctl families create --name "simulated phaser, 60 psi, campaign $campaign" | jq -r .id)
 declare -A model
 for rpm in 1000 1500; do
   csv="var/prbs-${rpm}rpm.csv"

@@ -56,8 +56,7 @@ ControllerExecutor::ControllerExecutor(const lti::StateSpace& k, const Limits& l
   integral_action_ = has_integral_action(k);
   anti_windup_ = anti_windup == AntiWindup::conditional || anti_windup == AntiWindup::observer ||
                  (anti_windup == AntiWindup::automatic && integral_action_);
-  if (anti_windup == AntiWindup::observer ||
-      (anti_windup == AntiWindup::automatic && integral_action_ && n > 1)) {
+  if (anti_windup == AntiWindup::observer) {
     observer_gain_ = observer_gain(a_, c_);
     observer_ = observer_gain_.size() == n;
   }
@@ -69,12 +68,21 @@ ControllerExecutor::ControllerExecutor(const lti::StateSpace& k, const Limits& l
   if (n > 0) {
     if (integral_action_) {
       Eigen::JacobiSVD<Eigen::MatrixXd> svd(Eigen::MatrixXd::Identity(n, n) - a_,
-                                            Eigen::ComputeFullV);
+                                            Eigen::ComputeFullU | Eigen::ComputeFullV);
       const Eigen::VectorXd v = svd.matrixV().col(n - 1);
       const double cv = c_.dot(v);
       if (std::abs(cv) > 1e-12 * std::max(1.0, c_.norm())) {
         equilibrium_direction_ = v / cv;
         has_equilibrium_direction_ = true;
+        // Under a constant error e the integrator mode grows by (w'B / w'v) e per tick along v
+        // (w the left null vector), so the output by that times C v = 1: its sign says which way
+        // the error drives the integral.
+        const Eigen::VectorXd w = svd.matrixU().col(n - 1);
+        const double wv = w.dot(equilibrium_direction_), wb = w.dot(b_);
+        if (std::abs(wv) > 1e-12 * w.norm() * equilibrium_direction_.norm() && wb != 0.0) {
+          integral_sign_ = (wb / wv) > 0.0 ? 1 : -1;
+          integral_projector_ = w / wv;
+        }
       }
     }
     const double cc = c_.squaredNorm();
@@ -101,7 +109,20 @@ double ControllerExecutor::step(double error) {
     if (saturated_) x_next_ += observer_gain_ * (u - u_unsat);
   } else if (anti_windup_ && saturated_) {
     const double push = c_.dot(x_next_) - c_.dot(x_);  // change of the state part of the output
-    hold = (u_unsat > limits_.u_max && push > 0.0) || (u_unsat < limits_.u_min && push < 0.0);
+    const bool above = u_unsat > limits_.u_max;
+    hold = (above && push > 0.0) || (!above && push < 0.0);
+    // ... and only while the error still drives the integral into the limit. Once it reverses
+    // (the output has overshot) the controller must unwind: a held multi-state controller can
+    // otherwise stay at the limit, C (A - I) x keeping its sign whatever the error does.
+    if (hold && integral_sign_ != 0) {
+      const double drive = integral_sign_ * error;
+      hold = above ? drive > 0.0 : drive < 0.0;
+    }
+  }
+  if (hold && integral_projector_.size() == x_.size()) {
+    // Hold only the integrator mode: remove its increment, let the other modes run.
+    x_next_ -= equilibrium_direction_ * integral_projector_.dot(x_next_ - x_);
+    hold = false;
   }
   if (!hold) x_.swap(x_next_);
 

@@ -76,17 +76,17 @@ StateSpace lowpass_with_integrator() {
 
 TEST(ControllerExecutor, ObserverAntiWindupIsTheLinearControllerInsideTheLimits) {
   const StateSpace k = lowpass_with_integrator();
-  ControllerExecutor ex(k, Limits{-1e9, 1e9}, 0.5);
+  ControllerExecutor ex(k, Limits{-1e9, 1e9}, 0.5, AntiWindup::observer);
   EXPECT_TRUE(ex.integral_action());
-  EXPECT_TRUE(ex.observer_anti_windup());  // automatic: order > 1 with integral action
+  EXPECT_TRUE(ex.observer_anti_windup());
+  // Opt-in only: automatic gives the conditional update.
+  EXPECT_FALSE(ControllerExecutor(k, Limits{}, 0.5).observer_anti_windup());
   Eigen::Vector3d x = Eigen::Vector3d::Zero();
   for (int i = 0; i < 200; ++i) {
     const double e = std::sin(0.05 * i);
     EXPECT_NEAR(ex.step(e), 0.5 + (k.c * x)(0) + k.d(0, 0) * e, 1e-12) << i;
     x = k.a * x + k.b * e;
   }
-  // A PI (order 1) keeps the conditional update.
-  EXPECT_FALSE(ControllerExecutor(pi_tustin(), Limits{}, 2.5).observer_anti_windup());
 }
 
 TEST(ControllerExecutor, ObserverAntiWindupBoundsTheStateWhileSaturated) {
@@ -110,6 +110,23 @@ TEST(ControllerExecutor, ObserverAntiWindupBoundsTheStateWhileSaturated) {
   int ticks_at_limit = 0;
   while (observer.step(-10.0) >= 5.0 && ticks_at_limit < 1000) ++ticks_at_limit;
   EXPECT_LT(ticks_at_limit, 5);
+}
+
+TEST(ControllerExecutor, ConditionalUpdateResumesOnceTheErrorReverses) {
+  // Saturated high with the integral held; then the error reverses while the unsaturated command
+  // is still above the limit. The integral must unwind from that tick on, not stay held.
+  const StateSpace k = lowpass_with_integrator();
+  ControllerExecutor ex(k, Limits{0.0, 5.0}, 2.5);
+  ASSERT_TRUE(ex.anti_windup_active());
+  for (int i = 0; i < 2000; ++i) ex.step(10.0);
+  ASSERT_TRUE(ex.saturated());
+  // The integrator is state 3 (x3+ = x3 + T e): held while the error drives into the limit, the
+  // low-pass states run on; moving down once the error reverses.
+  const Eigen::VectorXd held = ex.state();
+  ex.step(10.0);
+  EXPECT_DOUBLE_EQ(ex.state()(2), held(2));
+  ex.step(-1.0);
+  EXPECT_LT(ex.state()(2), held(2));
 }
 
 TEST(ControllerExecutor, PiIntegratesConstantError) {

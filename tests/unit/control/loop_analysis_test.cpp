@@ -118,11 +118,12 @@ TEST(MultirateLoop, AgreesWithTheSampledSimulation) {
   EXPECT_THROW(analyze_multirate_loop(g, k, 0), vvt::InvalidArgument);
 }
 
-TEST(SampledLoop, ObserverAntiWindupKeepsTheEq30DesignFromLocking) {
+TEST(SampledLoop, AntiWindupDoesNotLockTheEq30Design) {
   // The main job's Eq. 30 design (integrator in series, Ybar = 10) on the nominal Eq. 25 plant, in
   // the 20 ms bench loop (0-5 V around 2.5 V, 1 deg resolution), 20 deg step: the command
-  // saturates at once. Holding the whole 4-state controller while saturated (conditional update)
-  // can leave it locked at the limit; the observer form tracks the applied command and recovers.
+  // saturates at once. Holding the 4-state controller while the output has already overshot left
+  // it locked at the limit (50 deg overshoot, never settled); both anti-windup schemes must bring
+  // it back.
   const auto g = tf({0.0003, -0.06, 647.2}, {1, 7.615, 20.67});
   OccDesignSpec spec;
   spec.variant = OccVariant::integrator;
@@ -136,20 +137,16 @@ TEST(SampledLoop, ObserverAntiWindupKeepsTheEq30DesignFromLocking) {
   m.band_deg = 1.0;
   m.effort_window_s = o.duration_s;
   m.u_reference = o.u0;
-  ControllerExecutor automatic(c.discrete, Limits{}, o.u0);
-  EXPECT_TRUE(automatic.observer_anti_windup());
-  o.anti_windup = AntiWindup::automatic;
-  StepSimulation s = simulate_sampled_step(g, c.discrete, Limits{}, o);
-  const StepMetrics observer = step_metrics(s.t, s.y, s.u, m);
-  o.anti_windup = AntiWindup::conditional;
-  s = simulate_sampled_step(g, c.discrete, Limits{}, o);
-  const StepMetrics conditional = step_metrics(s.t, s.y, s.u, m);
-  std::cout << "Eq. 30 on the 20 ms bench loop: observer OS " << observer.overshoot_deg
-            << " deg, settled " << observer.settled << "; conditional OS "
-            << conditional.overshoot_deg << " deg, settled " << conditional.settled << "\n";
-  EXPECT_TRUE(observer.settled);
-  EXPECT_LT(observer.overshoot_deg, 10.0);
-  EXPECT_GT(conditional.overshoot_deg, 3.0 * observer.overshoot_deg);
+  for (const AntiWindup scheme : {AntiWindup::automatic, AntiWindup::observer}) {
+    o.anti_windup = scheme;
+    const StepSimulation s = simulate_sampled_step(g, c.discrete, Limits{}, o);
+    const StepMetrics r = step_metrics(s.t, s.y, s.u, m);
+    std::cout << "Eq. 30 on the 20 ms bench loop, "
+              << (scheme == AntiWindup::observer ? "observer" : "conditional") << ": OS "
+              << r.overshoot_deg << " deg, settling " << r.settling_time_s << " s\n";
+    EXPECT_TRUE(r.settled);
+    EXPECT_LT(r.overshoot_deg, 10.0);
+  }
 }
 
 TEST(SampledLoop, WithoutLimitsOrQuantisationItApproachesTheLinearLoop) {

@@ -3,20 +3,24 @@
 //   u_rel = C x + D e,   u = clamp(u0 + u_rel, u_min, u_max),   x+ = A x + B e.
 // step() does no allocation and throws nothing; all checks happen in the constructor.
 //
-// Anti-windup (controllers with integral action, i.e. a pole at z = 1), two schemes:
-// - conditional update (PI and other first-order controllers): while the output is saturated, the
-//   state update is skipped when it would push the unsaturated output further beyond the active
-//   limit (C (x+ - x) of the same sign as the violation). For a PI controller this is classic
-//   integrator clamping.
-// - observer form (higher-order controllers): x+ = A x + B e + L (u - u0 - C x - D e), i.e. the
-//   state is driven by the command actually applied. Inside the limits the correction is zero and
-//   the controller is exactly the linear one; while clamped, the state evolves with A - L C, which
-//   is stable, so no mode (the integrator included) winds up. L is the steady-state Kalman
-//   predictor gain of (A, C) with unit weights. Holding the whole state of such a controller (the
-//   conditional scheme) can lock: with the state held, C (A - I) x keeps its sign whatever the
-//   error does, the update stays skipped and the command stays at the limit while the plant runs
-//   away (seen with the Eq. 30 integrator design on the sampled 20 ms bench loop).
-// If (C, A) is not detectable the observer cannot be built and the conditional update is used.
+// Anti-windup (controllers with integral action, i.e. a pole at z = 1): conditional integration.
+// While the output is saturated, the integrator mode's update is skipped when the update would push
+// the unsaturated output further beyond the active limit (C (x+ - x) of the same sign as the
+// violation) and the error still drives the integral that way; the other modes of the controller
+// run on. For a PI controller this is classic integrator clamping. The integrator mode is the
+// coordinate w'x / w'v (v, w the right and left null vectors of I - A); if the pole at 1 is not
+// simple, the whole state is held instead. Why only that mode, and the error condition: holding
+// the whole state of a multi-state controller can lock it at the limit, C (A - I) x keeping its
+// sign whatever the error does. The Eq. 30 integrator design on the sampled 20 ms bench loop did
+// that (50-89 deg overshoot, never settled; now 6-7 deg, settled in 0.5-0.7 s), and the Eq. 31
+// design on the simulated bench now settles in 0.4-1.1 s instead of 1.4-1.9 s.
+//
+// Observer form (AntiWindup::observer, opt-in): x+ = A x + B e + L (u - u0 - C x - D e) with L the
+// Kalman predictor gain of (A, C) with unit weights: the state follows the command actually
+// applied, through the stable A - L C, so nothing winds up. It is the linear controller inside the
+// limits, but it discards integral: on the simulated bench the Eq. 31 dual-input design then rose
+// in ~2.7 s instead of 0.15 s, so it is not the default. Falls back to the conditional update if
+// (C, A) is not detectable.
 //
 // Bumpless initialisation: initialize_bumpless(u) sets the state so that, with zero error, the
 // output equals the absolute command u now and stays there (an equilibrium x = A x with C x = u -
@@ -31,8 +35,7 @@
 namespace vvt::control {
 
 enum class AntiWindup {
-  automatic,    // with integral action: conditional update for order 1, observer form above;
-                // without integral action: none
+  automatic,    // conditional update if the controller has integral action, none otherwise
   conditional,  // always use the conditional update
   observer,     // always use the observer form (conditional if (C, A) is not detectable)
   none,         // never (pure linear controller followed by a clamp)
@@ -75,6 +78,10 @@ class ControllerExecutor {
   bool integral_action_ = false;
   bool anti_windup_ = false;
   bool observer_ = false;
+  int integral_sign_ = 0;
+  Eigen::VectorXd
+      integral_projector_;  // w / (w'v): the integrator-mode coordinate of a state          //
+                            // which way a positive error drives the integral (0: unknown)
   Eigen::VectorXd observer_gain_;  // L of the observer form
   bool has_equilibrium_direction_ = false;
   Eigen::VectorXd equilibrium_direction_;  // x with x = A x and C x = 1 (if integral action)
