@@ -19,12 +19,11 @@ Eigen::VectorXd observer_gain(const Eigen::MatrixXd& a, const Eigen::VectorXd& c
     const linalg::RiccatiSolution s = linalg::solve_dare(
         a.transpose(), c, Eigen::MatrixXd::Identity(n, n), Eigen::MatrixXd::Identity(1, 1));
     const Eigen::VectorXd l = s.gain.row(0).transpose();
-    if (!l.allFinite()) return {};
-    const Eigen::VectorXcd poles = (a - l * c.transpose()).eigenvalues();
-    for (const auto& p : poles) {
+    // eig(A' - C' L') = eig(A - L C), returned by the solver.
+    for (const auto& p : s.closed_loop_eigenvalues) {
       if (!(std::abs(p) < 1.0)) return {};
     }
-    return l;
+    return l.allFinite() ? l : Eigen::VectorXd();
   } catch (const NumericalError&) {
     return {};
   } catch (const InvalidArgument&) {
@@ -74,13 +73,11 @@ ControllerExecutor::ControllerExecutor(const lti::StateSpace& k, const Limits& l
       if (std::abs(cv) > 1e-12 * std::max(1.0, c_.norm())) {
         equilibrium_direction_ = v / cv;
         has_equilibrium_direction_ = true;
-        // Under a constant error e the integrator mode grows by (w'B / w'v) e per tick along v
-        // (w the left null vector), so the output by that times C v = 1: its sign says which way
-        // the error drives the integral.
+        // The integrator-mode coordinate w'x / w'v (w the left null vector). Under a constant
+        // error e it grows by (w'B / w'v) e per tick, the output by that times C v = 1.
         const Eigen::VectorXd w = svd.matrixU().col(n - 1);
-        const double wv = w.dot(equilibrium_direction_), wb = w.dot(b_);
-        if (std::abs(wv) > 1e-12 * w.norm() * equilibrium_direction_.norm() && wb != 0.0) {
-          integral_sign_ = (wb / wv) > 0.0 ? 1 : -1;
+        const double wv = w.dot(equilibrium_direction_);
+        if (std::abs(wv) > 1e-12 * w.norm() * equilibrium_direction_.norm() && w.dot(b_) != 0.0) {
           integral_projector_ = w / wv;
         }
       }
@@ -104,27 +101,25 @@ double ControllerExecutor::step(double error) {
 
   x_next_.noalias() = a_ * x_;
   x_next_ += b_ * error;
-  bool hold = false;
   if (observer_) {
     if (saturated_) x_next_ += observer_gain_ * (u - u_unsat);
   } else if (anti_windup_ && saturated_) {
     const double push = c_.dot(x_next_) - c_.dot(x_);  // change of the state part of the output
     const bool above = u_unsat > limits_.u_max;
-    hold = (above && push > 0.0) || (!above && push < 0.0);
-    // ... and only while the error still drives the integral into the limit. Once it reverses
-    // (the output has overshot) the controller must unwind: a held multi-state controller can
-    // otherwise stay at the limit, C (A - I) x keeping its sign whatever the error does.
-    if (hold && integral_sign_ != 0) {
-      const double drive = integral_sign_ * error;
-      hold = above ? drive > 0.0 : drive < 0.0;
+    bool hold = above ? push > 0.0 : push < 0.0;
+    if (integral_projector_.size() == x_.size()) {
+      // ... and only while the error still drives the integral into the limit. Once it reverses
+      // (the output has overshot) the controller must unwind. Only the integrator mode is held;
+      // the other modes run on (a held multi-state controller can stay at the limit, C (A - I) x
+      // keeping its sign whatever the error does).
+      const double drive = integral_projector_.dot(b_) * error;
+      hold = hold && (above ? drive > 0.0 : drive < 0.0);
+      if (hold) x_next_ -= equilibrium_direction_ * integral_projector_.dot(x_next_ - x_);
+    } else if (hold) {
+      x_next_ = x_;  // pole at 1 not simple: hold the whole state
     }
   }
-  if (hold && integral_projector_.size() == x_.size()) {
-    // Hold only the integrator mode: remove its increment, let the other modes run.
-    x_next_ -= equilibrium_direction_ * integral_projector_.dot(x_next_ - x_);
-    hold = false;
-  }
-  if (!hold) x_.swap(x_next_);
+  x_.swap(x_next_);
 
   last_unsaturated_ = u_unsat;
   last_command_ = u;

@@ -78,10 +78,9 @@ class ControllerExecutor {
   bool integral_action_ = false;
   bool anti_windup_ = false;
   bool observer_ = false;
-  int integral_sign_ = 0;
-  Eigen::VectorXd
-      integral_projector_;  // w / (w'v): the integrator-mode coordinate of a state          //
-                            // which way a positive error drives the integral (0: unknown)
+  // w / (w'v), v and w the right and left null vectors of I - A: the integrator-mode coordinate
+  // of a state (empty if the pole at 1 is not simple).
+  Eigen::VectorXd integral_projector_;
   Eigen::VectorXd observer_gain_;  // L of the observer form
   bool has_equilibrium_direction_ = false;
   Eigen::VectorXd equilibrium_direction_;  // x with x = A x and C x = 1 (if integral action)
