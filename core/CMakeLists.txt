@@ -12,6 +12,7 @@ function(vvt_core_area name)
   target_include_directories(vvt_${name} PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
   target_link_libraries(vvt_${name} PUBLIC Eigen3::Eigen PRIVATE vvt_warnings)
   set_target_properties(vvt_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  vvt_unity(vvt_${name})
 endfunction()
 
 vvt_core_area(linalg)

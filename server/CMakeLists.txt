@@ -2,6 +2,7 @@
 file(GLOB vvtctl_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/vvtctl/*.cpp)
 add_executable(vvtctl ${vvtctl_sources})
 target_link_libraries(vvtctl PRIVATE vvt_core vvt_api vvt_warnings)
+vvt_unity(vvtctl)
 
 # ---------------------------------------------------------------------------------------------
 # vvt-server: REST API over SQLite with a job runner (Boost.Beast/Asio, SQLite3, OpenSSL for SHA-256).
@@ -42,6 +43,7 @@ target_compile_definitions(vvt_server_lib PRIVATE VVT_VERSION="${PROJECT_VERSION
 target_link_libraries(vvt_server_lib PUBLIC vvt_core vvt_api Boost::headers Boost::system
                                             SQLite::SQLite3 OpenSSL::Crypto Threads::Threads
                                      PRIVATE vvt_warnings)
+vvt_unity(vvt_server_lib)
 
 add_executable(vvt-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
 target_link_libraries(vvt-server PRIVATE vvt_server_lib vvt_warnings)
@@ -52,4 +54,5 @@ add_library(vvt_http_client STATIC ${vvt_http_client_sources})
 target_include_directories(vvt_http_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/client)
 target_link_libraries(vvt_http_client PUBLIC Boost::headers Boost::system Threads::Threads
                                              nlohmann_json::nlohmann_json PRIVATE vvt_warnings)
+vvt_unity(vvt_http_client)
 target_link_libraries(vvtctl PRIVATE vvt_http_client)

@@ -1,8 +1,12 @@
 # Unit tests: one GoogleTest binary per core area / library, from tests/unit/<area>/*.cpp, so a
 # change in one area cannot break the build of another's tests.
-set(VVT_REFERENCE_DIR "${PROJECT_SOURCE_DIR}/../shared/reference" CACHE PATH
-    "Directory holding paper-numbers.json")
+# Everything a test reads lives in the repository (tests/data/README says where it comes from).
 set(VVT_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
+set(VVT_REFERENCE_DIR "${VVT_TEST_DATA_DIR}/reference")
+
+set(VVT_TEST_COST_sim 100)
+set(VVT_TEST_COST_cli 60)
+set(VVT_TEST_COST_ident 40)
 
 function(vvt_unit_test_area area)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/unit/${area}/*.cpp)
@@ -12,7 +16,15 @@ function(vvt_unit_test_area area)
   add_executable(test_${area} ${sources})
   target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main vvt_warnings
                                              vvt_test_support)
-  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS unit)
+  vvt_unity(test_${area})
+  # COST orders the first run on a clean build (ctest keeps measured costs after that): the
+  # simulation-heavy areas start first so that the two cores finish together.
+  set(cost 1)
+  if(DEFINED VVT_TEST_COST_${area})
+    set(cost ${VVT_TEST_COST_${area}})
+  endif()
+  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS unit TIMEOUT 120 COST ${cost})
 endfunction()
 
 add_library(vvt_test_support INTERFACE)
@@ -21,6 +33,10 @@ target_link_libraries(vvt_test_support INTERFACE nlohmann_json::nlohmann_json Ei
 target_compile_definitions(vvt_test_support INTERFACE
   VVT_REFERENCE_DIR="${VVT_REFERENCE_DIR}" VVT_TEST_DATA_DIR="${VVT_TEST_DATA_DIR}"
   VVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VVT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
+# Its replacement operator new/delete must not be inlined into other tests (GCC's
+# -Wmismatched-new-delete), so it stays a translation unit of its own in unity builds.
+set_source_files_properties(unit/control/allocation_counter.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 vvt_unit_test_area(linalg vvt_linalg)
 vvt_unit_test_area(lti vvt_lti)
@@ -55,10 +71,12 @@ if(integration_sources)
   add_executable(test_integration ${integration_sources})
   target_link_libraries(test_integration PRIVATE vvt_http_client vvt_api SQLite::SQLite3 GTest::gtest
                                                  GTest::gtest_main vvt_warnings vvt_test_support)
+  vvt_unity(test_integration)
   add_dependencies(test_integration vvt-server vvtctl)
   target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH="$<TARGET_FILE:vvt-server>"
                                                       VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
-  gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60 PROPERTIES LABELS integration TIMEOUT 900)
+  gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60
+                       PROPERTIES LABELS integration TIMEOUT 300 COST 50)
 endif()
 
 # Generator of the bundled example experiment (tests/data/example-prbs-1500rpm.csv).

@@ -1,6 +1,6 @@
 #pragma once
-// Access to ../shared/reference/paper-numbers.json and the paper's models, for tests and
-// benchmarks.
+// Access to tests/data/reference/paper-numbers.json (the paper's numbers, see tests/data/README)
+// and the paper's models, for tests and benchmarks.
 
 #include <fstream>
 #include <stdexcept>

@@ -12,13 +12,13 @@
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/interconnect.hpp"
 #include "vvt/lti/simulate.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::control {
 
 namespace {
 
 using Eigen::MatrixXd;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 void check_pair(const lti::StateSpace& g, const lti::StateSpace& k) {
   lti::validate(g);

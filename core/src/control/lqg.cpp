@@ -5,6 +5,7 @@
 #include <string>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/describe.hpp"
 #include "vvt/linalg/lyapunov.hpp"
 #include "vvt/linalg/riccati.hpp"
 
@@ -14,14 +15,10 @@ namespace {
 
 using Eigen::MatrixXd;
 
-std::string shape(const MatrixXd& m) {
-  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
-}
-
 void require(const MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const char* name) {
   if (m.rows() != rows || m.cols() != cols) {
     throw InvalidArgument(std::string("LQG: ") + name + " must be " + std::to_string(rows) + "x" +
-                          std::to_string(cols) + ", got " + shape(m));
+                          std::to_string(cols) + ", got " + linalg::describe_shape(m));
   }
   if (!m.allFinite())
     throw InvalidArgument(std::string("LQG: ") + name + " has non-finite entries");

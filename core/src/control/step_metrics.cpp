@@ -5,11 +5,11 @@
 #include <string>
 
 #include "vvt/error.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::control {
 
 namespace {
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Time at which s(t) (piecewise linear between samples k-1, k) reaches `level`, s(k-1) < level <=
 // s(k).

@@ -20,6 +20,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/describe.hpp"
 
 namespace vvt::linalg {
 
@@ -33,13 +34,9 @@ using Eigen::MatrixXd;
 // problems (e.g. a double integrator) through as "barely solvable".
 const double kSingularTol = std::sqrt(std::numeric_limits<double>::epsilon());
 
-std::string shape(const MatrixXd& m) {
-  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
-}
-
 void require_square(const MatrixXd& m, const char* name) {
   if (m.rows() != m.cols()) {
-    throw InvalidArgument(std::string(name) + " must be square, got " + shape(m));
+    throw InvalidArgument(std::string(name) + " must be square, got " + describe_shape(m));
   }
   if (!m.allFinite()) throw InvalidArgument(std::string(name) + " contains non-finite entries");
 }
@@ -84,14 +81,6 @@ Schur real_schur(const MatrixXd& a) {
     }
   }
   return out;
-}
-
-std::string format_complex(std::complex<double> z) {
-  std::ostringstream os;
-  os.precision(6);
-  os << z.real();
-  if (z.imag() != 0.0) os << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";
-  return os.str();
 }
 
 // Diagonal blocks are at most 2x2 and their Kronecker systems at most 4x4: fixed-capacity
@@ -245,7 +234,8 @@ LyapunovSolution solve_continuous_lyapunov(const MatrixXd& a, const MatrixXd& q)
   require_square(a, "Lyapunov: A");
   require_square(q, "Lyapunov: Q");
   if (q.rows() != a.rows())
-    throw InvalidArgument("Lyapunov: Q must be " + shape(a) + ", got " + shape(q));
+    throw InvalidArgument("Lyapunov: Q must be " + describe_shape(a) + ", got " +
+                          describe_shape(q));
   LyapunovSolution out;
   const Index n = a.rows();
   if (n == 0) return {MatrixXd(0, 0), 0.0, 0.0};
@@ -254,7 +244,7 @@ LyapunovSolution solve_continuous_lyapunov(const MatrixXd& a, const MatrixXd& q)
   const double scale = std::max(a.norm(), std::numeric_limits<double>::min());
   if (c.distance <= kSingularTol * scale) {
     throw NumericalError("Lyapunov equation A X + X A' + Q = 0 is (nearly) singular: eigenvalues " +
-                         format_complex(c.lambda) + " and " + format_complex(c.mu) +
+                         describe_complex(c.lambda) + " and " + describe_complex(c.mu) +
                          " of A sum to ~0 (A has a mode on or symmetric about the imaginary axis)");
   }
   const MatrixXd f = -(sc.u.transpose() * q * sc.u);
@@ -273,7 +263,7 @@ LyapunovSolution solve_discrete_lyapunov(const MatrixXd& a, const MatrixXd& q) {
   require_square(a, "Stein: A");
   require_square(q, "Stein: Q");
   if (q.rows() != a.rows())
-    throw InvalidArgument("Stein: Q must be " + shape(a) + ", got " + shape(q));
+    throw InvalidArgument("Stein: Q must be " + describe_shape(a) + ", got " + describe_shape(q));
   LyapunovSolution out;
   const Index n = a.rows();
   if (n == 0) return {MatrixXd(0, 0), 0.0, 0.0};
@@ -294,7 +284,7 @@ LyapunovSolution solve_discrete_lyapunov(const MatrixXd& a, const MatrixXd& q) {
   for (const auto& x : sc.eigenvalues) rho = std::max(rho, std::abs(x));
   if (distance <= kSingularTol * std::max(1.0, rho * a.norm())) {
     throw NumericalError("Stein equation A X A' - X + Q = 0 is (nearly) singular: eigenvalues " +
-                         format_complex(li) + " and " + format_complex(lj) +
+                         describe_complex(li) + " and " + describe_complex(lj) +
                          " of A have product ~1 (a mode on or reciprocal about the unit circle)");
   }
   const MatrixXd f = -(sc.u.transpose() * q * sc.u);
@@ -313,7 +303,7 @@ MatrixXd solve_sylvester(const MatrixXd& a, const MatrixXd& b, const MatrixXd& c
   require_finite(c, "Sylvester: C");
   if (c.rows() != a.rows() || c.cols() != b.rows()) {
     throw InvalidArgument("Sylvester: C must be " + std::to_string(a.rows()) + "x" +
-                          std::to_string(b.rows()) + ", got " + shape(c));
+                          std::to_string(b.rows()) + ", got " + describe_shape(c));
   }
   if (a.rows() == 0 || b.rows() == 0) return MatrixXd::Zero(a.rows(), b.rows());
   const Schur sa = real_schur(a);
@@ -322,7 +312,7 @@ MatrixXd solve_sylvester(const MatrixXd& a, const MatrixXd& b, const MatrixXd& c
   const double scale = std::max(a.norm() + b.norm(), std::numeric_limits<double>::min());
   if (cl.distance <= kSingularTol * scale) {
     throw NumericalError("Sylvester equation A X + X B + C = 0 is (nearly) singular: eigenvalue " +
-                         format_complex(cl.lambda) + " of A and " + format_complex(cl.mu) +
+                         describe_complex(cl.lambda) + " of A and " + describe_complex(cl.mu) +
                          " of B sum to ~0 (A and -B share an eigenvalue)");
   }
   const MatrixXd f = -(sa.u.transpose() * c * sb.u);

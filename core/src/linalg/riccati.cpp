@@ -12,7 +12,9 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "vvt/linalg/describe.hpp"
 #include "vvt/linalg/lyapunov.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::linalg {
 
@@ -22,33 +24,21 @@ using Eigen::Index;
 using Eigen::MatrixXcd;
 using Eigen::MatrixXd;
 
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-std::string shape(const MatrixXd& m) {
-  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
-}
-
-std::string format_complex(std::complex<double> z) {
-  std::ostringstream os;
-  os.precision(6);
-  os << z.real();
-  if (z.imag() != 0.0) os << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "i";
-  return os.str();
-}
-
 void check_shapes(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, const MatrixXd& r,
                   const char* eq) {
   const std::string name(eq);
-  if (a.rows() != a.cols()) throw InvalidArgument(name + ": A must be square, got " + shape(a));
+  if (a.rows() != a.cols())
+    throw InvalidArgument(name + ": A must be square, got " + describe_shape(a));
   const Index n = a.rows();
   if (n == 0) throw InvalidArgument(name + ": A is empty");
   if (b.rows() != n || b.cols() == 0)
-    throw InvalidArgument(name + ": B must have " + std::to_string(n) + " rows, got " + shape(b));
+    throw InvalidArgument(name + ": B must have " + std::to_string(n) + " rows, got " +
+                          describe_shape(b));
   if (q.rows() != n || q.cols() != n)
-    throw InvalidArgument(name + ": Q must be " + shape(a) + ", got " + shape(q));
+    throw InvalidArgument(name + ": Q must be " + describe_shape(a) + ", got " + describe_shape(q));
   if (r.rows() != b.cols() || r.cols() != b.cols()) {
     throw InvalidArgument(name + ": R must be " + std::to_string(b.cols()) + "x" +
-                          std::to_string(b.cols()) + ", got " + shape(r));
+                          std::to_string(b.cols()) + ", got " + describe_shape(r));
   }
   if (!a.allFinite() || !b.allFinite() || !q.allFinite() || !r.allFinite()) {
     throw InvalidArgument(name + ": matrices contain non-finite entries");
@@ -115,7 +105,7 @@ void check_hypotheses(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, b
           boundary ? RiccatiFailure::boundary_eigenvalues : RiccatiFailure::not_stabilisable,
           std::string(eq) + ": (A, B) " +
               (boundary ? "has an uncontrollable mode" : "is not stabilisable: mode") + " at " +
-              format_complex(lambda) + " " + where +
+              describe_complex(lambda) + " " + where +
               (boundary ? " (eigenvalues of the Riccati pencil on the stability boundary)"
                         : " is uncontrollable"));
     }
@@ -124,7 +114,7 @@ void check_hypotheses(const MatrixXd& a, const MatrixXd& b, const MatrixXd& q, b
           boundary ? RiccatiFailure::boundary_eigenvalues : RiccatiFailure::not_detectable,
           std::string(eq) + ": (A, Q) " +
               (boundary ? "has an unobservable mode" : "is not detectable: mode") + " at " +
-              format_complex(lambda) + " " + where +
+              describe_complex(lambda) + " " + where +
               (boundary ? " (eigenvalues of the Riccati pencil on the stability boundary)"
                         : " is unobservable"));
     }

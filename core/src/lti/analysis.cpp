@@ -8,12 +8,11 @@
 
 #include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::lti {
 
 namespace {
-
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 // Finite zeros of a SISO system with D = 0 by orthogonal deflation (Emami-Naeini & Van Dooren,
 // specialised to one input and one output): rotate the state so that C = [0 ... 0 c]; if the last

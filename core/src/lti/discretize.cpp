@@ -10,20 +10,12 @@
 
 #include "matrix_helpers.hpp"
 #include "vvt/error.hpp"
+#include "vvt/linalg/describe.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::lti {
 
 namespace {
-
-constexpr double kEps = std::numeric_limits<double>::epsilon();
-
-std::string format_complex(std::complex<double> z) {
-  std::ostringstream out;
-  out.precision(6);
-  out << z.real();
-  if (z.imag() != 0.0) out << (z.imag() < 0 ? " - " : " + ") << std::abs(z.imag()) << "j";
-  return out.str();
-}
 
 // Tustin frequency scale: alpha = 2/T, or with prewarping w0 / tan(w0 T / 2) so that the response
 // at w0 is matched exactly.
@@ -98,7 +90,7 @@ StateSpace d2c_zoh(const StateSpace& d) {
     const bool negative_real = z(i).real() <= 0.0 && std::abs(z(i).imag()) <= 1e-8 * std::abs(z(i));
     if (at_zero || negative_real) {
       throw NumericalError(
-          "d2c (ZOH): no real ZOH equivalent: eigenvalue z=" + format_complex(z(i)) +
+          "d2c (ZOH): no real ZOH equivalent: eigenvalue z=" + linalg::describe_complex(z(i)) +
           " on the negative real axis; use Tustin or remove the mode");
     }
   }
@@ -130,7 +122,7 @@ StateSpace d2c_tustin(const StateSpace& d, double prewarp) {
   for (Eigen::Index i = 0; i < z.size(); ++i) {
     if (std::abs(z(i) + 1.0) <= 1e-10) {
       throw NumericalError(
-          "d2c (Tustin): eigenvalue z = " + format_complex(z(i)) +
+          "d2c (Tustin): eigenvalue z = " + linalg::describe_complex(z(i)) +
           " at -1 has no continuous equivalent (it maps to s = infinity); remove the mode");
     }
   }

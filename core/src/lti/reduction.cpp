@@ -11,12 +11,11 @@
 #include "vvt/error.hpp"
 #include "vvt/linalg/lyapunov.hpp"
 #include "vvt/lti/analysis.hpp"
+#include "vvt/numeric_constants.hpp"
 
 namespace vvt::lti {
 
 namespace {
-
-constexpr double kEps = std::numeric_limits<double>::epsilon();
 
 std::string num(double x) {
   std::ostringstream out;

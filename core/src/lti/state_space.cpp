@@ -4,25 +4,23 @@
 #include <string>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/describe.hpp"
 
 namespace vvt::lti {
 
-namespace {
-std::string shape(const Eigen::MatrixXd& m) {
-  return std::to_string(m.rows()) + "x" + std::to_string(m.cols());
-}
-}  // namespace
-
 void validate(const StateSpace& sys) {
   const auto n = sys.a.rows();
-  if (sys.a.cols() != n) throw InvalidArgument("A must be square, got " + shape(sys.a));
+  if (sys.a.cols() != n)
+    throw InvalidArgument("A must be square, got " + linalg::describe_shape(sys.a));
   if (sys.b.rows() != n)
-    throw InvalidArgument("B must have " + std::to_string(n) + " rows, got " + shape(sys.b));
+    throw InvalidArgument("B must have " + std::to_string(n) + " rows, got " +
+                          linalg::describe_shape(sys.b));
   if (sys.c.cols() != n)
-    throw InvalidArgument("C must have " + std::to_string(n) + " columns, got " + shape(sys.c));
+    throw InvalidArgument("C must have " + std::to_string(n) + " columns, got " +
+                          linalg::describe_shape(sys.c));
   if (sys.d.rows() != sys.c.rows() || sys.d.cols() != sys.b.cols()) {
     throw InvalidArgument("D must be " + std::to_string(sys.c.rows()) + "x" +
-                          std::to_string(sys.b.cols()) + ", got " + shape(sys.d));
+                          std::to_string(sys.b.cols()) + ", got " + linalg::describe_shape(sys.d));
   }
   if (sys.b.cols() == 0 || sys.c.rows() == 0)
     throw InvalidArgument("system needs at least one input and output");

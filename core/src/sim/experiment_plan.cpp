@@ -11,7 +11,7 @@ namespace vvt::sim {
 
 namespace {
 
-void require(bool ok, const std::string& what) {
+void require_plan(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument("experiment plan: " + what);
 }
 
@@ -48,38 +48,40 @@ std::string_view plan_name(const ExperimentPlan& plan) {
 }
 
 void validate(const ExperimentPlan& plan) {
-  require(finite(plan.u0), "u0 must be finite");
+  require_plan(finite(plan.u0), "u0 must be finite");
   if (plan.duration_s) {
-    require(finite(*plan.duration_s) && *plan.duration_s > 0.0, "duration must be > 0 s");
+    require_plan(finite(*plan.duration_s) && *plan.duration_s > 0.0, "duration must be > 0 s");
   }
   if (const auto* p = std::get_if<PrbsIdPlan>(&plan.kind)) {
-    require(finite(p->kp) && p->kp > 0.0, "prbs_id kp must be > 0 V/deg");
-    require(p->prbs_order >= 2 && p->prbs_order <= 20, "prbs_id PRBS order must be in 2 ... 20");
-    require(finite(p->amplitude_deg) && p->amplitude_deg > 0.0,
-            "prbs_id amplitude must be > 0 deg");
-    require(finite(p->nominal_deg), "prbs_id nominal phase must be finite");
-    require(p->periods >= 1 && p->periods <= 100, "prbs_id periods must be in 1 ... 100");
-    require(p->hold >= 1 && p->hold <= 1000, "prbs_id hold must be in 1 ... 1000 ticks");
-    require(finite(p->settle_s) && p->settle_s >= 0.0, "prbs_id settle time must be >= 0 s");
+    require_plan(finite(p->kp) && p->kp > 0.0, "prbs_id kp must be > 0 V/deg");
+    require_plan(p->prbs_order >= 2 && p->prbs_order <= 20,
+                 "prbs_id PRBS order must be in 2 ... 20");
+    require_plan(finite(p->amplitude_deg) && p->amplitude_deg > 0.0,
+                 "prbs_id amplitude must be > 0 deg");
+    require_plan(finite(p->nominal_deg), "prbs_id nominal phase must be finite");
+    require_plan(p->periods >= 1 && p->periods <= 100, "prbs_id periods must be in 1 ... 100");
+    require_plan(p->hold >= 1 && p->hold <= 1000, "prbs_id hold must be in 1 ... 1000 ticks");
+    require_plan(finite(p->settle_s) && p->settle_s >= 0.0, "prbs_id settle time must be >= 0 s");
   } else if (const auto* s = std::get_if<StepTestPlan>(&plan.kind)) {
     control::validate(s->controller);
-    require(!s->steps_deg.empty(), "step_test needs at least one reference level");
-    for (double level : s->steps_deg) require(finite(level), "step_test levels must be finite");
-    require(finite(s->hold_s) && s->hold_s > 0.0, "step_test hold must be > 0 s");
-    require(finite(s->settle_s) && s->settle_s >= 0.0, "step_test settle time must be >= 0 s");
+    require_plan(!s->steps_deg.empty(), "step_test needs at least one reference level");
+    for (double level : s->steps_deg)
+      require_plan(finite(level), "step_test levels must be finite");
+    require_plan(finite(s->hold_s) && s->hold_s > 0.0, "step_test hold must be > 0 s");
+    require_plan(finite(s->settle_s) && s->settle_s >= 0.0, "step_test settle time must be >= 0 s");
   } else {
     const auto& o = std::get<OpenLoopPlan>(plan.kind);
-    require(!o.volts.empty(), "open_loop needs at least one voltage");
-    require(o.switch_times_s.size() + 1 == o.volts.size(),
-            "open_loop needs one switch time fewer than voltages");
-    for (double v : o.volts) require(finite(v), "open_loop voltages must be finite");
+    require_plan(!o.volts.empty(), "open_loop needs at least one voltage");
+    require_plan(o.switch_times_s.size() + 1 == o.volts.size(),
+                 "open_loop needs one switch time fewer than voltages");
+    for (double v : o.volts) require_plan(finite(v), "open_loop voltages must be finite");
     for (std::size_t i = 0; i < o.switch_times_s.size(); ++i) {
-      require(finite(o.switch_times_s[i]) && o.switch_times_s[i] >= 0.0,
-              "open_loop switch times must be >= 0 s");
-      require(i == 0 || o.switch_times_s[i] > o.switch_times_s[i - 1],
-              "open_loop switch times must increase");
+      require_plan(finite(o.switch_times_s[i]) && o.switch_times_s[i] >= 0.0,
+                   "open_loop switch times must be >= 0 s");
+      require_plan(i == 0 || o.switch_times_s[i] > o.switch_times_s[i - 1],
+                   "open_loop switch times must increase");
     }
-    require(finite(o.duration_s) && o.duration_s > 0.0, "open_loop duration must be > 0 s");
+    require_plan(finite(o.duration_s) && o.duration_s > 0.0, "open_loop duration must be > 0 s");
   }
 }
 

@@ -13,7 +13,7 @@ namespace {
 
 constexpr double kCycleCrankDeg = 720.0;  // one engine cycle = one cam revolution
 
-void require(bool ok, const std::string& what) {
+void require_parameter(bool ok, const std::string& what) {
   if (!ok) throw InvalidArgument("phaser parameters: " + what);
 }
 
@@ -35,48 +35,61 @@ std::uint64_t splitmix64(std::uint64_t& state) {
 }  // namespace
 
 void validate(const PhaserParameters& p) {
-  require(finite_positive(p.internal_step_s) && p.internal_step_s <= 0.0005,
-          "internal_step_s must be in (0, 0.0005] s");
-  require(
+  require_parameter(finite_positive(p.internal_step_s) && p.internal_step_s <= 0.0005,
+                    "internal_step_s must be in (0, 0.0005] s");
+  require_parameter(
       std::isfinite(p.input_min_v) && std::isfinite(p.input_max_v) && p.input_max_v > p.input_min_v,
       "input_max_v must exceed input_min_v");
-  require(std::isfinite(p.duty_min_percent) && std::isfinite(p.duty_max_percent) &&
-              p.duty_min_percent >= 0.0 && p.duty_max_percent <= 100.0 &&
-              p.duty_max_percent > p.duty_min_percent,
-          "duty range must satisfy 0 <= duty_min_percent < duty_max_percent <= 100");
-  require(finite_positive(p.solenoid_time_constant_s), "solenoid_time_constant_s must be > 0");
-  require(finite_positive(p.spool_time_constant_s), "spool_time_constant_s must be > 0");
-  require(std::isfinite(p.spool_null_duty_percent), "spool_null_duty_percent must be finite");
-  require(finite_non_negative(p.spool_dead_band_percent), "spool_dead_band_percent must be >= 0");
-  require(finite_non_negative(p.spool_hysteresis_percent), "spool_hysteresis_percent must be >= 0");
-  require(finite_positive(p.spool_full_open_percent), "spool_full_open_percent must be > 0");
-  require(std::isfinite(p.port_opening_exponent) && p.port_opening_exponent >= 0.5 &&
-              p.port_opening_exponent <= 3.0,
-          "port_opening_exponent must be in 0.5 ... 3");
-  require(finite_positive(p.advance_rate_deg_s), "advance_rate_deg_s must be > 0");
-  require(finite_positive(p.retard_rate_deg_s), "retard_rate_deg_s must be > 0");
-  require(finite_positive(p.reference_oil_psi), "reference_oil_psi must be > 0");
-  require(finite_non_negative(p.leakage_deg_s_per_psi), "leakage_deg_s_per_psi must be >= 0");
-  require(std::isfinite(p.leakage_reference_temp_c), "leakage_reference_temp_c must be finite");
-  require(std::isfinite(p.leakage_temp_coefficient_per_c),
-          "leakage_temp_coefficient_per_c must be finite");
-  require(finite_positive(p.vane_torque_per_psi_nm), "vane_torque_per_psi_nm must be > 0");
-  require(finite_positive(p.vane_time_constant_s), "vane_time_constant_s must be > 0");
-  require(std::isfinite(p.cam_friction_torque_nm), "cam_friction_torque_nm must be finite");
-  require(std::isfinite(p.spring_torque_at_retard_nm), "spring_torque_at_retard_nm must be finite");
-  require(std::isfinite(p.spring_rate_nm_per_deg), "spring_rate_nm_per_deg must be finite");
+  require_parameter(std::isfinite(p.duty_min_percent) && std::isfinite(p.duty_max_percent) &&
+                        p.duty_min_percent >= 0.0 && p.duty_max_percent <= 100.0 &&
+                        p.duty_max_percent > p.duty_min_percent,
+                    "duty range must satisfy 0 <= duty_min_percent < duty_max_percent <= 100");
+  require_parameter(finite_positive(p.solenoid_time_constant_s),
+                    "solenoid_time_constant_s must be > 0");
+  require_parameter(finite_positive(p.spool_time_constant_s), "spool_time_constant_s must be > 0");
+  require_parameter(std::isfinite(p.spool_null_duty_percent),
+                    "spool_null_duty_percent must be finite");
+  require_parameter(finite_non_negative(p.spool_dead_band_percent),
+                    "spool_dead_band_percent must be >= 0");
+  require_parameter(finite_non_negative(p.spool_hysteresis_percent),
+                    "spool_hysteresis_percent must be >= 0");
+  require_parameter(finite_positive(p.spool_full_open_percent),
+                    "spool_full_open_percent must be > 0");
+  require_parameter(std::isfinite(p.port_opening_exponent) && p.port_opening_exponent >= 0.5 &&
+                        p.port_opening_exponent <= 3.0,
+                    "port_opening_exponent must be in 0.5 ... 3");
+  require_parameter(finite_positive(p.advance_rate_deg_s), "advance_rate_deg_s must be > 0");
+  require_parameter(finite_positive(p.retard_rate_deg_s), "retard_rate_deg_s must be > 0");
+  require_parameter(finite_positive(p.reference_oil_psi), "reference_oil_psi must be > 0");
+  require_parameter(finite_non_negative(p.leakage_deg_s_per_psi),
+                    "leakage_deg_s_per_psi must be >= 0");
+  require_parameter(std::isfinite(p.leakage_reference_temp_c),
+                    "leakage_reference_temp_c must be finite");
+  require_parameter(std::isfinite(p.leakage_temp_coefficient_per_c),
+                    "leakage_temp_coefficient_per_c must be finite");
+  require_parameter(finite_positive(p.vane_torque_per_psi_nm),
+                    "vane_torque_per_psi_nm must be > 0");
+  require_parameter(finite_positive(p.vane_time_constant_s), "vane_time_constant_s must be > 0");
+  require_parameter(std::isfinite(p.cam_friction_torque_nm),
+                    "cam_friction_torque_nm must be finite");
+  require_parameter(std::isfinite(p.spring_torque_at_retard_nm),
+                    "spring_torque_at_retard_nm must be finite");
+  require_parameter(std::isfinite(p.spring_rate_nm_per_deg),
+                    "spring_rate_nm_per_deg must be finite");
   for (std::size_t h = 0; h < p.ripple_torque_nm.size(); ++h) {
-    require(finite_non_negative(p.ripple_torque_nm[h]) && std::isfinite(p.ripple_phase_rad[h]),
-            "ripple harmonic " + std::to_string(h + 1) + " must be finite, amplitude >= 0");
+    require_parameter(
+        finite_non_negative(p.ripple_torque_nm[h]) && std::isfinite(p.ripple_phase_rad[h]),
+        "ripple harmonic " + std::to_string(h + 1) + " must be finite, amplitude >= 0");
   }
-  require(finite_non_negative(p.torsional_compliance_deg_per_nm),
-          "torsional_compliance_deg_per_nm must be >= 0");
-  require(finite_positive(p.travel_deg), "travel_deg must be > 0");
-  require(p.cam_events_per_cycle >= 1 && p.cam_events_per_cycle <= 64,
-          "cam_events_per_cycle must be in 1 ... 64");
-  require(std::isfinite(p.cam_event_offset_crank_deg), "cam_event_offset_crank_deg must be finite");
-  require(finite_positive(p.sensor_resolution_deg), "sensor_resolution_deg must be > 0");
-  require(finite_non_negative(p.sensor_noise_deg), "sensor_noise_deg must be >= 0");
+  require_parameter(finite_non_negative(p.torsional_compliance_deg_per_nm),
+                    "torsional_compliance_deg_per_nm must be >= 0");
+  require_parameter(finite_positive(p.travel_deg), "travel_deg must be > 0");
+  require_parameter(p.cam_events_per_cycle >= 1 && p.cam_events_per_cycle <= 64,
+                    "cam_events_per_cycle must be in 1 ... 64");
+  require_parameter(std::isfinite(p.cam_event_offset_crank_deg),
+                    "cam_event_offset_crank_deg must be finite");
+  require_parameter(finite_positive(p.sensor_resolution_deg), "sensor_resolution_deg must be > 0");
+  require_parameter(finite_non_negative(p.sensor_noise_deg), "sensor_noise_deg must be >= 0");
 }
 
 void validate(const OperatingPoint& op) {

@@ -1,6 +1,6 @@
 #pragma once
 // Runs the real vvtctl binary (VVTCTL_PATH) for the command-line tests and captures its exit code,
-// stdout and stderr through files in a per-process temporary directory.
+// stdout and stderr through files in a per-process temporary directory (removed at exit).
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <system_error>
 
 namespace vvt::cli_testing {
 
@@ -27,13 +28,18 @@ inline std::string slurp(const fs::path& p) {
   return s.str();
 }
 
+// One folder per test process, removed when the process exits.
 inline fs::path temp_dir() {
-  static const fs::path dir = [] {
-    fs::path d = fs::temp_directory_path() / ("vvt_cli_" + std::to_string(::getpid()));
-    fs::create_directories(d);
-    return d;
-  }();
-  return dir;
+  struct Folder {
+    fs::path path = fs::temp_directory_path() / ("vvt_cli_" + std::to_string(::getpid()));
+    Folder() { fs::create_directories(path); }
+    ~Folder() {
+      std::error_code ignored;
+      fs::remove_all(path, ignored);
+    }
+  };
+  static const Folder folder;
+  return folder.path;
 }
 
 inline CliRun vvtctl(const std::string& args) {

@@ -20,7 +20,7 @@ using Eigen::MatrixXd;
 using Eigen::VectorXd;
 using namespace vvt::control;
 
-LqgWeights weights(double q, int nu, int nw) {
+LqgWeights paper_weights(double q, int nu, int nw) {
   LqgWeights w;
   w.q = MatrixXd::Constant(1, 1, q);
   w.r = MatrixXd::Identity(nu, nu);
@@ -63,9 +63,9 @@ TEST(LqgFastPath, CovarianceShortcutSolvesTheFullClosedLoopEquation) {
   for (OccVariant v : {OccVariant::single, OccVariant::integrator, OccVariant::dual_input}) {
     const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), v);
     const int nu = static_cast<int>(p.b.cols());
-    check_against_full_equation(p, weights(0.2, nu, static_cast<int>(p.dp.cols())));
+    check_against_full_equation(p, paper_weights(0.2, nu, static_cast<int>(p.dp.cols())));
     const LqgPlant pd = occ_design_plant(vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005), v);
-    check_against_full_equation(pd, weights(0.2, nu, static_cast<int>(pd.dp.cols())));
+    check_against_full_equation(pd, paper_weights(0.2, nu, static_cast<int>(pd.dp.cols())));
   }
 }
 
@@ -74,7 +74,7 @@ TEST(LqgFastPath, GivenFilterAndWarmGainMatchColdDesign) {
     const auto g = discrete ? vvt::lti::c2d(vvt::testing::paper_eq27_plant(), 0.005)
                             : vvt::testing::paper_eq27_plant();
     const LqgPlant p = occ_design_plant(g, OccVariant::integrator);
-    const LqgWeights w0 = weights(0.05, 1, 1), w1 = weights(0.065, 1, 1);
+    const LqgWeights w0 = paper_weights(0.05, 1, 1), w1 = paper_weights(0.065, 1, 1);
     const LqgFilter filter = design_lqg_filter(p, w1);
     const LqgDesign previous = design_lqg(p, w0);
     const LqgDesign cold = design_lqg(p, w1);
@@ -93,14 +93,14 @@ TEST(LqgFastPath, GivenFilterAndWarmGainMatchColdDesign) {
 TEST(LqgFastPath, RejectsFilterOfAnotherPlant) {
   const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::single);
   const LqgPlant pi = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::integrator);
-  const LqgFilter other = design_lqg_filter(pi, weights(1.0, 1, 1));
-  EXPECT_THROW(design_lqg(p, weights(1.0, 1, 1), other, MatrixXd()), vvt::InvalidArgument);
+  const LqgFilter other = design_lqg_filter(pi, paper_weights(1.0, 1, 1));
+  EXPECT_THROW(design_lqg(p, paper_weights(1.0, 1, 1), other, MatrixXd()), vvt::InvalidArgument);
 }
 
 // The OCC iteration (warm-started) records the same Y sequence as cold designs at the recorded q.
 TEST(LqgFastPath, OccIterationsEqualColdDesignsAtTheRecordedWeights) {
   const LqgPlant p = occ_design_plant(vvt::testing::paper_eq27_plant(), OccVariant::dual_input);
-  const LqgWeights w = weights(1.0, 2, 2);
+  const LqgWeights w = paper_weights(1.0, 2, 2);
   const OccResult r = design_occ(p, w, VectorXd::Constant(1, 200.0));
   ASSERT_GT(r.iterations.size(), 5u);
   for (const auto& it : r.iterations) {

@@ -4,6 +4,8 @@
 #include "vvt/control/step_metrics.hpp"
 
 #include <cmath>
+#include <map>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -117,21 +119,32 @@ void check_eq25(const Eq25Case& c) {
   o.band_deg = 1.0;
   o.effort_window_s = 3.0;
   const StepMetrics m = vvt::control::step_metrics(sim.t, sim.y, sim.u, o);
-  auto near_rel = [&](const char* key, double got) {
-    if (!expect.contains(key)) return;
-    const double e = expect.at(key).get<double>();
-    if (e == 0.0) {
-      EXPECT_NEAR(got, 0.0, 1e-6) << c.controller << " " << key;
-    } else {
-      EXPECT_NEAR(got / e, 1.0, tol)
-          << c.controller << " " << key << ": got " << got << ", expected " << e;
+  // Every number the reference gives for this controller is compared; a key the test does not
+  // know is a failure, not a silent skip.
+  const std::map<std::string, double> got{{"overshoot_deg", m.overshoot_deg},
+                                          {"settling_1deg_s", m.settling_time_s},
+                                          {"rise_10_90_s", m.rise_time_s},
+                                          {"int_abs_u_3s", m.int_abs_u},
+                                          {"final_value_deg", m.final_value_deg}};
+  int compared = 0;
+  for (const auto& [key, value] : expect.items()) {
+    if (!value.is_number()) continue;  // "note"
+    const auto it = got.find(key);
+    if (it == got.end()) {
+      ADD_FAILURE() << c.controller << ": reference key " << key << " has no metric to compare";
+      continue;
     }
-  };
-  near_rel("overshoot_deg", m.overshoot_deg);
-  near_rel("settling_1deg_s", m.settling_time_s);
-  near_rel("rise_10_90_s", m.rise_time_s);
-  near_rel("int_abs_u_3s", m.int_abs_u);
-  near_rel("final_value_deg", m.final_value_deg);
+    ++compared;
+    const double e = value.get<double>();
+    if (e == 0.0) {
+      EXPECT_NEAR(it->second, 0.0, 1e-6) << c.controller << " " << key;
+    } else {
+      EXPECT_NEAR(it->second / e, 1.0, tol)
+          << c.controller << " " << key << ": got " << it->second << ", expected " << e;
+    }
+  }
+  EXPECT_TRUE(expect.contains("overshoot_deg")) << c.controller;
+  EXPECT_GE(compared, 2) << c.controller << ": too few reference numbers compared";
   std::cout << c.controller << ": OS " << m.overshoot_deg << " deg, Ts " << m.settling_time_s
             << " s, Tr " << m.rise_time_s << " s, int|u| " << m.int_abs_u << ", final "
             << m.final_value_deg << "\n";

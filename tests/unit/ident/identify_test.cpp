@@ -49,9 +49,8 @@ struct Case {
   int every_ticks;
 };
 
-double identified_error(const Case& c, IdentifyMethod method, std::uint64_t seed) {
+double identified_error(const Case& c, const SyntheticExperiment& ex, IdentifyMethod method) {
   const lti::StateSpace truth = lti::to_state_space(paper_tf(c.model));
-  const SyntheticExperiment ex = simulate_prbs_experiment(truth, paper_loop(c.every_ticks, seed));
   IdentifyOptions o;
   o.method = method;
   o.order = 2;
@@ -69,24 +68,35 @@ double identified_error(const Case& c, IdentifyMethod method, std::uint64_t seed
   return max_relative_error(r.open_loop_continuous, truth);
 }
 
+SyntheticExperiment experiment(const Case& c, std::uint64_t seed) {
+  return simulate_prbs_experiment(lti::to_state_space(paper_tf(c.model)),
+                                  paper_loop(c.every_ticks, seed));
+}
+
 class SecondOrderPlants : public ::testing::TestWithParam<Case> {};
 
 TEST_P(SecondOrderPlants, DefaultMethodWithinTenPercent) {
   const Case c = GetParam();
-  const double err = identified_error(c, IdentifyOptions{}.method, 11);
+  const double err = identified_error(c, experiment(c, 11), IdentifyOptions{}.method);
   std::printf("[accuracy] %s every %d ticks, default (%s): max rel. FR error %.4f\n", c.model,
               c.every_ticks, to_string(IdentifyOptions{}.method), err);
   EXPECT_LT(err, 0.10);
 }
 
-TEST_P(SecondOrderPlants, BothMethodsMeasured) {
-  // Not a pass/fail bound for the non-default method: the figures decide the default (report).
+// The default method must earn its place: on the same experiments (three seeds, both methods on
+// each), the direct method's mean error is no larger than the indirect one's.
+TEST_P(SecondOrderPlants, DefaultDirectMethodIsTheMoreAccurateOnAverage) {
+  ASSERT_EQ(IdentifyOptions{}.method, IdentifyMethod::direct);
   const Case c = GetParam();
-  const double direct = identified_error(c, IdentifyMethod::direct, 11);
-  const double indirect = identified_error(c, IdentifyMethod::indirect, 11);
-  std::printf("[accuracy] %s every %d ticks: direct %.4f  indirect %.4f\n", c.model, c.every_ticks,
-              direct, indirect);
-  EXPECT_LE(direct, indirect);  // the default (direct) must be the more accurate one
+  double direct = 0.0, indirect = 0.0;
+  for (std::uint64_t seed : {11, 12, 13}) {
+    const SyntheticExperiment ex = experiment(c, seed);
+    direct += identified_error(c, ex, IdentifyMethod::direct) / 3.0;
+    indirect += identified_error(c, ex, IdentifyMethod::indirect) / 3.0;
+  }
+  std::printf("[accuracy] %s every %d ticks, mean of 3 seeds: direct %.4f  indirect %.4f\n",
+              c.model, c.every_ticks, direct, indirect);
+  EXPECT_LE(direct, indirect);
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, SecondOrderPlants,

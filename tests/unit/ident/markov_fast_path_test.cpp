@@ -6,10 +6,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 #include <vector>
 
 #include "vvt/ident/markov_estimation.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 namespace {
@@ -21,16 +21,15 @@ struct Data {
 };
 
 Data make_data(Eigen::Index n, int taps, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  PortableRandom rng(seed);
   Data d;
   d.z.resize(n);
   d.x.resize(n);
   double state = 0.0;
   for (Eigen::Index k = 0; k < n; ++k) {
-    d.z(k) = uni(rng) > 0.0 ? 1.0 : -1.0;
+    d.z(k) = rng.uniform(-1.0, 1.0) > 0.0 ? 1.0 : -1.0;
     state = 0.6 * state + d.z(k);
-    d.x(k) = state + 0.3 * uni(rng);
+    d.x(k) = state + 0.3 * rng.uniform(-1.0, 1.0);
   }
   d.h.resize(taps);
   for (int l = 0; l < taps; ++l) d.h(l) = std::exp(-0.05 * l) * std::sin(0.3 * l + 0.2);
@@ -39,13 +38,13 @@ Data make_data(Eigen::Index n, int taps, unsigned seed) {
 
 // Output at the instants: the interpolated FIR response plus offset, drift and noise.
 OutputInstants make_instants(const Data& d, const std::vector<double>& ticks_real, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> noise(0.0, 0.05);
+  PortableRandom rng(seed);
   Eigen::VectorXd t(static_cast<Eigen::Index>(ticks_real.size()));
   for (size_t j = 0; j < ticks_real.size(); ++j) t(static_cast<Eigen::Index>(j)) = ticks_real[j];
   OutputInstants in = place_on_grid(t, Eigen::VectorXd::Zero(t.size()), 1.0);
   const Eigen::VectorXd fir = predict_from_markov(d.x, d.h, in);
-  for (Eigen::Index j = 0; j < t.size(); ++j) in.y(j) = fir(j) + 3.0 + 1e-4 * j + noise(rng);
+  for (Eigen::Index j = 0; j < t.size(); ++j)
+    in.y(j) = fir(j) + 3.0 + 1e-4 * j + 0.05 * rng.normal();
   return in;
 }
 
@@ -172,10 +171,9 @@ TEST(MarkovFastPath, OffGridPeriodicInstantsAt900RpmMatchTheDenseDesign) {
 
 TEST(MarkovFastPath, NonUniformInstantsMatchTheDenseDesign) {
   const Data d = make_data(12000, 50, 9);
-  std::mt19937 rng(10);
-  std::uniform_real_distribution<double> jitter(2.0, 7.0);
+  PortableRandom rng(10);
   std::vector<double> t{5.0};
-  while (t.back() + 7.0 < 11999.0) t.push_back(t.back() + jitter(rng));
+  while (t.back() + 7.0 < 11999.0) t.push_back(t.back() + rng.uniform(2.0, 7.0));
   check_both_estimators(d, make_instants(d, t, 11), options(1, 49, true));
   // On-grid but with one skipped sample: not periodic, dense fallback.
   std::vector<double> skip = uniform_ticks(2900, 4.0, 2.0);

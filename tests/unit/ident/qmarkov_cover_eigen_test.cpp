@@ -5,26 +5,25 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <random>
 
 #include <Eigen/Eigenvalues>
 
 #include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 namespace {
 
 // Markov parameters of a stable discrete system with a few modes plus noise.
 Eigen::VectorXd noisy_markov(int length, int modes, double noise, unsigned seed) {
-  std::mt19937 rng(seed);
-  std::normal_distribution<double> g(0.0, noise);
+  PortableRandom rng(seed);
   Eigen::VectorXd h = Eigen::VectorXd::Zero(length);
   for (int k = 1; k < length; ++k) {
     for (int m = 0; m < modes; ++m) {
       const double r = 0.97 - 0.08 * m, w = 0.05 + 0.35 * m;
       h(k) += (1.0 + m) * std::pow(r, k) * std::cos(w * k + 0.3 * m);
     }
-    h(k) += g(rng);
+    h(k) += noise * rng.normal();
   }
   return h;
 }

@@ -6,8 +6,8 @@
 
 #include "ident_test_support.hpp"
 #include "vvt/error.hpp"
-#include "vvt/ident/portable_random.hpp"
 #include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 namespace {

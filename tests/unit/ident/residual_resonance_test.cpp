@@ -11,8 +11,8 @@
 
 #include "vvt/error.hpp"
 #include "vvt/ident/identify.hpp"
-#include "vvt/ident/portable_random.hpp"
 #include "vvt/ident/synthetic_experiment.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 namespace {

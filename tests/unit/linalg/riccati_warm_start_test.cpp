@@ -79,13 +79,15 @@ TEST(CareWarmStart, FallsBackToColdSolveWhenGainIsNotStabilising) {
 }
 
 // The warm start is taken exactly for the stabilising gains (tested through the sign of the first
-// Lyapunov solution, not an eigenvalue decomposition): random gains around the optimal one.
+// Lyapunov solution, not an eigenvalue decomposition): random gains around the optimal one, at
+// perturbation sizes from 0.25 to 3 so that both kinds of gain are well represented.
 TEST(CareWarmStart, TakenExactlyForStabilisingGains) {
   const Problem p = random_problem(4, 1, 5u, 1.0);
   const auto cold = solve_care(p.a, p.b, p.q, p.r);
   int stabilising = 0, not_stabilising = 0;
   for (unsigned seed = 0; seed < 60; ++seed) {
-    const MatrixXd gain = cold.gain + 2.0 * random_matrix(1, 4, 100u + seed);
+    const double size = 0.25 + 0.55 * (seed % 6);
+    const MatrixXd gain = cold.gain + size * random_matrix(1, 4, 100u + seed);
     const bool stable = (p.a - p.b * gain).eigenvalues().real().maxCoeff() < 0.0;
     const auto warm = solve_care_warm(p.a, p.b, p.q, p.r, gain);
     EXPECT_EQ(warm.warm_started, stable) << "seed " << seed;

@@ -93,12 +93,9 @@ TEST(ClosedLoopAcceptance, IdentifiedModelsLookLikeThePapers) {
   }
 }
 
-// DISABLED: fails with the current identification pipeline. vvt::ident::identify estimates the
-// Markov parameters from input-output correlation only (its covariances are computed from those
-// Markov parameters), so the cam-locked torque ripple, sampled at four equally spaced cam events,
-// averages out of the estimate; the 4th-order model's extra pair sits at the cam-event rate 4
-// rpm/120 (33.7 Hz at 1000 rpm, 51.2 Hz at 1500 rpm) instead of rpm/120. Kept so that it runs (with
-// --gtest_also_run_disabled_tests) once identification matches output covariances from data.
+// The paper's 4th-order models carry the engine-cycle mode at rpm/120 Hz (Fig. 13). With output
+// covariances from the data (covariance=data: the residual's cam-torque resonance enters the
+// q-Markov data matrix) the identified 4th-order model must carry it too, within 10 %.
 TEST(ClosedLoopAcceptance, FourthOrderModelsShowTheEngineCycleMode) {
   for (double rpm : {1000.0, 1500.0}) {
     ExperimentPlan plan;

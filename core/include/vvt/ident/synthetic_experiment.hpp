@@ -10,10 +10,10 @@
 #include <Eigen/Dense>
 
 #include "vvt/ident/multirate_record.hpp"
-#include "vvt/ident/portable_random.hpp"
 #include "vvt/ident/prbs.hpp"
 #include "vvt/lti/state_space.hpp"
 #include "vvt/lti/transfer_function.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 
