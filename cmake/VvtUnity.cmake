@@ -60,3 +60,22 @@ function(vvt_unity target)
   set_target_properties(${target} PROPERTIES SOURCES "${kept}")
   target_include_directories(${target} PRIVATE "${PROJECT_SOURCE_DIR}")
 endfunction()
+
+# Precompiled headers: the third-party headers that most translation units parse (Eigen,
+# nlohmann-json, GoogleTest). One PCH per family of targets compiled with the same flags, reused by
+# the others of the family (REUSE_FROM): the core libraries (position-independent code), the
+# api/server/vvtctl code, and the test binaries.
+option(VVT_PCH "Precompile the common third-party headers" OFF)
+
+function(vvt_pch owner)
+  if(NOT VVT_PCH)
+    return()
+  endif()
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "" "HEADERS;REUSERS")
+  target_precompile_headers(${owner} PRIVATE ${arg_HEADERS})
+  foreach(target IN LISTS arg_REUSERS)
+    if(TARGET ${target})
+      target_precompile_headers(${target} REUSE_FROM ${owner})
+    endif()
+  endforeach()
+endfunction()

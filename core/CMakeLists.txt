@@ -28,3 +28,6 @@ target_link_libraries(vvt_sim PUBLIC vvt_lti vvt_control vvt_ident)
 
 add_library(vvt_core INTERFACE)
 target_link_libraries(vvt_core INTERFACE vvt_linalg vvt_lti vvt_ident vvt_control vvt_sim)
+
+vvt_pch(vvt_linalg HEADERS <Eigen/Dense> <string> <vector>
+        REUSERS vvt_lti vvt_ident vvt_control vvt_sim)

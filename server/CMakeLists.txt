@@ -31,6 +31,7 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${vvt_openapi_fil
 string(APPEND vvt_embedded "};\nconstexpr char kOpenApi[] = R\"vvtyaml(${vvt_openapi})vvtyaml\";\n}  // namespace\n"
   "std::span<const Migration> embedded_migrations() { return kMigrations; }\n"
   "std::string_view embedded_openapi_yaml() { return {kOpenApi, sizeof kOpenApi - 1}; }\n"
+  "std::string_view server_version() { return \"${PROJECT_VERSION}\"; }\n"
   "}  // namespace vvt::server\n")
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp.new "${vvt_embedded}")
 configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp.new
@@ -39,7 +40,6 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp.new
 file(GLOB vvt_server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(vvt_server_lib STATIC ${vvt_server_sources} ${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp)
 target_include_directories(vvt_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
-target_compile_definitions(vvt_server_lib PRIVATE VVT_VERSION="${PROJECT_VERSION}")
 target_link_libraries(vvt_server_lib PUBLIC vvt_core vvt_api Boost::headers Boost::system
                                             SQLite::SQLite3 OpenSSL::Crypto Threads::Threads
                                      PRIVATE vvt_warnings)
@@ -56,3 +56,6 @@ target_link_libraries(vvt_http_client PUBLIC Boost::headers Boost::system Thread
                                              nlohmann_json::nlohmann_json PRIVATE vvt_warnings)
 vvt_unity(vvt_http_client)
 target_link_libraries(vvtctl PRIVATE vvt_http_client)
+
+vvt_pch(vvt_server_lib HEADERS <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>
+        REUSERS vvtctl vvt-server)

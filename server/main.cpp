@@ -26,7 +26,7 @@ int main(int argc, char** argv) {
   }
   try {
     Application app(config);
-    HttpListener listener(app, config.bind, config.port, config.max_body_bytes);
+    HttpListener listener(app, config);
     app.start_workers();
     // Scripts and tests read this line to learn the port (with --port 0).
     std::cout << "vvt-server listening on " << config.bind << ":" << listener.port()

@@ -82,3 +82,7 @@ endif()
 # Generator of the bundled example experiment (tests/data/example-prbs-1500rpm.csv).
 add_executable(make_example_csv tools/make_example_csv.cpp)
 target_link_libraries(make_example_csv PRIVATE vvt_ident vvt_api vvt_warnings)
+
+vvt_pch(test_linalg HEADERS <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>
+        REUSERS test_lti test_ident test_control test_sim test_api test_cli test_server
+                test_integration)

@@ -42,34 +42,116 @@ void Application::stop_workers() {
   jobs_.stop();
 }
 
-Response Application::dispatch(const Request& request, std::string& route_label) {
-  if (!request.target_valid) throw bad_request("the request target is not valid", "target");
-  if (static_cast<std::int64_t>(request.body.size()) > config_.max_body_bytes) {
-    throw payload_too_large("the body exceeds the limit of " +
-                            std::to_string(config_.max_body_bytes >> 20) + " MiB");
-  }
-  const bool api = request.path.rfind("/api/", 0) == 0 || request.path == "/metrics";
+// Route, caller and body limit from the header; throws a Problem to refuse.
+Admission Application::resolve(const Request& head) {
+  Admission a;
+  if (!head.target_valid) throw bad_request("the request target is not valid", "target");
+  const bool api = head.path.rfind("/api/", 0) == 0 || head.path == "/metrics";
   if (!api) {
-    route_label = "static";
-    if (request.method != "GET" && request.method != "HEAD") {
-      throw method_not_allowed(request.method, "GET, HEAD");
+    a.route_label = "static";
+    if (head.method != "GET" && head.method != "HEAD") {
+      throw method_not_allowed(head.method, "GET, HEAD");
     }
-    if (auto file = static_files_.serve(request.path)) return *file;
-    throw no_route(request.path);
+    a.body_limit = kJsonBodyLimit;
+    return a;
   }
-  const auto match = router_.match(request.method, request.path);
+  auto match = router_.match(head.method, head.path);
   if (!match.route) {
-    if (match.path_matched) throw method_not_allowed(request.method, match.allowed);
-    route_label = "unmatched";
-    throw no_route(request.path);
+    if (match.path_matched) throw method_not_allowed(head.method, match.allowed);
+    throw no_route(head.path);
   }
-  route_label = match.route->pattern;
-  RouteContext ctx{request, match.params, {}};
+  a.route = match.route;
+  a.params = std::move(match.params);
+  a.route_label = match.route->pattern;
   if (match.route->required_role != Role::none) {
-    ctx.principal = auth_.authenticate(request.header("authorization"));
-    Auth::authorize(ctx.principal, match.route->required_role);
+    a.principal = auth_.authenticate(head.header("authorization"));
+    Auth::authorize(a.principal, match.route->required_role);
   }
-  return match.route->handler(ctx);
+  a.body_limit =
+      match.route->body_limit == BodyLimit::bulk ? config_.max_body_bytes : kJsonBodyLimit;
+  return a;
+}
+
+Response Application::error_response(const Request& request) {
+  try {
+    throw;
+  } catch (const Problem& p) {
+    return problem_response(p, request.path);
+  } catch (const DbError& e) {
+    if (e.is_constraint()) {
+      return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
+                              request.path);
+    }
+    std::cerr << "vvt-server: database error on " << request.method << " " << request.path << ": "
+              << e.what() << "\n";
+    return problem_response(Problem(500, "internal", "Internal server error", "database error"),
+                            request.path);
+  } catch (const api::JsonError& e) {
+    return problem_response(unprocessable(e.what()), request.path);
+  } catch (const vvt::InvalidArgument& e) {
+    return problem_response(unprocessable(e.what()), request.path);
+  } catch (const vvt::DataError& e) {
+    return problem_response(unprocessable(e.what()), request.path);
+  } catch (const vvt::NumericalError& e) {
+    return problem_response(unprocessable(e.what()), request.path);
+  } catch (const std::exception& e) {
+    std::cerr << "vvt-server: error on " << request.method << " " << request.path << ": "
+              << e.what() << "\n";
+    return problem_response(Problem(500, "internal", "Internal server error", "unexpected error"),
+                            request.path);
+  }
+}
+
+Admission Application::admit(const Request& head) {
+  const auto started = std::chrono::steady_clock::now();
+  try {
+    return resolve(head);
+  } catch (...) {
+    Admission refused;
+    refused.refusal = error_response(head);
+    if (head.method == "HEAD") refused.refusal->body.clear();
+    // The label of a refused request: "static" off the API, its route pattern when the path and
+    // method matched one, "unmatched" otherwise.
+    if (head.target_valid) {
+      if (head.path.rfind("/api/", 0) != 0 && head.path != "/metrics") {
+        refused.route_label = "static";
+      } else if (const auto match = router_.match(head.method, head.path); match.route) {
+        refused.route_label = match.route->pattern;
+      }
+    }
+    metrics_.record_request(
+        refused.route_label, head.method, refused.refusal->status,
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    return refused;
+  }
+}
+
+Response Application::respond(const Request& request, const Admission& admission) {
+  const auto started = std::chrono::steady_clock::now();
+  Response response;
+  try {
+    if (static_cast<std::int64_t>(request.body.size()) > admission.body_limit) {
+      throw payload_too_large("the body exceeds this route's limit of " +
+                              std::to_string(admission.body_limit) + " bytes");
+    }
+    if (admission.route == nullptr) {
+      if (auto file = static_files_.serve(request.path)) {
+        response = *file;
+      } else {
+        throw no_route(request.path);
+      }
+    } else {
+      RouteContext ctx{request, admission.params, admission.principal};
+      response = admission.route->handler(ctx);
+    }
+  } catch (...) {
+    response = error_response(request);
+  }
+  if (request.method == "HEAD") response.body.clear();
+  metrics_.record_request(
+      admission.route_label, request.method, response.status,
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  return response;
 }
 
 bool Application::offloaded(const Request& request) const {
@@ -79,42 +161,9 @@ bool Application::offloaded(const Request& request) const {
 }
 
 Response Application::handle(const Request& request) {
-  const auto started = std::chrono::steady_clock::now();
-  std::string route_label = "unmatched";
-  Response response;
-  try {
-    response = dispatch(request, route_label);
-  } catch (const Problem& p) {
-    response = problem_response(p, request.path);
-  } catch (const DbError& e) {
-    if (e.is_constraint()) {
-      response = problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
-                                  request.path);
-    } else {
-      std::cerr << "vvt-server: database error on " << request.method << " " << request.path << ": "
-                << e.what() << "\n";
-      response = problem_response(
-          Problem(500, "internal", "Internal server error", "database error"), request.path);
-    }
-  } catch (const api::JsonError& e) {
-    response = problem_response(unprocessable(e.what()), request.path);
-  } catch (const vvt::InvalidArgument& e) {
-    response = problem_response(unprocessable(e.what()), request.path);
-  } catch (const vvt::DataError& e) {
-    response = problem_response(unprocessable(e.what()), request.path);
-  } catch (const vvt::NumericalError& e) {
-    response = problem_response(unprocessable(e.what()), request.path);
-  } catch (const std::exception& e) {
-    std::cerr << "vvt-server: error on " << request.method << " " << request.path << ": "
-              << e.what() << "\n";
-    response = problem_response(
-        Problem(500, "internal", "Internal server error", "unexpected error"), request.path);
-  }
-  if (request.method == "HEAD") response.body.clear();
-  const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  metrics_.record_request(route_label, request.method, response.status, seconds);
-  return response;
+  Admission admission = admit(request);
+  if (admission.refusal) return std::move(*admission.refusal);
+  return respond(request, admission);
 }
 
 }  // namespace vvt::server

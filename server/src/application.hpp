@@ -3,7 +3,11 @@
 // metrics, job runner, router and static files. The socket listener only moves bytes; tests call
 // handle() directly.
 
+#include <cstdint>
+#include <map>
 #include <memory>
+#include <optional>
+#include <string>
 
 #include "auth.hpp"
 #include "config.hpp"
@@ -18,6 +22,18 @@ namespace vvt::server {
 
 struct AppContext;
 
+// What the server decided from a request's header alone, before its body is read: either a
+// refusal (bad target, no route, wrong method, not authenticated or not allowed) or the route,
+// its captures, the caller and how large a body it accepts.
+struct Admission {
+  std::optional<Response> refusal;
+  const Route* route = nullptr;  // null for static files
+  std::map<std::string, std::string> params;
+  Principal principal;
+  std::string route_label = "unmatched";  // metrics label: a route pattern, "static", "unmatched"
+  std::int64_t body_limit = 0;            // bytes
+};
+
 class Application {
  public:
   // Opens and migrates the database (MigrationError on a newer one), marks interrupted jobs failed.
@@ -27,11 +43,19 @@ class Application {
   void start_workers();
   void stop_workers();  // waits for running jobs
 
-  // Never throws: every failure becomes a problem+json response.
+  // Never throws: every failure becomes a problem+json response. Same as admit() then respond().
   Response handle(const Request& request);
+
+  // The header-time decision (the request's body is ignored). Never throws.
+  Admission admit(const Request& head);
+  // Answers an admitted request, its body read. Never throws.
+  Response respond(const Request& request, const Admission& admission);
 
   // True if the request's route is to run off the I/O threads (Route::offload). Cheap.
   bool offloaded(const Request& request) const;
+  static bool offloaded(const Admission& admission) {
+    return admission.route != nullptr && admission.route->offload;
+  }
 
   const Router& router() const { return router_; }
   Store& store() { return store_; }
@@ -39,7 +63,8 @@ class Application {
   const ServerConfig& config() const { return config_; }
 
  private:
-  Response dispatch(const Request& request, std::string& route_label);
+  Admission resolve(const Request& head);
+  Response error_response(const Request& request);  // from the exception being handled
 
   ServerConfig config_;
   Store store_;

@@ -41,6 +41,10 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.admin_token = value;
   } else if (key == "max-body-mb") {
     c.max_body_bytes = parse_int(value, what, 1, 4096) << 20;
+  } else if (key == "max-connections") {
+    c.max_connections = static_cast<int>(parse_int(value, what, 1, 1000000));
+  } else if (key == "max-connections-per-client") {
+    c.max_connections_per_client = static_cast<int>(parse_int(value, what, 1, 1000000));
   } else {
     throw ConfigError("unknown option --" + key);
   }
@@ -51,14 +55,17 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
 ServerConfig parse_config(const std::vector<std::string>& args,
                           const char* (*getenv_fn)(const char*)) {
   ServerConfig c;
-  static const std::map<std::string, std::string> kEnv = {{"VVT_BIND", "bind"},
-                                                          {"VVT_PORT", "port"},
-                                                          {"VVT_DB", "db"},
-                                                          {"VVT_WEB_ROOT", "web-root"},
-                                                          {"VVT_WORKERS", "workers"},
-                                                          {"VVT_IO_THREADS", "io-threads"},
-                                                          {"VVT_ADMIN_TOKEN", "admin-token"},
-                                                          {"VVT_MAX_BODY_MB", "max-body-mb"}};
+  static const std::map<std::string, std::string> kEnv = {
+      {"VVT_BIND", "bind"},
+      {"VVT_PORT", "port"},
+      {"VVT_DB", "db"},
+      {"VVT_WEB_ROOT", "web-root"},
+      {"VVT_WORKERS", "workers"},
+      {"VVT_IO_THREADS", "io-threads"},
+      {"VVT_ADMIN_TOKEN", "admin-token"},
+      {"VVT_MAX_BODY_MB", "max-body-mb"},
+      {"VVT_MAX_CONNECTIONS", "max-connections"},
+      {"VVT_MAX_CONNECTIONS_PER_CLIENT", "max-connections-per-client"}};
   for (const auto& [variable, key] : kEnv) {
     if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
   }
@@ -86,8 +93,10 @@ ServerConfig parse_config(const std::vector<std::string>& args,
 std::string config_usage() {
   return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE] [--web-root DIR] [--workers N]\n"
          "                  [--io-threads N] [--admin-token T] [--max-body-mb M]\n"
+         "                  [--max-connections N] [--max-connections-per-client N]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
-         "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB (flags win).\n";
+         "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB, VVT_MAX_CONNECTIONS,\n"
+         "VVT_MAX_CONNECTIONS_PER_CLIENT (flags win).\n";
 }
 
 }  // namespace vvt::server

@@ -1,7 +1,8 @@
 #pragma once
 // vvt-server configuration: defaults, overridden by environment variables (VVT_BIND, VVT_PORT,
-// VVT_DB, VVT_WEB_ROOT, VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB), overridden
-// by command-line flags (--bind, --port, ...).
+// VVT_DB, VVT_WEB_ROOT, VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB,
+// VVT_MAX_CONNECTIONS, VVT_MAX_CONNECTIONS_PER_CLIENT), overridden by command-line flags (--bind,
+// --port, ...).
 
 #include <cstdint>
 #include <stdexcept>
@@ -18,7 +19,11 @@ struct ServerConfig {
   int workers = 2;     // job worker threads
   int io_threads = 2;  // HTTP threads
   std::string admin_token;
-  std::int64_t max_body_bytes = 64LL << 20;
+  std::int64_t max_body_bytes = 64LL << 20;  // experiment uploads; JSON bodies: kJsonBodyLimit
+  // Open connections, in all and from one client address; past either the server answers 503
+  // with Retry-After and closes. The total is lowered to what the open-file limit allows.
+  int max_connections = 1024;
+  int max_connections_per_client = 256;
   // Test hook (VVT_TEST_HOLD_MS only, never a flag): CSV imports hold their write transaction open
   // and running jobs pause this long, so that tests can kill the server at those moments.
   int test_hold_ms = 0;

@@ -1,8 +1,7 @@
 #pragma once
-// The HTTP/1.1 listener: Boost.Beast on Asio, a few I/O threads, keep-alive, body limit (413 before
-// the body is read). It converts to and from the transport-neutral Request/Response and calls
-// Application::handle. Room for the agent WebSocket (/api/v1/agents/connect): an upgrade request
-// can be detected in the session before it reaches the router.
+// The listener: accepts connections on a few I/O threads and hands each to an HttpSession. Past
+// the connection caps (in all, per client address) a connection gets 503 with Retry-After; accept
+// errors such as EMFILE back off instead of spinning.
 
 #include <functional>
 #include <memory>
@@ -11,10 +10,11 @@
 namespace vvt::server {
 
 class Application;
+struct ServerConfig;
 
 class HttpListener {
  public:
-  HttpListener(Application& app, const std::string& bind, int port, std::int64_t max_body_bytes);
+  HttpListener(Application& app, const ServerConfig& config);
   ~HttpListener();
 
   int port() const;  // the bound port (useful with port 0)

@@ -28,6 +28,8 @@ class Histogram {
 
 class Metrics {
  public:
+  // `route` is a route pattern or one of the fixed labels ("static", "unmatched"); `method` is
+  // folded by method_label().
   void record_request(const std::string& route, const std::string& method, int status,
                       double seconds);
   void record_job(const std::string& kind, const std::string& outcome, double seconds);
@@ -44,6 +46,10 @@ class Metrics {
   std::map<std::pair<std::string, std::string>, std::uint64_t> jobs_;
   std::map<std::string, Histogram> job_durations_;
 };
+
+// The method label of a request: one of the HTTP methods the API uses, otherwise "other", so
+// that a client sending arbitrary method tokens cannot grow /metrics without bound.
+std::string method_label(const std::string& method);
 
 // Escapes a Prometheus label value (backslash, quote, newline).
 std::string escape_label(const std::string& value);

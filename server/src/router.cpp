@@ -30,9 +30,10 @@ void Router::add(std::string method, std::string pattern, Role required_role, Ha
 }
 
 void Router::add_offloaded(std::string method, std::string pattern, Role required_role,
-                           Handler handler) {
+                           Handler handler, BodyLimit body_limit) {
   add(std::move(method), std::move(pattern), required_role, std::move(handler));
   routes_.back().offload = true;
+  routes_.back().body_limit = body_limit;
 }
 
 namespace {

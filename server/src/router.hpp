@@ -3,6 +3,7 @@
 // e.g. "/api/v1/models/{id}". A path that matches no pattern is 404 (no-route); one that matches a
 // pattern but not the method is 405 with Allow.
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <string>
@@ -31,6 +32,14 @@ struct RouteContext {
 
 using Handler = std::function<Response(RouteContext&)>;
 
+// How large a request body a route accepts. The listener checks it after the header and before
+// reading the body, so a refused request never costs more memory than its header.
+enum class BodyLimit {
+  document,  // a JSON document: kJsonBodyLimit
+  bulk,      // an experiment upload: the server's --max-body-mb
+};
+inline constexpr std::int64_t kJsonBodyLimit = 1 << 20;
+
 struct Route {
   std::string method;
   std::string pattern;
@@ -39,13 +48,15 @@ struct Route {
   // Parses a large body, serialises many samples or runs numerics: the listener runs it on its
   // compute pool so that the I/O threads keep answering other requests meanwhile.
   bool offload = false;
+  BodyLimit body_limit = BodyLimit::document;
 };
 
 class Router {
  public:
   void add(std::string method, std::string pattern, Role required_role, Handler handler);
   // Same, for a handler that must not run on an I/O thread (Route::offload).
-  void add_offloaded(std::string method, std::string pattern, Role required_role, Handler handler);
+  void add_offloaded(std::string method, std::string pattern, Role required_role, Handler handler,
+                     BodyLimit body_limit = BodyLimit::document);
 
   struct Match {
     const Route* route = nullptr;  // null: no route (see allowed)

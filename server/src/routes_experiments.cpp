@@ -80,74 +80,78 @@ struct ImportGauge {
 }  // namespace
 
 void add_experiment_routes(Router& router, AppContext& app) {
-  router.add_offloaded("POST", "/api/v1/experiments", Role::operator_, [&app](RouteContext& ctx) {
-    check_query(ctx.request, {"name", "bench_id"});
-    if (ctx.request.media_type() != "text/csv") {
-      throw unsupported_media_type("an experiment import needs Content-Type text/csv, got '" +
-                                       ctx.request.header("content-type") + "'",
-                                   "text/csv");
-    }
-    std::string name;
-    if (auto it = ctx.request.query.find("name"); it != ctx.request.query.end()) {
-      name = it->second;
-      if (name.size() > 200) throw unprocessable("name is longer than 200 bytes", "name");
-    }
-    const auto bench_id = query_id(ctx.request, "bench_id");
-
-    api::ExperimentCsv csv;
-    try {
-      std::istringstream in(ctx.request.body);
-      csv = api::read_experiment_csv(in);
-      ident::validate(csv.record);
-    } catch (const api::CsvError& e) {
-      throw bad_request(std::string("malformed experiment CSV: ") + e.what(), "body");
-    } catch (const vvt::DataError& e) {
-      throw unprocessable(e.what(), "body");
-    } catch (const vvt::InvalidArgument& e) {
-      throw unprocessable(e.what(), "body");
-    }
-    check_excitation(csv.record);
-
-    const auto id = app.store.with_db([&](Database& db) {
-      Transaction tx(db);
-      if (bench_id) {
-        auto b = db.prepare("SELECT 1 FROM benches WHERE id = ?");
-        b->bind(1, *bench_id);
-        if (!b->step()) {
-          throw unprocessable("bench " + std::to_string(*bench_id) + " does not exist", "bench_id");
+  router.add_offloaded(
+      "POST", "/api/v1/experiments", Role::operator_,
+      [&app](RouteContext& ctx) {
+        check_query(ctx.request, {"name", "bench_id"});
+        if (ctx.request.media_type() != "text/csv") {
+          throw unsupported_media_type("an experiment import needs Content-Type text/csv, got '" +
+                                           ctx.request.header("content-type") + "'",
+                                       "text/csv");
         }
-      }
-      const std::string now = now_iso8601();
-      const auto& m = csv.metadata;
-      db.prepare(
-            "INSERT INTO experiments(bench_id, kind, name, status, input_period_s, kp, rpm, "
-            "oil_psi, oil_temp_c, metadata, tick_count, measurement_count, created_at, "
-            "finished_at) VALUES (?, 'import', ?, 'complete', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
-          ->bind(1, bench_id)
-          .bind(2, name)
-          .bind(3, csv.record.input_period_s)
-          .bind(4, m.kp)
-          .bind(5, m.rpm)
-          .bind(6, m.oil_psi)
-          .bind(7, m.oil_temp_c)
-          .bind(8, metadata_to_json(m).dump())
-          .bind(9, static_cast<std::int64_t>(csv.record.r.size()))
-          .bind(10, static_cast<std::int64_t>(csv.record.y.size()))
-          .bind(11, now)
-          .bind(12, now)
-          .run();
-      const auto new_id = db.last_insert_rowid();
-      insert_samples(db, new_id, csv.record);
-      ImportGauge gauge(app.metrics);  // counts imports with rows written but not committed
-      if (app.config.test_hold_ms > 0) {
-        std::this_thread::sleep_for(std::chrono::milliseconds(app.config.test_hold_ms));
-      }
-      tx.commit();
-      return new_id;
-    });
-    const json out = app.store.with_db([&](Database& db) { return select_experiment(db, id); });
-    return created_response(out, "/api/v1/experiments/" + std::to_string(id));
-  });
+        std::string name;
+        if (auto it = ctx.request.query.find("name"); it != ctx.request.query.end()) {
+          name = it->second;
+          if (name.size() > 200) throw unprocessable("name is longer than 200 bytes", "name");
+        }
+        const auto bench_id = query_id(ctx.request, "bench_id");
+
+        api::ExperimentCsv csv;
+        try {
+          std::istringstream in(ctx.request.body);
+          csv = api::read_experiment_csv(in);
+          ident::validate(csv.record);
+        } catch (const api::CsvError& e) {
+          throw bad_request(std::string("malformed experiment CSV: ") + e.what(), "body");
+        } catch (const vvt::DataError& e) {
+          throw unprocessable(e.what(), "body");
+        } catch (const vvt::InvalidArgument& e) {
+          throw unprocessable(e.what(), "body");
+        }
+        check_excitation(csv.record);
+
+        const auto id = app.store.with_db([&](Database& db) {
+          Transaction tx(db);
+          if (bench_id) {
+            auto b = db.prepare("SELECT 1 FROM benches WHERE id = ?");
+            b->bind(1, *bench_id);
+            if (!b->step()) {
+              throw unprocessable("bench " + std::to_string(*bench_id) + " does not exist",
+                                  "bench_id");
+            }
+          }
+          const std::string now = now_iso8601();
+          const auto& m = csv.metadata;
+          db.prepare(
+                "INSERT INTO experiments(bench_id, kind, name, status, input_period_s, kp, rpm, "
+                "oil_psi, oil_temp_c, metadata, tick_count, measurement_count, created_at, "
+                "finished_at) VALUES (?, 'import', ?, 'complete', ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)")
+              ->bind(1, bench_id)
+              .bind(2, name)
+              .bind(3, csv.record.input_period_s)
+              .bind(4, m.kp)
+              .bind(5, m.rpm)
+              .bind(6, m.oil_psi)
+              .bind(7, m.oil_temp_c)
+              .bind(8, metadata_to_json(m).dump())
+              .bind(9, static_cast<std::int64_t>(csv.record.r.size()))
+              .bind(10, static_cast<std::int64_t>(csv.record.y.size()))
+              .bind(11, now)
+              .bind(12, now)
+              .run();
+          const auto new_id = db.last_insert_rowid();
+          insert_samples(db, new_id, csv.record);
+          ImportGauge gauge(app.metrics);  // counts imports with rows written but not committed
+          if (app.config.test_hold_ms > 0) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(app.config.test_hold_ms));
+          }
+          tx.commit();
+          return new_id;
+        });
+        const json out = app.store.with_db([&](Database& db) { return select_experiment(db, id); });
+        return created_response(out, "/api/v1/experiments/" + std::to_string(id));
+      },
+      BodyLimit::bulk);
 
   router.add("GET", "/api/v1/experiments", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset", "bench_id"});

@@ -19,7 +19,7 @@ void add_system_routes(Router& router, AppContext& app) {
         {"status", db_ok ? "ok" : "degraded"},
         {"database", db_ok ? "ok" : "unavailable"},
         {"schema_version", app.store.schema_version()},
-        {"version", VVT_VERSION},
+        {"version", server_version()},
         {"jobs", {{"queued", app.jobs.queued()}, {"running", app.jobs.running()}}}};
     return json_response(db_ok ? 200 : 503, body);
   });

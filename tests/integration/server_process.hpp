@@ -84,6 +84,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   int port() const { return port_; }
+  pid_t pid() const { return pid_; }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   client::HttpClient client(const std::string& token = kAdminToken) const {
     return client::HttpClient(url(), token, std::chrono::seconds(120));

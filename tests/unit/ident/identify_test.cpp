@@ -44,12 +44,12 @@ SyntheticExperimentOptions paper_loop(int every_ticks, std::uint64_t seed) {
   return o;
 }
 
-struct Case {
+struct PlantCase {
   const char* model;
   int every_ticks;
 };
 
-double identified_error(const Case& c, const SyntheticExperiment& ex, IdentifyMethod method) {
+double identified_error(const PlantCase& c, const SyntheticExperiment& ex, IdentifyMethod method) {
   const lti::StateSpace truth = lti::to_state_space(paper_tf(c.model));
   IdentifyOptions o;
   o.method = method;
@@ -68,15 +68,15 @@ double identified_error(const Case& c, const SyntheticExperiment& ex, IdentifyMe
   return max_relative_error(r.open_loop_continuous, truth);
 }
 
-SyntheticExperiment experiment(const Case& c, std::uint64_t seed) {
+SyntheticExperiment experiment(const PlantCase& c, std::uint64_t seed) {
   return simulate_prbs_experiment(lti::to_state_space(paper_tf(c.model)),
                                   paper_loop(c.every_ticks, seed));
 }
 
-class SecondOrderPlants : public ::testing::TestWithParam<Case> {};
+class SecondOrderPlants : public ::testing::TestWithParam<PlantCase> {};
 
 TEST_P(SecondOrderPlants, DefaultMethodWithinTenPercent) {
-  const Case c = GetParam();
+  const PlantCase c = GetParam();
   const double err = identified_error(c, experiment(c, 11), IdentifyOptions{}.method);
   std::printf("[accuracy] %s every %d ticks, default (%s): max rel. FR error %.4f\n", c.model,
               c.every_ticks, to_string(IdentifyOptions{}.method), err);
@@ -87,7 +87,7 @@ TEST_P(SecondOrderPlants, DefaultMethodWithinTenPercent) {
 // each), the direct method's mean error is no larger than the indirect one's.
 TEST_P(SecondOrderPlants, DefaultDirectMethodIsTheMoreAccurateOnAverage) {
   ASSERT_EQ(IdentifyOptions{}.method, IdentifyMethod::direct);
-  const Case c = GetParam();
+  const PlantCase c = GetParam();
   double direct = 0.0, indirect = 0.0;
   for (std::uint64_t seed : {11, 12, 13}) {
     const SyntheticExperiment ex = experiment(c, seed);
@@ -100,9 +100,10 @@ TEST_P(SecondOrderPlants, DefaultDirectMethodIsTheMoreAccurateOnAverage) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Paper, SecondOrderPlants,
-                         ::testing::Values(Case{"G_nominal_eq25", 4}, Case{"G_nominal_eq25", 6},
-                                           Case{"G1500_2", 4}, Case{"G1500_2", 6},
-                                           Case{"G1000_2", 4}, Case{"G1000_2", 6}));
+                         ::testing::Values(PlantCase{"G_nominal_eq25", 4},
+                                           PlantCase{"G_nominal_eq25", 6}, PlantCase{"G1500_2", 4},
+                                           PlantCase{"G1500_2", 6}, PlantCase{"G1000_2", 4},
+                                           PlantCase{"G1000_2", 6}));
 
 TEST(Identify, OffGridMeasurementsAt900Rpm) {
   // 900 rpm: one cam event every 33.3 ms, i.e. 6.67 ticks; instants fall between ticks.

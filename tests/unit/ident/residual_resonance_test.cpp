@@ -29,12 +29,12 @@ Eigen::VectorXd line_in_noise(Eigen::Index n, double slow_period, double hz, dou
 }
 
 TEST(ResidualResonance, FindsTheEngineCycleLineInNoise) {
-  struct Case {
+  struct Line {
     double slow_period, hz;
   };
   // 1500 rpm (20 ms, 12.5 Hz) and 1000 rpm (30 ms, 8.33 Hz): 4 cam events per cycle, and a line
   // off the quarter of the sampling rate.
-  for (const Case c : {Case{0.020, 12.5}, Case{0.030, 1000.0 / 120.0}, Case{0.020, 7.3}}) {
+  for (const Line c : {Line{0.020, 12.5}, Line{0.030, 1000.0 / 120.0}, Line{0.020, 7.3}}) {
     const Eigen::VectorXd e = line_in_noise(4000, c.slow_period, c.hz, 0.7, 0.5, 11);
     const ResidualResonance r = fit_residual_resonance(e, c.slow_period, 0.005);
     ASSERT_TRUE(r.found) << c.hz;

@@ -298,6 +298,20 @@ TEST_F(ServerTest, MetricsCountRequestsByRouteAndStatus) {
   EXPECT_NE(r.body.find("vvt_database_size_bytes "), std::string::npos);
 }
 
+TEST_F(ServerTest, UnknownMethodsShareOneMetricsLabel) {
+  for (int i = 0; i < 50; ++i) call("M" + std::to_string(i), "/api/v1/models");
+  call("BREW", "/no/such/route");
+  auto r = call("GET", "/metrics", "", "", "");
+  ASSERT_EQ(r.status, 200);
+  EXPECT_EQ(r.body.find("method=\"M1"), std::string::npos) << r.body;
+  EXPECT_EQ(r.body.find("BREW"), std::string::npos) << r.body;
+  EXPECT_NE(r.body.find("route=\"unmatched\",method=\"other\",status=\"405\"} 50"),
+            std::string::npos)
+      << r.body;
+  EXPECT_NE(r.body.find("route=\"static\",method=\"other\",status=\"405\"} 1"), std::string::npos)
+      << r.body;
+}
+
 TEST_F(ServerTest, CancelsQueuedJobsAndRefusesToCancelFinishedOnes) {
   // Workers are not started in these tests: the job stays queued.
   ASSERT_EQ(call("POST", "/api/v1/experiments", example_csv(), "text/csv").status, 201);
