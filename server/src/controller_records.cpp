@@ -36,8 +36,7 @@ std::int64_t insert_controller(Database& db, const NewController& c) {
 }
 
 json select_controller(Database& db, std::int64_t id) {
-  auto s =
-      db.prepare(std::string("SELECT ") + kControllerColumns + " FROM controllers WHERE id = ?");
+  auto s = db.prepare(sql_select(kControllerColumns, " FROM controllers WHERE id = ?"));
   s->bind(1, id);
   if (!s->step()) throw not_found("controller " + std::to_string(id) + " does not exist");
   return controller_json(*s);

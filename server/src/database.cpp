@@ -185,4 +185,11 @@ void Transaction::commit() {
   done_ = true;
 }
 
+std::string sql_select(std::string_view columns, std::string_view rest) {
+  std::string sql;
+  sql.reserve(7 + columns.size() + rest.size());
+  sql.append("SELECT ").append(columns).append(rest);
+  return sql;
+}
+
 }  // namespace vvt::server

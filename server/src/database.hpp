@@ -84,6 +84,10 @@ class StatementHandle {
   Statement* s_;
 };
 
+// "SELECT <columns><rest>", built by appending (GCC 12 at -O3 reports a false -Warray-bounds
+// for chains of std::string operator+ that start from a short literal).
+std::string sql_select(std::string_view columns, std::string_view rest);
+
 class Database {
  public:
   // Opens (creating if needed) with WAL journal, foreign keys on, a busy timeout,

@@ -39,7 +39,7 @@ json model_json(Statement& s) {
 }
 
 std::string select_model_text(Database& db, std::int64_t id) {
-  auto s = db.prepare(std::string("SELECT ") + kModelColumns + " FROM models WHERE id = ?");
+  auto s = db.prepare(sql_select(kModelColumns, " FROM models WHERE id = ?"));
   s->bind(1, id);
   if (!s->step()) throw not_found("model " + std::to_string(id) + " does not exist");
   std::string row = row_members(*s).dump();
@@ -76,7 +76,7 @@ std::int64_t insert_model(Database& db, const NewModel& m) {
 }
 
 json select_model(Database& db, std::int64_t id) {
-  auto s = db.prepare(std::string("SELECT ") + kModelColumns + " FROM models WHERE id = ?");
+  auto s = db.prepare(sql_select(kModelColumns, " FROM models WHERE id = ?"));
   s->bind(1, id);
   if (!s->step()) throw not_found("model " + std::to_string(id) + " does not exist");
   return model_json(*s);

@@ -76,7 +76,7 @@ void add_bench_routes(Router& router, AppContext& app) {
           .bind(6, now_iso8601())
           .run();
       const auto id = db.last_insert_rowid();
-      auto s = db.prepare(std::string("SELECT ") + kBenchColumns + " FROM benches WHERE id = ?");
+      auto s = db.prepare(sql_select(kBenchColumns, " FROM benches WHERE id = ?"));
       s->bind(1, id);
       s->step();
       json out = bench_json(*s);
@@ -90,8 +90,7 @@ void add_bench_routes(Router& router, AppContext& app) {
     const Page page = parse_page(ctx.request);
     return app.store.with_db([&](Database& db) {
       json items = json::array();
-      auto s = db.prepare(std::string("SELECT ") + kBenchColumns +
-                          " FROM benches ORDER BY id LIMIT ? OFFSET ?");
+      auto s = db.prepare(sql_select(kBenchColumns, " FROM benches ORDER BY id LIMIT ? OFFSET ?"));
       s->bind(1, page.limit).bind(2, page.offset);
       while (s->step()) items.push_back(bench_json(*s));
       auto c = db.prepare("SELECT COUNT(*) FROM benches");
@@ -104,7 +103,7 @@ void add_bench_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     return app.store.with_db([&](Database& db) {
-      auto s = db.prepare(std::string("SELECT ") + kBenchColumns + " FROM benches WHERE id = ?");
+      auto s = db.prepare(sql_select(kBenchColumns, " FROM benches WHERE id = ?"));
       s->bind(1, id);
       if (!s->step()) throw not_found("bench " + std::to_string(id) + " does not exist");
       return json_response(200, bench_json(*s));

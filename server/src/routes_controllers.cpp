@@ -160,9 +160,9 @@ void add_controller_routes(Router& router, AppContext& app) {
     const auto model_id = query_id(ctx.request, "model_id");
     return app.store.with_db([&](Database& db) {
       json items = json::array();
-      auto s = db.prepare(std::string("SELECT ") + kControllerColumns +
-                          " FROM controllers WHERE (?1 IS NULL OR model_id = ?1) ORDER BY id "
-                          "LIMIT ?2 OFFSET ?3");
+      auto s = db.prepare(sql_select(kControllerColumns,
+                                     " FROM controllers WHERE (?1 IS NULL OR model_id = ?1) ORDER "
+                                     "BY id LIMIT ?2 OFFSET ?3"));
       s->bind(1, model_id).bind(2, page.limit).bind(3, page.offset);
       while (s->step()) items.push_back(controller_json(*s));
       auto c = db.prepare("SELECT COUNT(*) FROM controllers WHERE (?1 IS NULL OR model_id = ?1)");

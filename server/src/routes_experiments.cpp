@@ -52,8 +52,7 @@ json experiment_json(Statement& s) {
 }
 
 json select_experiment(Database& db, std::int64_t id) {
-  auto s =
-      db.prepare(std::string("SELECT ") + kExperimentColumns + " FROM experiments WHERE id = ?");
+  auto s = db.prepare(sql_select(kExperimentColumns, " FROM experiments WHERE id = ?"));
   s->bind(1, id);
   if (!s->step()) throw not_found("experiment " + std::to_string(id) + " does not exist");
   return experiment_json(*s);
@@ -159,9 +158,9 @@ void add_experiment_routes(Router& router, AppContext& app) {
     const auto bench_id = query_id(ctx.request, "bench_id");
     return app.store.with_db([&](Database& db) {
       json items = json::array();
-      auto s = db.prepare(std::string("SELECT ") + kExperimentColumns +
-                          " FROM experiments WHERE (?1 IS NULL OR bench_id = ?1) ORDER BY id "
-                          "LIMIT ?2 OFFSET ?3");
+      auto s = db.prepare(sql_select(kExperimentColumns,
+                                     " FROM experiments WHERE (?1 IS NULL OR bench_id = ?1) ORDER "
+                                     "BY id LIMIT ?2 OFFSET ?3"));
       s->bind(1, bench_id).bind(2, page.limit).bind(3, page.offset);
       while (s->step()) items.push_back(experiment_json(*s));
       auto c = db.prepare("SELECT COUNT(*) FROM experiments WHERE (?1 IS NULL OR bench_id = ?1)");

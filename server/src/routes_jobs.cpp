@@ -47,7 +47,7 @@ json job_json(Statement& s) {
 }
 
 json select_job(Database& db, std::int64_t id) {
-  auto s = db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs WHERE id = ?");
+  auto s = db.prepare(sql_select(kJobColumns, " FROM jobs WHERE id = ?"));
   s->bind(1, id);
   if (!s->step()) throw not_found("job " + std::to_string(id) + " does not exist");
   return job_json(*s);
@@ -111,7 +111,7 @@ void add_job_routes(Router& router, AppContext& app) {
     return app.store.with_db([&](Database& db) {
       const std::string where = " WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR kind = ?2)";
       json items = json::array();
-      auto s = db.prepare(std::string("SELECT ") + kJobColumns + " FROM jobs" + where +
+      auto s = db.prepare(sql_select(kJobColumns, " FROM jobs") + where +
                           " ORDER BY id LIMIT ?3 OFFSET ?4");
       s->bind(1, status).bind(2, kind).bind(3, page.limit).bind(4, page.offset);
       while (s->step()) items.push_back(job_json(*s));

@@ -70,7 +70,7 @@ void add_model_routes(Router& router, AppContext& app) {
       const std::string where =
           " WHERE (?1 IS NULL OR family_id = ?1) AND (?2 IS NULL OR experiment_id = ?2)";
       json items = json::array();
-      auto s = db.prepare(std::string("SELECT ") + kModelColumns + " FROM models" + where +
+      auto s = db.prepare(sql_select(kModelColumns, " FROM models") + where +
                           " ORDER BY id LIMIT ?3 OFFSET ?4");
       s->bind(1, family_id).bind(2, experiment_id).bind(3, page.limit).bind(4, page.offset);
       while (s->step()) items.push_back(model_json(*s));
