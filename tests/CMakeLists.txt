@@ -30,9 +30,24 @@ endfunction()
 add_library(vvt_test_support INTERFACE)
 target_include_directories(vvt_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/support)
 target_link_libraries(vvt_test_support INTERFACE nlohmann_json::nlohmann_json Eigen3::Eigen)
+# Paths relative to the folder of the test binaries (tests/support/test_paths.hpp resolves them),
+# so that no absolute path of this clone is compiled into a test.
+function(vvt_test_relative var path)
+  file(RELATIVE_PATH rel "${CMAKE_CURRENT_BINARY_DIR}" "${path}")
+  if(rel STREQUAL "")
+    set(rel ".")
+  endif()
+  set(${var} "${rel}" PARENT_SCOPE)
+endfunction()
+vvt_test_relative(rel_reference "${VVT_REFERENCE_DIR}")
+vvt_test_relative(rel_data "${VVT_TEST_DATA_DIR}")
+vvt_test_relative(rel_source "${PROJECT_SOURCE_DIR}")
+vvt_test_relative(rel_binary "${PROJECT_BINARY_DIR}")
+vvt_test_relative(rel_vvtctl "${PROJECT_BINARY_DIR}/server/vvtctl")
+vvt_test_relative(rel_server "${PROJECT_BINARY_DIR}/server/vvt-server")
 target_compile_definitions(vvt_test_support INTERFACE
-  VVT_REFERENCE_DIR="${VVT_REFERENCE_DIR}" VVT_TEST_DATA_DIR="${VVT_TEST_DATA_DIR}"
-  VVT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" VVT_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  VVT_REFERENCE_DIR_REL="${rel_reference}" VVT_TEST_DATA_DIR_REL="${rel_data}"
+  VVT_SOURCE_DIR_REL="${rel_source}" VVT_BINARY_DIR_REL="${rel_binary}")
 
 # Its replacement operator new/delete must not be inlined into other tests (GCC's
 # -Wmismatched-new-delete), so it stays a translation unit of its own in unity builds.
@@ -50,7 +65,7 @@ vvt_unit_test_area(server vvt_server_lib vvt_http_client)
 vvt_unit_test_area(cli vvt_api)
 if(TARGET test_cli)
   add_dependencies(test_cli vvtctl)
-  target_compile_definitions(test_cli PRIVATE VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
+  target_compile_definitions(test_cli PRIVATE VVTCTL_PATH_REL="${rel_vvtctl}")
 endif()
 
 if(VVT_BUILD_BENCH)
@@ -73,8 +88,8 @@ if(integration_sources)
                                                  GTest::gtest_main vvt_warnings vvt_test_support)
   vvt_unity(test_integration)
   add_dependencies(test_integration vvt-server vvtctl)
-  target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH="$<TARGET_FILE:vvt-server>"
-                                                      VVTCTL_PATH="$<TARGET_FILE:vvtctl>")
+  target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH_REL="${rel_server}"
+                                                      VVTCTL_PATH_REL="${rel_vvtctl}")
   gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS integration TIMEOUT 300 COST 50)
 endif()

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "synthetic_csv.hpp"
+#include "test_paths.hpp"
 
 namespace vvt::integration {
 

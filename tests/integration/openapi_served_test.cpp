@@ -10,6 +10,7 @@
 
 #include "openapi_operations.hpp"
 #include "server_process.hpp"
+#include "test_paths.hpp"
 
 namespace vvt::integration {
 namespace {

@@ -9,6 +9,7 @@
 
 #include "experiment_fixture.hpp"
 #include "server_process.hpp"
+#include "test_paths.hpp"
 
 namespace vvt::integration {
 namespace {

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "http_client.hpp"
+#include "test_paths.hpp"
 
 namespace vvt::integration {
 

@@ -8,13 +8,14 @@
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
+#include "test_paths.hpp"
 
 namespace vvt::testing {
 
 inline const nlohmann::json& paper_numbers() {
   static const nlohmann::json numbers = [] {
     std::ifstream in(std::string(VVT_REFERENCE_DIR) + "/paper-numbers.json");
-    if (!in) throw std::runtime_error("cannot open paper-numbers.json in " VVT_REFERENCE_DIR);
+    if (!in) throw std::runtime_error("cannot open paper-numbers.json in " + VVT_REFERENCE_DIR);
     return nlohmann::json::parse(in);
   }();
   return numbers;

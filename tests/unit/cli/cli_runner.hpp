@@ -11,6 +11,7 @@
 #include <sstream>
 #include <string>
 #include <system_error>
+#include "test_paths.hpp"
 
 namespace vvt::cli_testing {
 

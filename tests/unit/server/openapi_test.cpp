@@ -11,6 +11,7 @@
 #include "embedded_resources.hpp"
 #include "openapi_operations.hpp"
 #include "server_test_support.hpp"
+#include "test_paths.hpp"
 
 namespace vvt::server::testing {
 namespace {
