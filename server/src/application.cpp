@@ -42,9 +42,7 @@ void Application::stop_workers() {
   jobs_.stop();
 }
 
-// Route, caller and body limit from the header; throws a Problem to refuse.
-Admission Application::resolve(const Request& head) {
-  Admission a;
+void Application::resolve(const Request& head, Admission& a) {
   if (!head.target_valid) throw bad_request("the request target is not valid", "target");
   const bool api = head.path.rfind("/api/", 0) == 0 || head.path == "/metrics";
   if (!api) {
@@ -53,7 +51,7 @@ Admission Application::resolve(const Request& head) {
       throw method_not_allowed(head.method, "GET, HEAD");
     }
     a.body_limit = kJsonBodyLimit;
-    return a;
+    return;
   }
   auto match = router_.match(head.method, head.path);
   if (!match.route) {
@@ -69,7 +67,6 @@ Admission Application::resolve(const Request& head) {
   }
   a.body_limit =
       match.route->body_limit == BodyLimit::bulk ? config_.max_body_bytes : kJsonBodyLimit;
-  return a;
 }
 
 Response Application::error_response(const Request& request) {
@@ -104,26 +101,17 @@ Response Application::error_response(const Request& request) {
 
 Admission Application::admit(const Request& head) {
   const auto started = std::chrono::steady_clock::now();
+  Admission a;
   try {
-    return resolve(head);
+    resolve(head, a);
   } catch (...) {
-    Admission refused;
-    refused.refusal = error_response(head);
-    if (head.method == "HEAD") refused.refusal->body.clear();
-    // The label of a refused request: "static" off the API, its route pattern when the path and
-    // method matched one, "unmatched" otherwise.
-    if (head.target_valid) {
-      if (head.path.rfind("/api/", 0) != 0 && head.path != "/metrics") {
-        refused.route_label = "static";
-      } else if (const auto match = router_.match(head.method, head.path); match.route) {
-        refused.route_label = match.route->pattern;
-      }
-    }
+    a.refusal = error_response(head);
+    if (head.method == "HEAD") a.refusal->body.clear();
     metrics_.record_request(
-        refused.route_label, head.method, refused.refusal->status,
+        a.route_label, head.method, a.refusal->status,
         std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
-    return refused;
   }
+  return a;
 }
 
 Response Application::respond(const Request& request, const Admission& admission) {
@@ -131,8 +119,7 @@ Response Application::respond(const Request& request, const Admission& admission
   Response response;
   try {
     if (static_cast<std::int64_t>(request.body.size()) > admission.body_limit) {
-      throw payload_too_large("the body exceeds this route's limit of " +
-                              std::to_string(admission.body_limit) + " bytes");
+      throw body_over_limit(admission.body_limit);
     }
     if (admission.route == nullptr) {
       if (auto file = static_files_.serve(request.path)) {

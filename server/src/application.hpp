@@ -63,7 +63,9 @@ class Application {
   const ServerConfig& config() const { return config_; }
 
  private:
-  Admission resolve(const Request& head);
+  // Fills `a` from the header; throws a Problem to refuse, with a.route_label already set as far
+  // as the header got.
+  void resolve(const Request& head, Admission& a);
   Response error_response(const Request& request);  // from the exception being handled
 
   ServerConfig config_;

@@ -91,21 +91,20 @@ void HttpSession::on_header(beast::error_code ec, std::size_t) {
     return close();
   }
   version_ = parser_->get().version();
-  const Request head = head_request();
-  admission_ = app_.admit(head);
+  head_ = head_request();
+  admission_ = app_.admit(head_);
   // Refused from the header alone: the body is never read, so the connection cannot be reused.
   body_unread_ = !parser_->is_done();
   if (admission_->refusal) return write(std::move(*admission_->refusal), false);
   const auto limit = static_cast<std::uint64_t>(admission_->body_limit);
   if (const auto length = parser_->content_length(); length && *length > limit) {
-    return write(problem_response(payload_too_large("the body (" + std::to_string(*length) +
-                                                    " bytes) exceeds this route's limit of " +
-                                                    std::to_string(limit) + " bytes"),
-                                  head.path),
+    return write(problem_response(
+                     body_over_limit(admission_->body_limit, static_cast<std::int64_t>(*length)),
+                     head_.path),
                  false);
   }
   parser_->body_limit(limit);  // also bounds a chunked body
-  if (parser_->is_done()) return run_handler(head);
+  if (parser_->is_done()) return run_handler(std::move(head_));
   if (beast::iequals(parser_->get()[http::field::expect], "100-continue")) {
     // The client waits for this before it sends the body.
     auto go_on =
@@ -131,16 +130,13 @@ void HttpSession::read_body() {
 void HttpSession::on_body(beast::error_code ec, std::size_t) {
   if (ec == http::error::body_limit) {
     body_unread_ = true;
-    return write(
-        problem_response(payload_too_large("the body exceeds this route's limit of " +
-                                           std::to_string(admission_->body_limit) + " bytes"),
-                         std::string(parser_->get().target())),
-        false);
+    return write(problem_response(body_over_limit(admission_->body_limit),
+                                  std::string(parser_->get().target())),
+                 false);
   }
   if (ec) return close();
-  Request request = head_request();
-  request.body = std::move(parser_->get().body());
-  run_handler(std::move(request));
+  head_.body = std::move(parser_->get().body());
+  run_handler(std::move(head_));
 }
 
 void HttpSession::run_handler(Request request) {

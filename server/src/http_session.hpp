@@ -54,6 +54,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   boost::beast::tcp_stream stream_;
   boost::beast::flat_buffer buffer_;
   std::optional<Parser> parser_;
+  Request head_;  // the request being read: its header, then its body
   std::optional<Admission> admission_;
   std::shared_ptr<void> in_flight_;  // the response being written, or the 100 Continue
   Application& app_;

@@ -55,6 +55,13 @@ Problem forbidden(const std::string& detail) {
 Problem payload_too_large(const std::string& detail) {
   return Problem(413, "payload-too-large", "Payload too large", detail, "body");
 }
+
+Problem body_over_limit(std::int64_t limit_bytes, std::int64_t length) {
+  const std::string body =
+      length < 0 ? "the body" : "the body (" + std::to_string(length) + " bytes)";
+  return payload_too_large(body + " exceeds this route's limit of " + std::to_string(limit_bytes) +
+                           " bytes");
+}
 Problem unsupported_media_type(const std::string& detail, const std::string& expected) {
   Problem p(415, "unsupported-media-type", "Unsupported media type", detail, "Content-Type");
   p.headers.emplace_back("Accept-Post", expected);

@@ -3,6 +3,7 @@
 // into a response. "field" (an extension member) names the offending input, e.g. "params.order" or
 // "line 12: y".
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -52,6 +53,8 @@ Problem conflict(const std::string& detail, const std::string& field = "");
 Problem unauthorized(const std::string& detail);
 Problem forbidden(const std::string& detail);
 Problem payload_too_large(const std::string& detail);
+// 413 for a body (of `length` bytes, when the header said so) over a route's limit.
+Problem body_over_limit(std::int64_t limit_bytes, std::int64_t length = -1);
 Problem unsupported_media_type(const std::string& detail, const std::string& expected);
 
 }  // namespace vvt::server
