@@ -16,5 +16,6 @@ stage "tests (asan: unit, cli, integration)" ctest --preset asan -j "$jobs"
 stage "configure (release)" cmake --preset release
 stage "build (release: vvt-server, vvtctl)" \
   cmake --build --preset release -j "$jobs" --target vvt-server vvtctl
+stage "tests (browser: dashboard)" bash tests/web/run.sh
 if command -v ccache >/dev/null; then ccache --show-stats | grep -E 'Hits|Misses' || true; fi
 [[ -n "${VVT_STAGES_NESTED:-}" ]] || stage_summary

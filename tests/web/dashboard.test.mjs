@@ -1,0 +1,486 @@
+// Browser tests of the dashboard (web/): Debian's chromium, driven by playwright-core, against a real
+// vvt-server with a temporary database, seeded through REST. Run by tests/web/run.sh.
+import { test, before, after } from 'node:test';
+import assert from 'node:assert/strict';
+import { readFileSync, mkdirSync, writeFileSync } from 'node:fs';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { chromium } from 'playwright-core';
+import AxeBuilder from '@axe-core/playwright';
+import { startServer, client } from './server.mjs';
+
+const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const bin = resolve(root, process.env.VVT_SERVER_BIN || 'build/release/server/vvt-server');
+const artifacts = resolve(root, process.env.VVT_WEB_ARTIFACTS || 'build/web-artifacts');
+const csvPath = join(root, 'tests/data/example-prbs-1500rpm.csv');
+mkdirSync(artifacts, { recursive: true });
+
+let server, admin, browser;
+const seed = {};
+const tokens = {};
+const metrics = {};
+
+// The role probe (the API has no "who am I"): GET /tokens?limit=1 and a malformed POST /families
+// are refused for non-admins and viewers by design, during sign-in only.
+const PROBES = [/\/api\/v1\/tokens\?limit=1$/, /\/api\/v1\/families$/];
+const isProbe = (url) => PROBES.some((re) => re.test(url));
+
+before(async () => {
+  server = await startServer({ bin, webRoot: join(root, 'web') });
+  admin = client(server.url, server.adminToken);
+  tokens.admin = server.adminToken;
+  tokens.viewer = (await admin.post('tokens', { name: 'web viewer', role: 'viewer' })).token;
+  tokens.operator = (await admin.post('tokens', { name: 'web operator', role: 'operator' })).token;
+  seed.bench = (await admin.post('benches', { name: 'sim bench 1', driver: 'sim', operating_point: { rpm: 1500, oil_psi: 60 } })).id;
+  seed.family = (await admin.post('families', { name: 'phaser A', description: 'web test family' })).id;
+  const exp = await admin.post('experiments?name=PRBS%201500%20rpm', readFileSync(csvPath, 'utf8'), 'text/csv');
+  seed.experiment = exp.id;
+  seed.ticks = exp.tick_count;
+  const ident = await admin.job({ kind: 'identify', experiment_id: exp.id, family_id: seed.family, params: { order: 2 } });
+  seed.model = ident.result.model_id;
+  await admin.put(`families/${seed.family}/nominal`, { model_id: seed.model });
+  seed.pi = (await admin.job({ kind: 'design', model_id: seed.model, params: { variant: 'pi' } })).result.controller_id;
+  seed.occ = (await admin.job({ kind: 'design', model_id: seed.model,
+    params: { variant: 'integrator', domain: 'continuous', wp: 1, v: 0.01, r: [1], ybar: 10 } })).result.controller_id;
+  const sampled = { step: 20, sampled: true, ratio: 4, quant: 1, u0: 2.5 };
+  for (const c of [seed.pi, seed.occ]) await admin.job({ kind: 'analyze', model_id: seed.model, controller_id: c, params: sampled });
+  seed.job = (await admin.get('jobs?limit=1')).items[0].id;
+  browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox'], headless: true });
+});
+
+after(async () => {
+  writeFileSync(join(artifacts, 'metrics.json'), JSON.stringify(metrics, null, 2) + '\n');
+  await browser?.close();
+  await server?.stop();
+});
+
+// A page that records every console error, page error, failed request and HTTP error response.
+async function openPage({ width = 1280, height = 900 } = {}) {
+  const context = await browser.newContext({ viewport: { width, height }, acceptDownloads: true });
+  const page = await context.newPage();
+  page.problems = [];
+  page.on('console', (m) => {
+    if (m.type() !== 'error') return;
+    if (/^Failed to load resource/.test(m.text()) && isProbe(m.location().url || '') && page.signingIn) return;
+    page.problems.push(`console: ${m.text()} (${m.location().url})`);
+  });
+  page.on('pageerror', (e) => page.problems.push(`page error: ${e.message}`));
+  // Chromium ends a fetch answered 204 No Content with net::ERR_ABORTED although the fetch
+  // succeeds (microsoft/playwright#32752): such requests had their response first.
+  const noContent = new WeakSet();
+  page.on('requestfailed', (r) => {
+    if (r.failure()?.errorText === 'net::ERR_ABORTED' && noContent.has(r)) return;
+    page.problems.push(`request failed: ${r.method()} ${r.url()} ${r.failure()?.errorText}`);
+  });
+  page.on('response', (r) => {
+    if (r.status() === 204) noContent.add(r.request());
+    if (r.status() < 400) return;
+    if (page.signingIn && isProbe(r.url()) && [400, 403].includes(r.status())) return;
+    page.problems.push(`HTTP ${r.status()}: ${r.request().method()} ${r.url()}`);
+  });
+  return page;
+}
+
+async function signIn(page, role, hash = '#/benches') {
+  await page.goto(`${server.url}/${hash}`);
+  await page.fill('#token', tokens[role]);
+  page.signingIn = true;
+  await page.click('form.login button[type=submit]');
+  await page.waitForSelector(`#role[data-role="${role}"]`);
+  page.signingIn = false;
+}
+
+// Waits until the view for the current hash (matching re) has loaded; fails if it reports an error.
+async function settled(page, re = /./, timeout = 15000) {
+  await page.waitForFunction((src) => {
+    const v = document.querySelector('.view');
+    return v && !v.dataset.stale && v.dataset.hash === location.hash && new RegExp(src).test(location.hash) && v.dataset.ready;
+  }, re.source, { timeout }).catch(async (e) => {
+    const state = await page.evaluate(() => ({ hash: location.hash, views: [...document.querySelectorAll('.view')].map((v) => ({ ...v.dataset })), main: document.querySelector('main')?.innerText.slice(0, 300) }));
+    throw new Error(`waiting for a view at ${re}: ${JSON.stringify(state)}; ${page.problems.join('; ')}`, { cause: e });
+  });
+  const [ready, hash] = await page.$eval('.view', (e) => [e.dataset.ready, e.dataset.hash]);
+  assert.equal(ready, '1', `${hash} did not load: ${await page.$eval('main', (e) => e.innerText)}`);
+  // The view's requests are done when it says ready; wait for its charts to draw (ResizeObserver).
+  await page.waitForFunction(() => [...document.querySelectorAll('figure.chart')].every((f) => f.querySelector('canvas')));
+  return hash;
+}
+
+async function show(page, hash) {
+  // Shown again if it is the current hash (the stale view must not count as loaded).
+  await page.evaluate((h) => {
+    const v = document.querySelector('.view');
+    if (v) v.dataset.stale = '1';
+    if (location.hash === h) window.dispatchEvent(new HashChangeEvent('hashchange')); else location.hash = h;
+  }, hash);
+  // A view may add its filters to the hash (#/compare?loop=sampled).
+  const exact = hash.replace(/[?.*+()[\]\\]/g, '\\$&');
+  await settled(page, new RegExp(`^${exact}${hash.includes('?') ? '' : '(\\?.*)?'}$`));
+}
+
+const num = (s) => Number(String(s).replace(/[−–]/g, '-').trim());
+function close(shown, exact, what) {
+  const x = num(shown);
+  assert.ok(Number.isFinite(x), `${what}: shown "${shown}" is not a number`);
+  const tol = Math.max(Math.abs(exact) * 6e-4, 1e-12);  // four significant digits
+  assert.ok(Math.abs(x - exact) <= tol, `${what}: shown ${shown}, REST ${exact}`);
+}
+// The numbers of a shown fraction "(num) / (den)" against the REST coefficients (descending
+// powers): zero coefficients are not shown, nor a unit coefficient of a power of s or z.
+function polyNumbers(text) {
+  return [...text.replace(/\^\d+/g, '').matchAll(/\d+(\.\d+)?(e[−-]?\d+)?/g)].map((m) => num(m[0]));
+}
+function assertPoly(text, numer, denom, what) {
+  const parts = text.split(') / (');
+  assert.equal(parts.length, 2, `${what}: "${text}" is not a fraction`);
+  [[parts[0], numer], [parts[1], denom]].forEach(([shownText, coeffs], side) => {
+    const shown = polyNumbers(shownText);
+    const n = coeffs.length - 1;
+    const want = coeffs.map((c, i) => [Math.abs(c), n - i]).filter(([c, p]) => c !== 0 && !(p > 0 && Math.abs(c - 1) < 5e-4)).map(([c]) => c);
+    assert.equal(shown.length, want.length, `${what} ${side ? 'denominator' : 'numerator'}: "${shownText}" vs ${JSON.stringify(coeffs)}`);
+    shown.forEach((x, i) => close(x, want[i], `${what} coefficient ${i}`));
+  });
+}
+
+function views() {
+  return [
+    ['benches', '#/benches'], ['bench', `#/benches/${seed.bench}`],
+    ['experiments', '#/experiments'], ['experiment', `#/experiments/${seed.experiment}`],
+    ['identification', '#/identify'], ['model', `#/models/${seed.model}`],
+    ['families', '#/families'], ['family', `#/families/${seed.family}`],
+    ['design', '#/design'], ['controller', `#/controllers/${seed.occ}`],
+    ['comparison', '#/compare'], ['jobs', '#/jobs'], ['job', `#/jobs/${seed.job}`], ['tokens', '#/tokens'],
+  ];
+}
+
+test('sign-in: the token is asked once, kept in sessionStorage, and the role is found', async () => {
+  const page = await openPage();
+  await page.goto(server.url + '/');
+  assert.ok(await page.isVisible('#token'), 'the sign-in form is shown without a token');
+  await page.fill('#token', 'not-a-token-0123456789');
+  page.signingIn = true;
+  await page.click('form.login button[type=submit]');
+  await page.waitForSelector('.msg.error');
+  page.problems = page.problems.filter((p) => !/401/.test(p));  // the refused token, on purpose
+  await page.fill('#token', tokens.operator);
+  await page.click('form.login button[type=submit]');
+  await page.waitForSelector('#role[data-role="operator"]');
+  page.signingIn = false;
+  assert.equal(await page.evaluate(() => sessionStorage.getItem('vvt.token')), tokens.operator);
+  await page.reload();
+  await page.waitForSelector('.view[data-ready="1"]');
+  assert.equal(await page.isVisible('#token'), false, 'no second sign-in after a reload');
+  assert.equal(await page.$$eval('nav#nav a', (a) => a.some((x) => x.textContent === 'Tokens')), false, 'operators see no Tokens view');
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('every view loads with no console error or failed request, passes axe, and is screenshotted', async () => {
+  const page = await openPage();
+  await signIn(page, 'admin');
+  const axeReport = {};
+  for (const [name, hash] of views()) {
+    await show(page, hash);
+    assert.deepEqual(page.problems, [], `${name} (${hash})`);
+    await page.screenshot({ path: join(artifacts, `${name}.png`), fullPage: true });
+    const result = await new AxeBuilder({ page }).analyze();
+    const bad = result.violations.filter((v) => ['serious', 'critical'].includes(v.impact));
+    axeReport[name] = result.violations.map((v) => `${v.impact} ${v.id} (${v.nodes.length})`);
+    assert.deepEqual(bad.map((v) => `${v.id}: ${v.help} — ${v.nodes.map((n) => n.target.join(' ')).slice(0, 3).join(', ')}`), [], `axe on ${name}`);
+  }
+  metrics.axe = axeReport;
+  // Charts drew their data: the Markov chart has every estimated parameter.
+  await show(page, `#/models/${seed.model}`);
+  const model = await admin.get(`models/${seed.model}`);
+  assert.equal(await page.$eval('#plot-markov', (f) => Number(f.dataset.points)), model.markov.length);
+  assert.equal(await page.$$eval('#plot-markov canvas', (c) => c.length), 1);
+  await page.context().close();
+});
+
+test('layout holds at 768 px: no view scrolls sideways', async () => {
+  const page = await openPage({ width: 768, height: 1024 });
+  await signIn(page, 'admin');
+  for (const [name, hash] of views()) {
+    await show(page, hash);
+    const [sw, w] = await page.evaluate(() => [document.documentElement.scrollWidth, window.innerWidth]);
+    assert.ok(sw <= w, `${name} is ${sw} px wide in a ${w} px window`);
+    if (['experiment', 'model', 'controller'].includes(name)) await page.screenshot({ path: join(artifacts, `${name}-768.png`), fullPage: true });
+  }
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('identification from the UI: the job runs and the numbers shown are the REST model', async () => {
+  const page = await openPage();
+  await signIn(page, 'operator', `#/identify?experiment=${seed.experiment}`);
+  await page.waitForSelector('#identify-form');
+  await page.selectOption('#identify-form select[name=family_id]', String(seed.family));
+  await page.fill('#identify-form input[name=order]', '2');
+  await page.fill('#identify-form input[name=markov]', '50');
+  await page.selectOption('#identify-form select[name=method]', 'indirect');
+  await page.click('#identify-form button[type=submit]');
+  await page.waitForSelector('.job-panel progress');
+  await settled(page, /^#\/models\/\d+$/, 30000);
+  const id = Number(page.url().match(/models\/(\d+)$/)[1]);
+  const m = await admin.get(`models/${id}`);
+  const jobs = (await admin.get('jobs?kind=identify&limit=1000')).items;
+  const job = jobs.find((j) => j.result?.model_id === id);
+  assert.deepEqual(job.request.params, { method: 'indirect', covariance: 'markov', order: 2, markov: 50 }, 'the form sent its parameters');
+  assert.equal(job.request.family_id, seed.family);
+  assert.equal(await page.textContent('#model-order'), String(m.order));
+  assert.equal(await page.textContent('#model-q'), String(m.q));
+  close(await page.textContent('#fit-markov'), m.fit.markov_nrmse, 'Markov NRMSE');
+  close(await page.textContent('#fit-cl'), m.fit.closed_loop_output_nrmse, 'closed-loop NRMSE');
+  assertPoly(await page.textContent('#tf-continuous'), m.continuous.tf.num, m.continuous.tf.den, 'G(s)');
+  assert.equal(await page.$eval('#plot-markov', (f) => Number(f.dataset.points)), m.markov.length);
+  assert.equal(await page.$eval('#plot-order', (f) => Number(f.dataset.points)), (m.eigenvalues || m.singular_values).length);
+  seed.uiModel = id;
+  await page.screenshot({ path: join(artifacts, 'identification-result.png'), fullPage: true });
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('OCC design and its analysis from the UI: the numbers shown are the REST results', async () => {
+  const page = await openPage();
+  await signIn(page, 'operator', `#/design?model=${seed.model}`);
+  await page.waitForSelector('#occ-form');
+  await page.selectOption('#occ-form select[name=variant]', 'dual_input');
+  await page.selectOption('#occ-form select[name=domain]', 'continuous');
+  await page.fill('#occ-form input[name=wp]', '1');
+  await page.fill('#occ-form input[name=v]', '0.01');
+  await page.fill('#occ-form input[name=r]', '1, 20');
+  await page.fill('#occ-form input[name=ybar]', '200');
+  await page.selectOption('#occ-form select[name=update]', 'fixed');
+  await page.click('#occ-form button[type=submit]');
+  await settled(page, /^#\/controllers\/\d+$/, 30000);
+  const id = Number(page.url().match(/controllers\/(\d+)$/)[1]);
+  const c = await admin.get(`controllers/${id}`);
+  assert.equal(c.kind, 'occ_dual_input');
+  assert.equal(c.design.update, 'fixed');
+  assert.deepEqual(c.design.ybar, [200]);
+  close(await page.textContent('#design-cost'), c.design.cost, 'cost');
+  close(await page.textContent('#design-q'), c.design.q[0], 'q');
+  close(await page.textContent('#design-y'), c.design.y[0][0], 'Y');
+  assert.equal(Number(await page.textContent('#design-iterations')), c.design.iterations.length);
+  assert.equal(await page.$eval('#plot-iter-y', (f) => Number(f.dataset.points)), c.design.iterations.length);
+  assert.equal(await page.$$eval('#iterations tbody tr', (r) => r.length), c.design.iterations.length);
+  assertPoly(await page.textContent('#k-continuous'), c.continuous.tf.num, c.continuous.tf.den, 'K(s)');
+
+  // The sampled-loop analysis, from the controller's page.
+  await page.fill('#analyze-form input[name=step]', '20');
+  await page.click('#analyze-form button[type=submit]');
+  await page.waitForSelector('#analyses .analysis', { timeout: 30000 });
+  await settled(page, /^#\/controllers\/\d+$/);
+  const jobId = Number(await page.$eval('#analyses .analysis', (e) => e.dataset.job));
+  const job = await admin.get(`jobs/${jobId}`);
+  assert.equal(job.request.controller_id, id);
+  const a = job.result.analysis;
+  const card = `#analysis-${jobId}`;
+  const cell = (k) => page.textContent(`${card} [data-metric="${k}"]`);
+  close(await cell('loop.gain_margin_db'), a.sampled.loop.gain_margin_db, 'gain margin');
+  close(await cell('loop.phase_margin_deg'), a.sampled.loop.phase_margin_deg, 'phase margin');
+  close(await cell('sampled.settling_time_s'), a.sampled.metrics.settling_time_s, 'sampled settling');
+  close(await cell('sampled.rise_time_10_90_s'), a.sampled.metrics.rise_time_10_90_s, 'sampled rise');
+  close(await cell('sampled.int_abs_u'), a.sampled.metrics.effort.int_abs_u, 'sampled effort');
+  close(await cell('linear.overshoot_deg') || '0', a.step.metrics.overshoot_deg, 'linear overshoot');
+  await page.screenshot({ path: join(artifacts, 'design-result.png'), fullPage: true });
+  seed.uiController = id;
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('comparison: Table 3 from the stored analyses, CSV and PNG export', async () => {
+  const page = await openPage();
+  await signIn(page, 'viewer', '#/compare');
+  await page.waitForSelector('.view[data-ready="1"] #table3');
+  const jobs = (await admin.get('jobs?kind=analyze&status=succeeded&limit=1000')).items;
+  const rows = await page.$$eval('#table3 tbody tr', (r) => r.map((x) => ({ job: Number(x.dataset.job),
+    settling: x.querySelector('[data-metric=settling_time_s]')?.textContent, effort: x.querySelector('[data-metric=int_abs_u]')?.textContent })));
+  assert.equal(rows.length, jobs.length, 'one row per analyze job');
+  for (const r of rows) {
+    const j = jobs.find((x) => x.id === r.job);
+    close(r.settling, j.result.analysis.sampled.metrics.settling_time_s, `settling of job ${r.job}`);
+    close(r.effort, j.result.analysis.sampled.metrics.effort.int_abs_u, `effort of job ${r.job}`);
+  }
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-table-csv')]);
+  const text = readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  assert.match(text[0], /^controller_id,controller,kind,model_id,rpm,oil_psi,loop,step_deg,overshoot_deg,settling_time_s/);
+  assert.equal(text.length, jobs.length + 1);
+  const [png] = await Promise.all([page.waitForEvent('download'), page.click('#plot-compare-time figcaption button')]);
+  const bytes = readFileSync(await png.path());
+  assert.equal(bytes.subarray(1, 4).toString(), 'PNG');
+  assert.ok(bytes.length > 2000, 'the PNG has a drawing');
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('experiments: CSV import and export through the UI round-trip', async () => {
+  const page = await openPage();
+  await signIn(page, 'operator', '#/experiments');
+  await page.waitForSelector('#import-form');
+  await page.setInputFiles('#import-form input[type=file]', csvPath);
+  await page.fill('#import-form input[name=name]', 'imported from the browser');
+  await page.click('#import-form button[type=submit]');
+  await settled(page, /^#\/experiments\/\d+$/, 30000);
+  const id = Number(page.url().match(/experiments\/(\d+)$/)[1]);
+  const e = await admin.get(`experiments/${id}`);
+  assert.equal(e.name, 'imported from the browser');
+  assert.equal(e.tick_count, seed.ticks);
+  assert.equal(await page.$eval('#plot-u', (f) => Number(f.dataset.points)), e.tick_count);
+  const [dl] = await Promise.all([page.waitForEvent('download'), page.click('#export-csv')]);
+  const exported = readFileSync(await dl.path(), 'utf8');
+  const rest = await admin.call('GET', `experiments/${id}/samples.csv`);
+  assert.equal(exported, rest.text);
+  // Filters: kind and rpm here, bench through the API.
+  await show(page, '#/experiments?kind=prbs');
+  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), 0);
+  await show(page, '#/experiments?rpm=1500');
+  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), 2);
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('viewer: no write buttons anywhere, and forged writes are refused with 403', async () => {
+  const page = await openPage();
+  await signIn(page, 'viewer');
+  const writeText = /import|run|design|analy[sz]e|cancel|rerun|create|revoke|register|nominal|remove|delete|deploy|add/i;
+  for (const [name, hash] of views()) {
+    await show(page, hash);
+    assert.equal(await page.$$eval('[data-write]', (e) => e.length), 0, `${name}: write controls`);
+    const buttons = await page.$$eval('main button', (b) => b.map((x) => x.textContent));
+    assert.deepEqual(buttons.filter((t) => writeText.test(t)), [], `${name}: buttons ${buttons}`);
+  }
+  assert.equal(await page.$$eval('nav#nav a', (a) => a.some((x) => x.textContent === 'Tokens')), false);
+  assert.deepEqual(page.problems, []);
+  // The same views show write controls to an operator, so the check above can fail.
+  const op = await openPage();
+  await signIn(op, 'operator');
+  await show(op, '#/experiments');
+  assert.ok(await op.$$eval('[data-write]', (e) => e.length) > 0);
+  await show(op, `#/families/${seed.family}`);
+  assert.ok(await op.$$eval('main button', (b) => b.some((x) => /nominal/i.test(x.textContent))));
+  await op.context().close();
+  // Forged writes with the viewer's token from the page's own session storage.
+  const statuses = await page.evaluate(async ({ model, controller, experiment }) => {
+    const t = sessionStorage.getItem('vvt.token');
+    const H = { Authorization: `Bearer ${t}`, 'Content-Type': 'application/json' };
+    const out = [];
+    for (const [method, path, body] of [
+      ['POST', '/api/v1/jobs', { kind: 'design', model_id: model, params: { variant: 'pi' } }],
+      ['POST', '/api/v1/controllers', { model_id: model, transfer_function: { num: [0.2], den: [1] } }],
+      ['PUT', `/api/v1/families/1/nominal`, { model_id: model }],
+      ['DELETE', `/api/v1/experiments/${experiment}`, undefined],
+      ['DELETE', `/api/v1/controllers/${controller}`, undefined],
+    ]) out.push((await fetch(path, { method, headers: H, body: body && JSON.stringify(body) })).status);
+    return out;
+  }, { model: seed.model, controller: seed.pi, experiment: seed.experiment });
+  assert.deepEqual(statuses, [403, 403, 403, 403, 403]);
+  assert.equal((await admin.get(`controllers/${seed.pi}`)).id, seed.pi, 'nothing was deleted');
+  await page.context().close();
+});
+
+test('deep links and the back button', async () => {
+  const page = await openPage();
+  // A deep link before sign-in lands on its view after it.
+  await signIn(page, 'viewer', `#/experiments/${seed.experiment}`);
+  await page.waitForSelector('.view[data-ready="1"]');
+  assert.match(await page.textContent('h1'), new RegExp(`^Experiment ${seed.experiment}:`));
+  await page.click('nav#nav a[href="#/families"]');
+  await page.waitForSelector('.view[data-view="families"][data-ready="1"]');
+  await page.click(`main a[href="#/families/${seed.family}"] >> nth=0`);
+  await page.waitForSelector('.view[data-ready="1"] #members');
+  assert.match(await page.textContent('h1'), /^Family /);
+  await page.goBack();
+  await settled(page, /^#\/families$/);
+  assert.equal(await page.textContent('h1'), 'Model families');
+  await page.goBack();
+  await settled(page, new RegExp(`^#/experiments/${seed.experiment}$`));
+  assert.match(await page.textContent('h1'), new RegExp(`^Experiment ${seed.experiment}:`));
+  await page.goForward();
+  await settled(page, /^#\/families$/);
+  assert.equal(await page.$eval('nav#nav a[aria-current=page]', (a) => a.textContent), 'Families');
+  // A deep link opened directly in a new tab of the same session.
+  await page.goto(`${server.url}/#/models/${seed.model}`);
+  await page.waitForSelector('.view[data-ready="1"] #model-summary');
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('keyboard: skip link first, visible focus, nav links work with Enter', async () => {
+  const page = await openPage();
+  await signIn(page, 'viewer', '#/benches');
+  await page.waitForSelector('.view[data-ready="1"]');
+  await page.reload();
+  await settled(page, /^#\/benches$/);
+  await page.keyboard.press('Tab');
+  assert.equal(await page.evaluate(() => document.activeElement?.id), 'skip');
+  const focusStyle = async () => page.evaluate(() => {
+    const s = getComputedStyle(document.activeElement);
+    return { style: s.outlineStyle, width: parseFloat(s.outlineWidth) };
+  });
+  let f = await focusStyle();
+  assert.ok(f.style !== 'none' && f.width >= 2, `skip link focus ${JSON.stringify(f)}`);
+  await page.keyboard.press('Tab');  // brand
+  await page.keyboard.press('Tab');  // first nav link
+  await page.keyboard.press('Tab');  // second: Experiments
+  assert.equal(await page.evaluate(() => document.activeElement?.textContent), 'Experiments');
+  f = await focusStyle();
+  assert.ok(f.style !== 'none' && f.width >= 2, `nav link focus ${JSON.stringify(f)}`);
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('.view[data-view="experiments"][data-ready="1"]');
+  // Focus moved to the main region, so the next Tab goes into the view.
+  assert.equal(await page.evaluate(() => document.activeElement?.id), 'main');
+  await page.keyboard.press('Tab');
+  assert.ok(await page.evaluate(() => document.getElementById('main').contains(document.activeElement)));
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('jobs and tokens (admin): rerun a job, create and revoke a token', async () => {
+  const page = await openPage();
+  await signIn(page, 'admin', '#/jobs?kind=design');
+  await page.waitForSelector('.view[data-ready="1"] #jobs');
+  const before_ = (await admin.get('jobs?limit=1000')).total;
+  const designs = (await admin.get('jobs?kind=design&limit=1000')).total;
+  assert.equal(await page.$$eval('#jobs tbody tr[data-id]', (r) => r.length), designs, 'the kind filter went to the API');
+  const first = await page.$eval('#jobs tbody tr[data-id]', (r) => Number(r.dataset.id));
+  await page.click(`#jobs tr[data-id="${first}"] button[data-write=rerun]`);
+  await page.waitForFunction((n) => document.querySelectorAll('#jobs tbody tr[data-id]').length === n, designs + 1);
+  const all = (await admin.get('jobs?limit=1000')).items;
+  assert.equal(all.length, before_ + 1);
+  assert.equal(all.at(-1).rerun_of, first);
+
+  await show(page, '#/tokens');
+  await page.fill('#token-form input[name=name]', 'made in the browser');
+  await page.selectOption('#token-form select[name=role]', 'viewer');
+  await page.click('#token-form button[type=submit]');
+  const secret = (await page.textContent('#new-secret')).trim();
+  assert.equal((await client(server.url, secret).call('GET', 'experiments')).status, 200);
+  const listed = (await admin.get('tokens')).items.find((t) => t.name === 'made in the browser');
+  assert.equal(listed.role, 'viewer');
+  await show(page, '#/tokens');
+  page.once('dialog', (d) => d.accept());
+  await page.click(`#tokens tr[data-id="${listed.id}"] button[data-write=revoke]`);
+  await page.waitForFunction((id) => document.querySelector(`#tokens tr[data-id="${id}"]`)?.textContent.includes('revoked'), listed.id);
+  assert.equal((await client(server.url, secret).call('GET', 'experiments')).status, 401);
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('page weight: dashboard JS + CSS without uPlot under 300 KB', async () => {
+  const page = await openPage();
+  const sizes = {};
+  page.on('response', async (r) => {
+    const u = new URL(r.url());
+    if (u.origin !== server.url || !/\.(js|css)$/.test(u.pathname)) return;
+    sizes[u.pathname] = (await r.body()).length;
+  });
+  await signIn(page, 'admin');
+  for (const [, hash] of views()) await show(page, hash);
+  const own = Object.entries(sizes).filter(([p]) => !p.startsWith('/vendor/')).reduce((s, [, n]) => s + n, 0);
+  const vendor = Object.entries(sizes).filter(([p]) => p.startsWith('/vendor/')).reduce((s, [, n]) => s + n, 0);
+  metrics.page_weight = { own_js_css_bytes: own, uplot_bytes: vendor, files: sizes };
+  assert.ok(Object.keys(sizes).length >= 10, 'every module was loaded');
+  assert.ok(own < 300 * 1024, `dashboard JS + CSS is ${own} bytes`);
+  await page.context().close();
+});

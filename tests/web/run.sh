@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Browser tests of the dashboard: playwright-core drives Debian's chromium (headless, --no-sandbox
+# as root) against a real vvt-server (VVT_SERVER_BIN, default the release build) on a free loopback
+# port with a temporary database. Screenshots and metrics go to build/web-artifacts/.
+# Usage: bash tests/web/run.sh   (after deploy/install-deps.sh and the release build)
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+export VVT_SERVER_BIN=${VVT_SERVER_BIN:-build/release/server/vvt-server}
+[[ -x "$VVT_SERVER_BIN" ]] || { echo "tests/web: no server binary at $VVT_SERVER_BIN" >&2; exit 1; }
+command -v "${CHROMIUM:-/usr/bin/chromium}" >/dev/null || { echo "tests/web: chromium is not installed (deploy/install-deps.sh)" >&2; exit 1; }
+# node_modules from the lockfile (npm ci also copies uPlot into web/vendor/).
+if [[ ! -f node_modules/.package-lock.json || package-lock.json -nt node_modules/.package-lock.json ||
+  ! -f web/vendor/uPlot.esm.js ]]; then
+  npm ci --no-audit --no-fund --loglevel=error
+fi
+mkdir -p build/web-artifacts
+timeout --foreground "${VVT_WEB_TIMEOUT_S:-180}" \
+  node --test --test-concurrency=1 --test-reporter=spec tests/web/dashboard.test.mjs

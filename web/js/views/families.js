@@ -1,0 +1,84 @@
+// Families: list, members with operating points, the nominal choice, the family's Bode (Fig. 13)
+// with the engine-cycle frequency (rpm/120) of each member marked.
+import { h, fmt, opPoint, table, field, select, date } from '../dom.js';
+import { get, all, post, put, del, auth } from '../api.js';
+import { chart } from '../plot.js';
+
+export async function list(view, ctx) {
+  const families = await all('families');
+  if (!ctx.alive()) return;
+  view.append(h('h1', {}, 'Model families'));
+  if (auth.can('operator')) {
+    const name = h('input', { name: 'name', required: true, size: 24 });
+    const desc = h('input', { name: 'description', size: 30 });
+    const msg = h('div', { role: 'status' });
+    view.append(h('section', { class: 'card' }, h('h2', {}, 'New family'),
+      h('form', { class: 'form', id: 'family-form', onsubmit: async (e) => {
+        e.preventDefault();
+        try {
+          const f = await post('families', { name: name.value, description: desc.value });
+          location.hash = `#/families/${f.id}`;
+        } catch (err) { msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, err.message)); }
+      } }, field('Name', name), field('Description', desc), h('button', { type: 'submit', 'data-write': 'family' }, 'Create family')), msg));
+  }
+  view.append(table(['id', 'name', 'description', 'models', 'nominal model', 'created'],
+    families.map((f) => h('tr', { 'data-id': f.id }, h('td', {}, h('a', { href: `#/families/${f.id}` }, String(f.id))),
+      h('td', {}, h('a', { href: `#/families/${f.id}` }, f.name)), h('td', {}, f.description || ''),
+      h('td', {}, String(f.models?.length ?? 0)),
+      h('td', {}, f.nominal_model_id ? h('a', { href: `#/models/${f.nominal_model_id}` }, String(f.nominal_model_id)) : '—'),
+      h('td', {}, date(f.created_at))))));
+}
+
+export async function one(view, ctx) {
+  const id = ctx.params[0];
+  const [fam, bode, models] = await Promise.all([
+    get(`families/${id}`), get(`families/${id}/bode?f_lo_hz=0.1&f_hi_hz=50&points=200`), all('models')]);
+  if (!ctx.alive()) return;
+  const writer = auth.can('operator');
+  const msg = h('div', { role: 'status' });
+  const act = (fn) => async () => {
+    try { await fn(); window.dispatchEvent(new HashChangeEvent('hashchange')); } catch (err) { msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, err.message)); }
+  };
+  view.append(h('h1', {}, `Family ${fam.id}: ${fam.name}`), fam.description ? h('p', {}, fam.description) : null, msg,
+    h('h2', {}, 'Members'),
+    table(['model', 'operating point', 'nominal', ...(writer ? ['actions'] : [])], fam.models.map((m) => {
+      const nominal = m.id === fam.nominal_model_id;
+      return h('tr', { 'data-id': m.id },
+        h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, opPoint(m.operating_point)),
+        h('td', {}, nominal ? h('strong', { class: 'nominal' }, 'nominal') : ''),
+        writer ? h('td', { class: 'actions' },
+          nominal ? null : h('button', { type: 'button', class: 'small', 'data-write': 'nominal', onclick: act(() => put(`families/${id}/nominal`, { model_id: m.id })) }, 'Make nominal'),
+          nominal ? null : h('button', { type: 'button', class: 'small secondary', 'data-write': 'remove-member', onclick: act(() => del(`families/${id}/models/${m.id}`)) }, 'Remove')) : null);
+    }), { id: 'members' }));
+  if (writer) {
+    const inFam = new Set(fam.models.map((m) => m.id));
+    const others = models.filter((m) => !inFam.has(m.id) && !m.family_id);
+    if (others.length) {
+      const sel = select('model_id', others.map((m) => [m.id, `${m.id}: ${m.name || ''} (${opPoint(m.operating_point)})`]), '');
+      view.append(h('form', { class: 'form', onsubmit: (e) => { e.preventDefault(); act(() => post(`families/${id}/models`, { model_id: Number(sel.value) }))(); } },
+        field('Add a model', sel), h('button', { type: 'submit', 'data-write': 'add-member' }, 'Add')));
+    }
+  }
+  if (bode.models?.length) {
+    view.append(h('h2', {}, 'Bode of every member (Fig. 13)'), h('div', { class: 'grid2' }, bodeCharts(ctx, bode, fam)));
+  }
+}
+
+// Magnitude and phase charts of a family's Bode data; highlight one model id if given.
+export function bodeCharts(ctx, bode, fam, highlight) {
+  const byId = Object.fromEntries((fam.models || []).map((m) => [m.id, m]));
+  const label = (mid) => {
+    const m = byId[mid];
+    const op = m?.operating_point?.rpm ? ` ${fmt(m.operating_point.rpm)} rpm` : '';
+    return `model ${mid}${op}${mid === bode.nominal_model_id ? ' (nominal)' : ''}`;
+  };
+  const series = bode.models.map((m) => ({ label: label(m.model_id), width: highlight === m.model_id || (!highlight && m.model_id === bode.nominal_model_id) ? 3 : 1.5 }));
+  const rpms = [...new Set((fam.models || []).map((m) => m.operating_point?.rpm).filter(Boolean))];
+  const markers = rpms.map((r) => ({ x: r / 120, label: `${fmt(r / 120)} Hz (engine cycle, ${fmt(r)} rpm)` }));
+  return [
+    chart(ctx, { id: 'plot-bode-mag', title: 'Magnitude', x: { label: 'f (Hz)', log: true }, y: { label: 'dB' }, series,
+      data: [bode.frequencies_hz, ...bode.models.map((m) => m.magnitude_db)], markers }),
+    chart(ctx, { id: 'plot-bode-phase', title: 'Phase', x: { label: 'f (Hz)', log: true }, y: { label: 'deg' }, series,
+      data: [bode.frequencies_hz, ...bode.models.map((m) => m.phase_deg)], markers }),
+  ];
+}

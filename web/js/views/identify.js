@@ -1,0 +1,130 @@
+// Identification: run an identify job with its parameters and watch it; one model's results
+// (Markov parameters against the model's, Fig. 6; data-matrix eigenvalues with the order, Fig. 7;
+// the family's Bode, Figs. 8/10/13; the engine-cycle mode and its removal).
+import { h, fmt, num, date, opPoint, dl, table, field, select, poly } from '../dom.js';
+import { get, all, auth } from '../api.js';
+import { chart } from '../plot.js';
+import { jobPanel, runJob } from '../jobui.js';
+import { bodeCharts } from './families.js';
+
+export async function form(view, ctx) {
+  const [experiments, families, models] = await Promise.all([all('experiments'), all('families'), all('models')]);
+  if (!ctx.alive()) return;
+  view.append(h('h1', {}, 'Identification'));
+  if (auth.can('operator')) {
+    const f = {
+      experiment: select('experiment_id', experiments.map((e) => [e.id, `${e.id}: ${e.name || '(unnamed)'} (${opPoint(e.operating_point)})`]), ctx.query.get('experiment')),
+      family: select('family_id', [['', 'none'], ...families.map((x) => [x.id, `${x.id}: ${x.name}`])], ctx.query.get('family')),
+      method: select('method', [['direct', 'direct'], ['indirect', 'indirect']], 'direct'),
+      markov: h('input', { name: 'markov', type: 'number', min: 1, step: 1, placeholder: 'default', size: 6 }),
+      order: h('input', { name: 'order', type: 'text', value: 'auto', size: 5, pattern: 'auto|[0-9]+' }),
+      covariance: select('covariance', [['markov', 'markov (from the Markov parameters)'], ['data', 'data (plus the residual resonance)']], 'markov'),
+      remove: h('input', { name: 'remove_mode_hz', type: 'number', step: 'any', min: 0, size: 7 }),
+      kp: h('input', { name: 'kp', type: 'number', step: 'any', placeholder: "the CSV's kp", size: 8 }),
+      name: h('input', { name: 'name', type: 'text', size: 20 }),
+    };
+    const panel = jobPanel();
+    const formEl = h('form', { class: 'form', id: 'identify-form', onsubmit: async (e) => {
+      e.preventDefault();
+      const params = { method: f.method.value, covariance: f.covariance.value };
+      params.order = f.order.value === 'auto' ? 'auto' : Number(f.order.value);
+      if (f.markov.value) params.markov = Number(f.markov.value);
+      if (f.remove.value) params.remove_mode_hz = Number(f.remove.value);
+      if (f.kp.value) params.kp = Number(f.kp.value);
+      const req = { kind: 'identify', experiment_id: Number(f.experiment.value), params };
+      if (f.family.value) req.family_id = Number(f.family.value);
+      if (f.name.value) req.name = f.name.value;
+      const job = await runJob(ctx, panel, req).catch(() => null);
+      if (job?.status === 'succeeded' && ctx.alive()) location.hash = `#/models/${job.result.model_id}`;
+    } },
+    field('Experiment', f.experiment), field('Family', f.family), field('Method', f.method),
+    field('Markov parameters q', f.markov), field('Order', f.order, 'a number or auto'), field('Covariance', f.covariance),
+    field('Remove mode (Hz)', f.remove), field('P gain kp (V/deg)', f.kp), field('Name', f.name),
+    h('button', { type: 'submit', 'data-write': 'identify', disabled: experiments.length ? null : true }, 'Run identification'));
+    view.append(h('section', { class: 'card' }, h('h2', {}, 'Run an identification job'), formEl, panel));
+  }
+  view.append(h('h2', {}, 'Models'), table(['model', 'source', 'experiment', 'operating point', 'order', 'q', 'method', 'Markov NRMSE', 'family', 'created'],
+    models.slice().reverse().map((m) => h('tr', { 'data-id': m.id },
+      h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, m.source),
+      h('td', {}, m.experiment_id ? h('a', { href: `#/experiments/${m.experiment_id}` }, String(m.experiment_id)) : '—'),
+      h('td', {}, opPoint(m.operating_point)), h('td', {}, fmt(m.order)), h('td', {}, fmt(m.q)), h('td', {}, m.method || '—'),
+      h('td', {}, num(m.fit?.markov_nrmse)),
+      h('td', {}, m.family_id ? h('a', { href: `#/families/${m.family_id}` }, String(m.family_id)) : '—'), h('td', {}, date(m.created_at))))));
+}
+
+export async function model(view, ctx) {
+  const id = ctx.params[0];
+  const m = await get(`models/${id}`);
+  if (!ctx.alive()) return;
+  const fit = m.fit || {};
+  const ct = m.continuous?.tf, dt = m.tf;
+  view.append(h('h1', {}, `Model ${m.id}: ${m.name || ''}`),
+    h('div', { class: 'actions' },
+      h('a', { href: `#/design?model=${m.id}` }, 'Design a controller for it'),
+      m.experiment_id ? h('a', { href: `#/experiments/${m.experiment_id}` }, `experiment ${m.experiment_id}`) : null,
+      m.family_id ? h('a', { href: `#/families/${m.family_id}` }, `family ${m.family_id}`) : null),
+    h('section', { class: 'card', id: 'model-summary' }, dl([
+      ['source', m.source], ['kind', m.kind], ['operating point', opPoint(m.operating_point)],
+      ['method', m.method || '—'], ['covariance', m.covariance || '—'],
+      ['order', h('span', { id: 'model-order', class: 'num', 'data-value': m.order ?? '' }, fmt(m.order))],
+      ['q (Markov parameters)', h('span', { id: 'model-q', class: 'num', 'data-value': m.q ?? '' }, fmt(m.q))],
+      ['Markov NRMSE', h('span', { id: 'fit-markov' }, num(fit.markov_nrmse))],
+      ['closed-loop output NRMSE', h('span', { id: 'fit-cl' }, num(fit.closed_loop_output_nrmse))],
+      ['eigenvalue gap ratio', num(fit.eigenvalue_gap_ratio)], ['max pole magnitude', num(fit.max_pole_magnitude)],
+      ['estimator', fit.estimator || '—'],
+      ct ? ['G(s)', h('span', { class: 'mono', id: 'tf-continuous' }, `(${poly(ct.num, 's')}) / (${poly(ct.den, 's')})`)] : null,
+      dt ? [`G(z), Ts ${fmt(m.ts)} s`, h('span', { class: 'mono', id: 'tf-discrete' }, `(${poly(dt.num, 'z')}) / (${poly(dt.den, 'z')})`)] : null,
+      m.residual_resonance !== undefined ? ['residual resonance', m.residual_resonance ?
+        `${fmt(m.residual_resonance.frequency_hz)} Hz, damping ${fmt(m.residual_resonance.damping)}` : 'none found'] : null,
+      m.removed_mode_hz ? ['removed mode (Hz)', num(m.removed_mode_hz)] : null,
+      ['created', date(m.created_at)],
+    ])));
+
+  if (m.residual_resonance && !m.removed_mode_hz && auth.can('operator') && m.experiment_id) {
+    const panel = jobPanel();
+    const source = await findJob(m.id);
+    const params = { ...(source?.request?.params || { order: m.order, covariance: m.covariance, method: m.method }),
+      remove_mode_hz: m.residual_resonance.frequency_hz };
+    view.append(h('section', { class: 'card' }, h('h2', {}, 'Engine-cycle mode'),
+      h('p', {}, `The residual shows a resonance at ${fmt(m.residual_resonance.frequency_hz)} Hz (engine cycle rpm/120). Identify again without it:`),
+      h('button', { type: 'button', 'data-write': 'remove-mode', onclick: async () => {
+        const req = { kind: 'identify', experiment_id: m.experiment_id, params };
+        if (m.family_id) req.family_id = m.family_id;
+        const job = await runJob(ctx, panel, req).catch(() => null);
+        if (job?.status === 'succeeded' && ctx.alive()) location.hash = `#/models/${job.result.model_id}`;
+      } }, `Remove the ${fmt(m.residual_resonance.frequency_hz)} Hz mode`), panel));
+  }
+
+  const charts = h('div', { class: 'grid2' });
+  view.append(charts);
+  if (m.markov?.length) {
+    const n = Math.min(m.markov.length, m.model_markov?.length ?? m.markov.length);
+    const k = Array.from({ length: n }, (_, i) => i);
+    const series = [{ label: 'estimated', points: true, color: '#1f5fbf' }];
+    const data = [k, m.markov.slice(0, n)];
+    if (m.model_markov) { series.push({ label: 'identified model', color: '#c0392b', width: 2 }); data.push(m.model_markov.slice(0, n)); }
+    charts.append(chart(ctx, { id: 'plot-markov', title: 'Markov parameters (Fig. 6)', x: { label: 'k (ticks)' }, y: { label: 'deg/V' }, series, data }));
+  }
+  const ev = m.eigenvalues || m.singular_values;
+  if (ev?.length) {
+    const k = ev.map((_, i) => i + 1);
+    charts.append(chart(ctx, { id: 'plot-order', title: 'Data-matrix eigenvalues and the model order (Fig. 7)', x: { label: 'index' }, y: { label: 'eigenvalue', log: true },
+      series: [{ label: m.eigenvalues ? 'eigenvalue' : 'singular value', points: true }], data: [k, ev.map((v) => (v > 0 ? v : null))],
+      markers: m.order ? [{ x: m.order + 0.5, label: `order ${m.order}` }] : [] }));
+  }
+  if (m.family_id) {
+    const bode = await get(`families/${m.family_id}/bode?f_lo_hz=0.1&f_hi_hz=50&points=200`);
+    if (!ctx.alive()) return;
+    const fam = await get(`families/${m.family_id}`);
+    if (!ctx.alive()) return;
+    view.append(h('h2', {}, `Bode of family ${m.family_id} (this model highlighted)`), h('div', { class: 'grid2' }, bodeCharts(ctx, bode, fam, Number(id))));
+  } else {
+    view.append(h('p', { class: 'muted' }, 'Bode: add the model to a family to see it (the API serves Bode data per family only).'));
+  }
+}
+
+// The identify job that produced a model (the model does not link back to its job).
+async function findJob(modelId) {
+  const jobs = await all('jobs?kind=identify&status=succeeded');
+  return jobs.find((j) => j.result?.model_id === modelId);
+}
