@@ -179,16 +179,22 @@ test('every view loads with no console error or failed request, passes axe, and 
   const page = await openPage();
   await signIn(page, 'admin');
   const axeReport = {};
+  const timing = {};
   for (const [name, hash] of views()) {
+    const t0 = Date.now();
     await show(page, hash);
+    const t1 = Date.now();
     assert.deepEqual(page.problems, [], `${name} (${hash})`);
     await page.screenshot({ path: join(artifacts, `${name}.png`), fullPage: true });
-    const result = await new AxeBuilder({ page }).analyze();
+    const t2 = Date.now();
+    const result = await new AxeBuilder({ page }).setLegacyMode(true).options({ resultTypes: ['violations'] }).analyze();
+    timing[name] = { load_ms: t1 - t0, screenshot_ms: t2 - t1, axe_ms: Date.now() - t2 };
     const bad = result.violations.filter((v) => ['serious', 'critical'].includes(v.impact));
     axeReport[name] = result.violations.map((v) => `${v.impact} ${v.id} (${v.nodes.length})`);
     assert.deepEqual(bad.map((v) => `${v.id}: ${v.help} — ${v.nodes.map((n) => n.target.join(' ')).slice(0, 3).join(', ')}`), [], `axe on ${name}`);
   }
   metrics.axe = axeReport;
+  metrics.view_timing = timing;
   // Charts drew their data: the Markov chart has every estimated parameter.
   await show(page, `#/models/${seed.model}`);
   const model = await admin.get(`models/${seed.model}`);
@@ -482,5 +488,63 @@ test('page weight: dashboard JS + CSS without uPlot under 300 KB', async () => {
   metrics.page_weight = { own_js_css_bytes: own, uplot_bytes: vendor, files: sizes };
   assert.ok(Object.keys(sizes).length >= 10, 'every module was loaded');
   assert.ok(own < 300 * 1024, `dashboard JS + CSS is ${own} bytes`);
+  await page.context().close();
+});
+
+test('live plots: 4 benches fed at display rate redraw at >= 30 fps and their last x advances', async () => {
+  // The browser stream (/api/v1/stream) is not served yet: a synthetic feed stands in for it,
+  // 200 ticks/s per bench (cam phase every 4th tick) pushed every animation frame into 30 s rings.
+  const page = await openPage();
+  await signIn(page, 'viewer');
+  await settled(page, /^#\/benches$/);
+  const r = await page.evaluate(async () => {
+    const { LivePlot } = await import('/js/live.js');
+    const main = document.querySelector('main');
+    const plots = [];
+    for (let b = 0; b < 4; b++) {
+      const el = document.createElement('div');
+      el.className = 'live-test';
+      main.append(el);
+      plots.push([el, new LivePlot(el, { title: `bench ${b + 1}`, width: 600, height: 200 })]);
+    }
+    const tick = 0.005;
+    let n = 0;
+    const batch = (k) => {
+      const t = [], r = [], u = [], y = [];
+      for (let i = 0; i < k; i++, n++) {
+        const s = n * tick;
+        t.push(s); r.push(14 + 12 * Math.sign(Math.sin(s * 3))); u.push(2.5 + Math.sin(s * 20));
+        y.push(n % 4 === 0 ? 14 + 10 * Math.sin(s * 3) : null);
+      }
+      return { t, r, u, y };
+    };
+    const history = batch(6000);
+    for (const [, p] of plots) p.push(history);
+    await new Promise((res) => setTimeout(res, 300));
+    const x0 = plots.map(([el]) => Number(el.dataset.lastX));
+    for (const [, p] of plots) p.frames = 0;
+    const t0 = performance.now();
+    await new Promise((res) => {
+      const feed = (now) => {
+        const b = batch(Math.max(0, Math.round((now - t0) / 1000 / tick) - (n - 6000)));
+        for (const [, p] of plots) p.push(b);
+        if (now - t0 < 3000) requestAnimationFrame(feed); else res();
+      };
+      requestAnimationFrame(feed);
+    });
+    const seconds = (performance.now() - t0) / 1000;
+    await new Promise((res) => requestAnimationFrame(() => requestAnimationFrame(res)));
+    const out = { seconds, fps: plots.map(([, p]) => p.frames / seconds), x0, x1: plots.map(([el]) => Number(el.dataset.lastX)), points: plots[0][1].data[0].length };
+    for (const [el, p] of plots) { p.destroy(); el.remove(); }
+    return out;
+  });
+  metrics.live_plots = { benches: 4, seconds: r.seconds, fps_per_plot: r.fps, points_per_series: r.points, feed: 'synthetic, every animation frame' };
+  const minFps = Number(process.env.VVT_WEB_MIN_FPS || 30);
+  for (let i = 0; i < 4; i++) {
+    assert.ok(r.x1[i] > r.x0[i] + 2, `plot ${i + 1}: last x ${r.x0[i]} -> ${r.x1[i]}`);
+    assert.ok(r.fps[i] >= minFps, `plot ${i + 1}: ${r.fps[i].toFixed(1)} fps`);
+  }
+  assert.equal(r.points, 6000, 'the ring keeps 30 s of 5 ms ticks');
+  assert.deepEqual(page.problems, []);
   await page.context().close();
 });

@@ -2,7 +2,7 @@
 // one controller: iteration history, transfer functions, poles, and sampled-loop analyses (margins,
 // poles, step metrics) on the nominal model and on every member of its family.
 import { h, fmt, num, date, opPoint, dl, table, field, select, poly, complex, status } from '../dom.js';
-import { get, all, auth } from '../api.js';
+import { get, all, post, auth } from '../api.js';
 import { chart } from '../plot.js';
 import { jobPanel, runJob } from '../jobui.js';
 
@@ -113,6 +113,8 @@ export async function controller(view, ctx) {
         h('td', {}, (it.u || []).map((row) => row.map((x) => fmt(x)).join('  ')).join(' ; ')))), { id: 'iterations' }));
   }
 
+  if (auth.can('operator')) view.append(await deployForm(c, ctx));
+
   // Analyses: stored analyze jobs of this controller, and a form for new ones.
   const section = h('section', { id: 'analyses' });
   view.append(h('h2', {}, 'Loop analysis (sampled bench loop, step)'), section);
@@ -188,4 +190,29 @@ export function analysisCard(job, members = {}, nominalId) {
       h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, `step ${fmt(a.step?.amplitude_deg)} deg`), METRICS.map(([, l]) => h('th', { scope: 'col' }, l)),
         h('th', { scope: 'col' }, '∫|u − u_ref| dt (V s)'), h('th', { scope: 'col' }, 'peak |u − u_ref| (V)'))),
       h('tbody', {}, rows))));
+}
+
+// Deploy to a bench (operator). The server validates the controller on every model of the family
+// (sampled bench loop stable, margins above the minima) and answers 422 naming the failing model.
+async function deployForm(c, ctx) {
+  const benches = await all('benches');
+  const out = h('section', { class: 'card', id: 'deploy' }, h('h2', {}, 'Deploy to a bench'));
+  if (!benches.length) { out.append(h('p', { class: 'muted' }, 'No bench is registered.')); return out; }
+  const bench = select('bench_id', benches.map((b) => [b.id, `${b.id}: ${b.name} (${b.status || 'unknown'})`]), '');
+  const msg = h('div', { role: 'status', id: 'deploy-result' });
+  out.append(h('form', { class: 'form', onsubmit: async (e) => {
+    e.preventDefault();
+    msg.replaceChildren(h('p', { class: 'msg info' }, 'validating on every model of the family…'));
+    try {
+      const r = await post(`controllers/${c.id}/deploy`, { bench_id: Number(bench.value) });
+      if (!ctx.alive()) return;
+      msg.replaceChildren(h('p', { class: 'msg ok' }, 'Validated and sent.'), h('pre', { class: 'mono' }, JSON.stringify(r, null, 2)));
+    } catch (err) {
+      if (!ctx.alive()) return;
+      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' },
+        err.status === 422 ? `Refused by validation: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}` :
+        err.status === 404 || err.status === 405 ? 'This server does not offer deployment yet.' : `Deploy failed: ${err.message}`));
+    }
+  } }, field('Bench', bench), h('button', { type: 'submit', 'data-write': 'deploy' }, 'Deploy')), msg);
+  return out;
 }
