@@ -7,12 +7,16 @@ import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { chromium } from 'playwright-core';
 import AxeBuilder from '@axe-core/playwright';
+import { existsSync } from 'node:fs';
+import { spawn } from 'node:child_process';
 import { startServer, client } from './server.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = resolve(root, process.env.VVT_SERVER_BIN || 'build/release/server/vvt-server');
 const artifacts = resolve(root, process.env.VVT_WEB_ARTIFACTS || 'build/web-artifacts');
 const csvPath = join(root, 'tests/data/example-prbs-1500rpm.csv');
+// A bench agent for the live-bench test, when one is built (the release build does not build it).
+const agentBin = [process.env.VVT_AGENT_BIN, 'build/release/agent/vvt-agent'].filter(Boolean).map((p) => resolve(root, p)).find((p) => existsSync(p));
 mkdirSync(artifacts, { recursive: true });
 
 let server, admin, browser;
@@ -175,8 +179,14 @@ test('sign-in: the token is asked once, kept in sessionStorage, and the role is 
   await page.context().close();
 });
 
-test('every view loads with no console error or failed request, passes axe, and is screenshotted', async () => {
+test('every view loads with no console error or failed request, passes axe, is screenshotted; page weight', async () => {
   const page = await openPage();
+  const sizes = {};
+  page.on('response', async (r) => {
+    const u = new URL(r.url());
+    if (u.origin !== server.url || !/\.(js|css)$/.test(u.pathname)) return;
+    sizes[u.pathname] = (await r.body()).length;
+  });
   await signIn(page, 'admin');
   const axeReport = {};
   const timing = {};
@@ -195,6 +205,12 @@ test('every view loads with no console error or failed request, passes axe, and 
   }
   metrics.axe = axeReport;
   metrics.view_timing = timing;
+  // Page weight: the dashboard's own JS and CSS (every module is loaded by now), without uPlot.
+  const own = Object.entries(sizes).filter(([p]) => !p.startsWith('/vendor/')).reduce((s_, [, n]) => s_ + n, 0);
+  const vendor = Object.entries(sizes).filter(([p]) => p.startsWith('/vendor/')).reduce((s_, [, n]) => s_ + n, 0);
+  metrics.page_weight = { own_js_css_bytes: own, uplot_bytes: vendor, files: sizes };
+  assert.ok(Object.keys(sizes).length >= 10, `every module was loaded: ${Object.keys(sizes)}`);
+  assert.ok(own < 300 * 1024, `dashboard JS + CSS is ${own} bytes`);
   // Charts drew their data: the Markov chart has every estimated parameter.
   await show(page, `#/models/${seed.model}`);
   const model = await admin.get(`models/${seed.model}`);
@@ -473,24 +489,6 @@ test('jobs and tokens (admin): rerun a job, create and revoke a token', async ()
   await page.context().close();
 });
 
-test('page weight: dashboard JS + CSS without uPlot under 300 KB', async () => {
-  const page = await openPage();
-  const sizes = {};
-  page.on('response', async (r) => {
-    const u = new URL(r.url());
-    if (u.origin !== server.url || !/\.(js|css)$/.test(u.pathname)) return;
-    sizes[u.pathname] = (await r.body()).length;
-  });
-  await signIn(page, 'admin');
-  for (const [, hash] of views()) await show(page, hash);
-  const own = Object.entries(sizes).filter(([p]) => !p.startsWith('/vendor/')).reduce((s, [, n]) => s + n, 0);
-  const vendor = Object.entries(sizes).filter(([p]) => p.startsWith('/vendor/')).reduce((s, [, n]) => s + n, 0);
-  metrics.page_weight = { own_js_css_bytes: own, uplot_bytes: vendor, files: sizes };
-  assert.ok(Object.keys(sizes).length >= 10, 'every module was loaded');
-  assert.ok(own < 300 * 1024, `dashboard JS + CSS is ${own} bytes`);
-  await page.context().close();
-});
-
 test('live plots: 4 benches fed at display rate redraw at >= 30 fps and their last x advances', async () => {
   // The browser stream (/api/v1/stream) is not served yet: a synthetic feed stands in for it,
   // 200 ticks/s per bench (cam phase every 4th tick) pushed every animation frame into 30 s rings.
@@ -545,6 +543,42 @@ test('live plots: 4 benches fed at display rate redraw at >= 30 fps and their la
     assert.ok(r.fps[i] >= minFps, `plot ${i + 1}: ${r.fps[i].toFixed(1)} fps`);
   }
   assert.equal(r.points, 6000, 'the ring keeps 30 s of 5 ms ticks');
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('live bench (with a simulated agent): status, PRBS start with progress, stop, operating point, deploy verdict', { skip: !agentBin && 'no vvt-agent binary (VVT_AGENT_BIN)' }, async (t) => {
+  const bench = await admin.post('benches', { name: 'live sim', driver: 'sim', operating_point: { rpm: 1500, oil_psi: 60 } });
+  if (!('live' in (await admin.get(`benches/${bench.id}`)))) { t.skip('this server reports no live bench status'); return; }
+  const agent = spawn(agentBin, ['--server', server.url.replace('http', 'ws'), '--token', bench.agent_token, '--bench', 'live sim', '--realtime'], { stdio: 'ignore' });
+  t.after(() => agent.kill('SIGTERM'));
+  for (let i = 0; i < 100 && !(await admin.get(`benches/${bench.id}`)).live?.connected; i++) await new Promise((r) => setTimeout(r, 100));
+  const page = await openPage();
+  await signIn(page, 'operator', `#/benches/${bench.id}`);
+  await settled(page, /^#\/benches\/\d+$/);
+  await page.waitForFunction(() => document.querySelector('[data-live=connected]')?.textContent === 'yes');
+  await page.fill('#prbs-form input[name=prbs_order]', '8');
+  await page.fill('#prbs-form input[name=settle_s]', '0.5');
+  await page.click('#prbs-form button[type=submit]');
+  await page.waitForFunction(() => /Experiment \d+ started/.test(document.querySelector('#bench-msg')?.textContent || ''));
+  const expId = Number((await page.textContent('#bench-msg')).match(/Experiment (\d+)/)[1]);
+  await page.waitForFunction(() => document.querySelector('#bench-controls progress')?.value > 0.05, null, { timeout: 15000 });
+  assert.match(await page.textContent('[data-live=running]'), new RegExp(`experiment ${expId}`));
+  await page.click('#bench-controls button[data-write=stop]');
+  await page.waitForFunction(() => /^idle/.test(document.querySelector('[data-live=running]')?.textContent || ''), null, { timeout: 15000 });
+  await page.fill('#op-form input[name=rpm]', '2000');
+  await page.click('#op-form button[type=submit]');
+  await page.waitForFunction(() => /^2000 rpm/.test(document.querySelector('[data-live=operating_point]')?.textContent || ''), null, { timeout: 15000 });
+  assert.equal((await admin.get(`benches/${bench.id}`)).live.status.operating_point.rpm, 2000);
+  // Deploy: the verdict on every family model is shown, and it is the server's.
+  await show(page, `#/controllers/${seed.occ}`);
+  await page.selectOption('#deploy select[name=bench_id]', String(bench.id));
+  await page.click('#deploy button[data-write=deploy]');
+  await page.waitForFunction(() => !/validating/.test(document.querySelector('#deploy-result')?.textContent || 'validating'), null, { timeout: 15000 });
+  const shown = await page.textContent('#deploy-result');
+  assert.match(shown, /Validated and sent|Refused by validation/);
+  assert.ok(await page.$('#deploy-result table'), 'the validation table is shown');
+  page.problems = page.problems.filter((p) => !/422.*\/deploy/.test(p));  // a refusal is an answer
   assert.deepEqual(page.problems, []);
   await page.context().close();
 });

@@ -36,28 +36,90 @@ export async function list(view, ctx) {
       h('button', { type: 'submit', 'data-write': 'bench' }, 'Register')), msg));
   }
   const live = benches.some((b) => b.live) ? LIVE : [];
-  view.append(table(['id', 'name', 'driver', 'status', 'operating point', ...live.map(([, l]) => l), 'last seen', 'description'],
-    benches.map((b) => h('tr', { 'data-id': b.id }, h('td', {}, h('a', { href: `#/benches/${b.id}` }, String(b.id))),
-      h('td', {}, h('a', { href: `#/benches/${b.id}` }, b.name)), h('td', {}, b.driver), h('td', {}, status(b.status || 'unknown')),
-      h('td', {}, opPoint(b.operating_point)), live.map(([k, , f]) => h('td', { 'data-live': k }, b.live ? f(b.live) : '—')),
-      h('td', {}, date(b.last_seen_at)), h('td', {}, b.description || ''))), { id: 'benches' }),
-  live.length ? null : h('p', { class: 'muted' }, 'Live status (running what, controller version, loop jitter, last fault) comes with the bench agents.'));
+  const row = (b) => h('tr', { 'data-id': b.id }, h('td', {}, h('a', { href: `#/benches/${b.id}` }, String(b.id))),
+    h('td', {}, h('a', { href: `#/benches/${b.id}` }, b.name)), h('td', {}, b.driver), h('td', {}, status(b.status || 'unknown')),
+    h('td', {}, opPoint(b.operating_point)), live.map(([k, , f]) => h('td', { 'data-live': k }, b.live ? f(b.live) : '—')),
+    h('td', {}, date(b.last_seen_at)), h('td', {}, b.description || ''));
+  const t = table(['id', 'name', 'driver', 'status', 'operating point', ...live.map(([, l]) => l), 'last seen', 'description'],
+    benches.map(row), { id: 'benches' });
+  view.append(t, live.length ? null : h('p', { class: 'muted' }, 'Live status (running what, controller version, loop jitter, last fault) comes with the bench agents.'));
+  if (live.length) {
+    // Live status: the list again every 2 s (rows replaced in place, focus stays where it is).
+    const timer = setInterval(async () => {
+      try {
+        const fresh = await all('benches');
+        if (!ctx.alive()) return;
+        for (const b of fresh) {
+          const old = t.querySelector(`tr[data-id="${b.id}"]`);
+          if (old && !old.contains(document.activeElement)) old.replaceWith(row(b));
+        }
+      } catch { clearInterval(timer); }
+    }, 2000);
+    ctx.onLeave(() => clearInterval(timer));
+  }
 }
 
 export async function one(view, ctx) {
   const id = ctx.params[0];
   const [b, exps] = await Promise.all([get(`benches/${id}`), all(`experiments?bench_id=${id}`)]);
   if (!ctx.alive()) return;
+  const liveBox = h('div', { id: 'bench-live' });
   view.append(h('h1', {}, `Bench ${b.id}: ${b.name}`),
-    h('section', { class: 'card' }, dl([['driver', b.driver], ['status', status(b.status || 'unknown')], ['operating point', opPoint(b.operating_point)],
-      ...(b.live ? LIVE.map(([k, l, f]) => [l, h('span', { 'data-live': k }, f(b.live))]) : []),
-      ['last seen', date(b.last_seen_at)], ['created', date(b.created_at)], ['description', b.description || '—']])),
+    h('section', { class: 'card' }, dl([['driver', b.driver], ['status', h('span', { id: 'bench-status' }, status(b.status || 'unknown'))],
+      ['operating point', opPoint(b.operating_point)],
+      ['last seen', date(b.last_seen_at)], ['created', date(b.created_at)], ['description', b.description || '—']]), liveBox),
     auth.can('admin') ? h('div', { class: 'actions' }, h('button', { type: 'button', class: 'danger', 'data-write': 'delete-bench', onclick: async () => {
       if (!confirm(`Remove bench ${b.id}?`)) return;
       try { await del(`benches/${b.id}`); location.hash = '#/benches'; } catch (err) { alert(err.message); }
-    } }, 'Remove bench')) : null,
-    h('h2', {}, 'Live'), h('p', { class: 'muted', id: 'live-note' }, 'Live r/u/y plots and experiment control need the stream (/api/v1/stream), not served yet.'),
+    } }, 'Remove bench')) : null);
+  // With agents (the server sends "live"): live status every second, and the bench controls.
+  if (b.live) {
+    const progress = h('progress', { max: 1, value: 0, 'aria-label': 'experiment progress' });
+    const renderLive = (bench) => {
+      liveBox.replaceChildren(dl(LIVE.map(([k, l, f]) => [l, h('span', { 'data-live': k }, f(bench.live))])));
+      progress.value = bench.live?.status?.progress ?? 0;
+      document.getElementById('bench-status')?.replaceChildren(status(bench.status || 'unknown'));
+    };
+    renderLive(b);
+    let timer = setInterval(async () => {
+      try { const nb = await get(`benches/${id}`); if (ctx.alive()) renderLive(nb); } catch { clearInterval(timer); }
+    }, 1000);
+    ctx.onLeave(() => clearInterval(timer));
+    if (auth.can('operator')) view.append(benchControls(b, progress));
+  }
+  view.append(h('h2', {}, 'Live plots'), h('p', { class: 'muted', id: 'live-note' }, 'Live r/u/y plots need the browser stream (/api/v1/stream), not served yet.'),
     h('h2', {}, 'Experiments on this bench'),
     table(['id', 'name', 'kind', 'status', 'created'], exps.map((e) => h('tr', {}, h('td', {}, h('a', { href: `#/experiments/${e.id}` }, String(e.id))),
       h('td', {}, e.name || ''), h('td', {}, e.kind), h('td', {}, status(e.status)), h('td', {}, date(e.created_at))))));
+}
+
+// Start a PRBS identification experiment, stop, and (simulated benches) set the operating point.
+function benchControls(b, progress) {
+  const msg = h('div', { role: 'status', id: 'bench-msg' });
+  const say = (cls, text) => msg.replaceChildren(h('p', { class: `msg ${cls}`, role: cls === 'error' ? 'alert' : null }, text));
+  const n = (name, value, attrs = {}) => h('input', { name, type: 'number', step: 'any', value, size: 6, ...attrs });
+  const f = { order: n('prbs_order', '13', { step: 1, min: 2 }), amplitude: n('amplitude_deg', '12'), nominal: n('nominal_deg', '14'),
+    kp: n('kp', '0.1'), periods: n('periods', '1', { step: 1, min: 1 }), settle: n('settle_s', '2'), seed: n('seed', '1', { step: 1, min: 0 }),
+    name: h('input', { name: 'name', size: 16 }) };
+  const op = { rpm: n('rpm', b.operating_point?.rpm ?? 1500), psi: n('oil_psi', b.operating_point?.oil_psi ?? 60), temp: n('oil_temp_c', b.operating_point?.oil_temp_c ?? 90) };
+  const run = async (fn, ok) => { try { const r = await fn(); say('ok', ok(r)); } catch (err) { say('error', `${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`); } };
+  return h('section', { class: 'card', id: 'bench-controls' }, h('h2', {}, 'Run on this bench'),
+    h('form', { class: 'form', id: 'prbs-form', onsubmit: (e) => {
+      e.preventDefault();
+      const plan = { kind: 'prbs_id', prbs_order: Number(f.order.value), amplitude_deg: Number(f.amplitude.value), nominal_deg: Number(f.nominal.value),
+        kp: Number(f.kp.value), periods: Number(f.periods.value), settle_s: Number(f.settle.value) };
+      const body = { plan, seed: Number(f.seed.value) };
+      if (f.name.value) body.name = f.name.value;
+      run(() => post(`benches/${b.id}/experiments`, body), (r) => `Experiment ${r.id} started.`);
+    } }, field('PRBS order', f.order), field('amplitude (deg)', f.amplitude), field('nominal (deg)', f.nominal), field('P gain (V/deg)', f.kp),
+    field('periods', f.periods), field('settle (s)', f.settle), field('seed', f.seed), field('name', f.name),
+    h('button', { type: 'submit', 'data-write': 'start-prbs' }, 'Start PRBS experiment'),
+    h('button', { type: 'button', class: 'danger', 'data-write': 'stop', onclick: () => run(() => post(`benches/${b.id}/stop`), () => 'Stopping.') }, 'Stop')),
+    h('div', { class: 'actions' }, h('span', {}, 'progress'), progress),
+    b.driver === 'sim' ? h('form', { class: 'form', id: 'op-form', onsubmit: (e) => {
+      e.preventDefault();
+      run(() => post(`benches/${b.id}/operating-point`, { rpm: Number(op.rpm.value), oil_psi: Number(op.psi.value), oil_temp_c: Number(op.temp.value) }),
+        (r) => `Operating point set: ${opPoint(r.operating_point)}.`);
+    } }, field('rpm', op.rpm), field('oil (psi)', op.psi), field('oil (°C)', op.temp),
+    h('button', { type: 'submit', 'data-write': 'operating-point' }, 'Set operating point')) : null, msg);
 }

@@ -206,13 +206,25 @@ async function deployForm(c, ctx) {
     try {
       const r = await post(`controllers/${c.id}/deploy`, { bench_id: Number(bench.value) });
       if (!ctx.alive()) return;
-      msg.replaceChildren(h('p', { class: 'msg ok' }, 'Validated and sent.'), h('pre', { class: 'mono' }, JSON.stringify(r, null, 2)));
+      msg.replaceChildren(h('p', { class: 'msg ok' }, `Validated and sent: deployment ${r.id} (version ${r.version}), ${r.status}.`),
+        validationTable(r.validation));
     } catch (err) {
       if (!ctx.alive()) return;
       msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' },
-        err.status === 422 ? `Refused by validation: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}` :
-        err.status === 404 || err.status === 405 ? 'This server does not offer deployment yet.' : `Deploy failed: ${err.message}`));
+        err.status === 422 ? `Refused by validation, nothing was sent: ${err.message}` :
+        err.status === 404 || err.status === 405 ? 'This server does not offer deployment yet.' : `Deploy failed: ${err.message}`),
+      validationTable(err.problem?.validation));
     }
   } }, field('Bench', bench), h('button', { type: 'submit', 'data-write': 'deploy' }, 'Deploy')), msg);
   return out;
+}
+
+// The server's validation report: the sampled bench loop and the margins on every model.
+function validationTable(v) {
+  if (!v?.models) return null;
+  return h('div', {}, h('p', {}, `Minima: gain margin ${fmt(v.minima?.gain_margin_db)} dB, phase margin ${fmt(v.minima?.phase_margin_deg)} deg.`),
+    table(['model', 'rpm', 'bench loop', 'spectral radius', 'gain margin (dB)', 'phase margin (deg)', 'verdict'],
+      v.models.map((m) => h('tr', {}, h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, fmt(m.rpm)),
+        h('td', {}, m.stable ? 'stable' : 'unstable'), h('td', {}, num(m.spectral_radius)), h('td', {}, num(m.gain_margin_db)),
+        h('td', {}, num(m.phase_margin_deg)), h('td', {}, m.passed ? status('yes') : h('span', {}, status('no'), ' ', m.reason))))));
 }
