@@ -458,14 +458,23 @@ test('keyboard: skip link first, visible focus, nav links work with Enter', asyn
   await page.context().close();
 });
 
-test('jobs and tokens (admin): rerun a job, create and revoke a token', async () => {
+test('jobs and tokens (admin): cancel and rerun a job, create and revoke a token', async () => {
   const page = await openPage();
-  await signIn(page, 'admin', '#/jobs?kind=design');
-  await page.waitForSelector('.view[data-ready="1"] #jobs');
+  await signIn(page, 'admin', '#/jobs');
+  await settled(page, /^#\/jobs/);
+  // A slow design (the paper's fixed update with a tiny step: ~40,000 LQG solves; the server checks
+  // for cancellation only after the weight iteration) to cancel while it runs.
+  const slow = await admin.post('jobs', { kind: 'design', model_id: seed.model, params: { variant: 'dual_input', domain: 'continuous',
+    wp: 1, v: 0.01, r: [1, 20], ybar: 200, update: 'fixed', alpha: 0.0001, max_iterations: 40000 } });
+  await show(page, '#/jobs');
+  await page.click(`#jobs tr[data-id="${slow.id}"] button[data-write=cancel]`);
+  await page.waitForFunction((id) => /cancelled/.test(document.querySelector(`#jobs tr[data-id="${id}"]`)?.textContent || ''), slow.id, { timeout: 30000 });
+  assert.equal((await admin.get(`jobs/${slow.id}`)).status, 'cancelled');
+  await show(page, '#/jobs?kind=design');
   const before_ = (await admin.get('jobs?limit=1000')).total;
   const designs = (await admin.get('jobs?kind=design&limit=1000')).total;
   assert.equal(await page.$$eval('#jobs tbody tr[data-id]', (r) => r.length), designs, 'the kind filter went to the API');
-  const first = await page.$eval('#jobs tbody tr[data-id]', (r) => Number(r.dataset.id));
+  const first = (await admin.get('jobs?kind=design&limit=1000')).items.find((j) => j.result?.controller_id === seed.pi).id;
   await page.click(`#jobs tr[data-id="${first}"] button[data-write=rerun]`);
   await page.waitForFunction((n) => document.querySelectorAll('#jobs tbody tr[data-id]').length === n, designs + 1);
   const all = (await admin.get('jobs?limit=1000')).items;

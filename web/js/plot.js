@@ -34,7 +34,7 @@ function markerPlugin(markers) {
   };
 }
 
-// opts: {id, title, x: {label, log}, y: {label, log}, series: [{label, color, points, width, dash}],
+// opts: {id, title, x: {label, log, range: [min, max], integer}, y: {label, log, zero}, series: [{label, color, points, width, dash}],
 //        data: [xs, ys...], markers: [{x, label}], height}
 export function chart(ctx, opts) {
   const holder = h('div', { class: 'plot' });
@@ -57,10 +57,10 @@ export function chart(ctx, opts) {
     series,
     scales: {
       x: { time: false, distr: opts.x.log ? 3 : 1, ...(opts.x.range ? { range: opts.x.range } : {}) },
-      y: { distr: opts.y.log ? 3 : 1 },
+      y: { distr: opts.y.log ? 3 : 1, ...(opts.y.zero ? { range: (u, mn, mx) => [Math.min(0, mn), mx > 0 ? mx * 1.1 : 1] } : {}) },
     },
     axes: [
-      { label: opts.x.label, stroke: '#222', grid: { stroke: '#e4e4e4' } },
+      { label: opts.x.label, stroke: '#222', grid: { stroke: '#e4e4e4' }, ...(opts.x.integer ? { incrs: [1, 2, 5, 10, 20, 50, 100, 200, 500] } : {}) },
       { label: opts.y.label, stroke: '#222', grid: { stroke: '#e4e4e4' }, size: 60 },
     ],
     legend: { live: true },

@@ -1,6 +1,6 @@
 // Comparison: the paper's Table 3 (overshoot, settling, rise, control effort; PI against OCC) built
 // from stored analyze jobs, one row per controller and operating point; CSV and PNG export.
-import { h, fmt, num, opPoint, select, field, csvCell, download } from '../dom.js';
+import { h, num, opPoint, select, field, csvCell, download } from '../dom.js';
 import { get, all } from '../api.js';
 import { chart } from '../plot.js';
 
@@ -47,10 +47,10 @@ export async function view(root, ctx) {
           '∫|u − u_ref| dt (V s)', 'peak |u − u_ref| (V)', 'job'].map((x) => h('th', { scope: 'col' }, x)))),
         h('tbody', {}, body.length ? body : h('tr', {}, h('td', { colspan: 11, class: 'empty' }, 'no analyze jobs yet'))))),
       shown.length ? h('div', { class: 'grid2' },
-        chart(ctx, { id: 'plot-compare-time', title: 'Settling and rise time per row', x: { label: 'row' }, y: { label: 's' },
+        chart(ctx, { id: 'plot-compare-time', title: 'Settling and rise time per table row', x: { label: 'row', integer: true, range: [0.5, shown.length + 0.5] }, y: { label: 's', zero: true },
           series: [{ label: 'settling (s)', bars: true }, { label: 'rise (s)', points: true, color: '#c0392b' }],
           data: [idx, shown.map((r) => r.mt.settling_time_s ?? null), shown.map((r) => r.mt.rise_time_10_90_s ?? null)] }),
-        chart(ctx, { id: 'plot-compare-effort', title: 'Control effort per row (Fig. 18 as numbers)', x: { label: 'row' }, y: { label: 'V s' },
+        chart(ctx, { id: 'plot-compare-effort', title: 'Control effort ∫|u − u_ref| dt per table row', x: { label: 'row', integer: true, range: [0.5, shown.length + 0.5] }, y: { label: 'V s', zero: true },
           series: [{ label: '∫|u − u_ref| dt', bars: true, color: '#1e8449' }], data: [idx, shown.map((r) => r.mt.effort?.int_abs_u ?? null)] })) : null,
       h('p', { class: 'muted' }, 'Step overlays (Fig. 17) need the step trajectories, which the analyze job does not return yet.'));
   }
@@ -64,4 +64,3 @@ export async function view(root, ctx) {
   loopSel.addEventListener('change', render);
   render();
 }
-export { fmt };

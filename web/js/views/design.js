@@ -102,10 +102,10 @@ export async function controller(view, ctx) {
     const charts = h('div', { class: 'grid2' });
     const ybar = d.ybar?.[0];
     charts.append(
-      chart(ctx, { id: 'plot-iter-y', title: 'Achieved output variance per iteration', x: { label: 'iteration' }, y: { label: 'Y (deg²)', log: true },
+      chart(ctx, { id: 'plot-iter-y', title: 'Achieved output variance per iteration', x: { label: 'iteration', integer: true }, y: { label: 'Y (deg²)', log: true },
         series: [{ label: 'Y', points: true }, ...(ybar ? [{ label: 'Ȳ', color: '#b9770e', dash: [6, 4] }] : [])],
         data: [k, d.iterations.map((it) => it.y?.[0]?.[0] ?? null), ...(ybar ? [k.map(() => ybar)] : [])] }),
-      chart(ctx, { id: 'plot-iter-q', title: 'Output weight q per iteration', x: { label: 'iteration' }, y: { label: 'q', log: true },
+      chart(ctx, { id: 'plot-iter-q', title: 'Output weight q per iteration', x: { label: 'iteration', integer: true }, y: { label: 'q', log: true },
         series: [{ label: 'q', points: true, color: '#1e8449' }], data: [k, d.iterations.map((it) => it.q?.[0] ?? null)] }));
     view.append(h('h2', {}, 'Iteration history'), charts,
       table(['iteration', 'q', 'Y (deg²)', 'U (V²)'], d.iterations.map((it, i) => h('tr', {},
