@@ -66,7 +66,8 @@ export async function model(view, ctx) {
     h('section', { class: 'card', id: 'model-summary' }, dl([
       ['source', m.source], ['kind', m.kind], ['operating point', opPoint(m.operating_point)],
       ['method', m.method || '—'], ['covariance', m.covariance || '—'],
-      ['order', h('span', { id: 'model-order', class: 'num', 'data-value': m.order ?? '' }, fmt(m.order))],
+      ['identified order', h('span', { id: 'model-order', class: 'num', 'data-value': m.order ?? '' }, fmt(m.order))],
+      ['states', h('span', { id: 'model-states', class: 'num', 'data-value': m.a?.length ?? '' }, fmt(m.a?.length))],
       ['q (Markov parameters)', h('span', { id: 'model-q', class: 'num', 'data-value': m.q ?? '' }, fmt(m.q))],
       ['Markov NRMSE', h('span', { id: 'fit-markov' }, num(fit.markov_nrmse))],
       ['closed-loop output NRMSE', h('span', { id: 'fit-cl' }, num(fit.closed_loop_output_nrmse))],
