@@ -104,6 +104,19 @@ export async function one(view, ctx) {
       ['metadata', h('code', {}, JSON.stringify(e.metadata))],
       Object.keys(e.config || {}).length ? ['config', h('code', {}, JSON.stringify(e.config))] : null,
     ])));
+  if (e.status === 'running' || e.status === 'pending') {
+    // A bench experiment still recording: its status every 2 s, the view again once it is done.
+    const note = h('p', { class: 'msg info', id: 'exp-running' }, `Recording on bench ${e.bench_id ?? ''}: the plots show the samples stored so far.`);
+    view.append(note);
+    const timer = setInterval(async () => {
+      try {
+        const now = await get(`experiments/${id}`);
+        if (!ctx.alive()) return;
+        if (now.status !== e.status) { clearInterval(timer); window.dispatchEvent(new HashChangeEvent('hashchange')); }
+      } catch { clearInterval(timer); }
+    }, 2000);
+    ctx.onLeave(() => clearInterval(timer));
+  }
   const s = await get(`experiments/${id}/samples`);
   if (!ctx.alive()) return;
   // r and u are per tick, y per measurement (its own times): merge the two time grids so that one

@@ -34,6 +34,7 @@ export async function one(view, ctx) {
   const [fam, bode, models] = await Promise.all([
     get(`families/${id}`), get(`families/${id}/bode?f_lo_hz=0.1&f_hi_hz=50&points=200`), all('models')]);
   if (!ctx.alive()) return;
+  const byId = Object.fromEntries(models.map((m) => [m.id, m]));
   const writer = auth.can('operator');
   const msg = h('div', { role: 'status' });
   const act = (fn) => async () => {
@@ -41,10 +42,14 @@ export async function one(view, ctx) {
   };
   view.append(h('h1', {}, `Family ${fam.id}: ${fam.name}`), fam.description ? h('p', {}, fam.description) : null, msg,
     h('h2', {}, 'Members'),
-    table(['model', 'operating point', 'nominal', ...(writer ? ['actions'] : [])], fam.models.map((m) => {
+    table(['model', 'operating point', 'states', 'engine-cycle mode', 'nominal', ...(writer ? ['actions'] : [])], fam.models.map((m) => {
       const nominal = m.id === fam.nominal_model_id;
+      const full = byId[m.id] || {};
+      const mode = full.removed_mode_hz ? `removed (${fmt(full.removed_mode_hz)} Hz)` :
+        full.residual_resonance ? h('a', { href: `#/models/${m.id}` }, `${fmt(full.residual_resonance.frequency_hz)} Hz: remove…`) : '—';
       return h('tr', { 'data-id': m.id },
         h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, opPoint(m.operating_point)),
+        h('td', {}, fmt(full.a?.length)), h('td', {}, mode),
         h('td', {}, nominal ? h('strong', { class: 'nominal' }, 'nominal') : ''),
         writer ? h('td', { class: 'actions' },
           nominal ? null : h('button', { type: 'button', class: 'small', 'data-write': 'nominal', onclick: act(() => put(`families/${id}/nominal`, { model_id: m.id })) }, 'Make nominal'),
