@@ -493,7 +493,7 @@ test('keyboard: skip link first, visible focus, nav links work with Enter', asyn
   await page.context().close();
 });
 
-test('jobs and tokens (admin): cancel and rerun a job, create and revoke a token', async () => {
+test('jobs, benches and tokens (admin): cancel and rerun a job, register a bench, create and revoke a token', async () => {
   const page = await openPage();
   await signIn(page, 'admin', '#/jobs');
   await settled(page, /^#\/jobs/);
@@ -515,6 +515,17 @@ test('jobs and tokens (admin): cancel and rerun a job, create and revoke a token
   const all = (await admin.get('jobs?limit=1000')).items;
   assert.equal(all.length, before_ + 1);
   assert.equal(all.at(-1).rerun_of, first);
+
+  // Register a bench: its agent token is shown once and authenticates nothing else.
+  await show(page, '#/benches');
+  await page.fill('#bench-form input[name=name]', 'registered in the browser');
+  await page.fill('#bench-form input[name=rpm]', '1000');
+  await page.click('#bench-form button[type=submit]');
+  await page.waitForSelector('#bench-form ~ [role=status] .secret');
+  const agentToken = (await page.textContent('#bench-form ~ [role=status] .secret')).trim();
+  const registered = (await admin.get('benches')).items.find((b) => b.name === 'registered in the browser');
+  assert.equal(registered.operating_point.rpm, 1000);
+  assert.ok(agentToken.length >= 16 && !('agent_token' in registered), 'the agent token is shown once, never listed');
 
   await show(page, '#/tokens');
   await page.fill('#token-form input[name=name]', 'made in the browser');
