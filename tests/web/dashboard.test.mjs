@@ -307,6 +307,18 @@ test('OCC design and its analysis from the UI: the numbers shown are the REST re
   close(await cell('sampled.rise_time_10_90_s'), a.sampled.metrics.rise_time_10_90_s, 'sampled rise');
   close(await cell('sampled.int_abs_u'), a.sampled.metrics.effort.int_abs_u, 'sampled effort');
   close(await cell('linear.overshoot_deg') || '0', a.step.metrics.overshoot_deg, 'linear overshoot');
+  // The same analysis on every member of the design model's family, one job each.
+  const members = (await admin.get(`families/${seed.family}`)).models.map((m) => m.id);
+  if (members.length > 1) {
+    await page.click('#analyze-form button[data-write=analyze-family]');
+    await page.waitForFunction((n) => document.querySelectorAll('#analyses .analysis').length === n && document.querySelector('.view')?.dataset.ready === '1',
+      1 + members.length, { timeout: 60000 });
+    const mine = (await admin.get('jobs?kind=analyze&limit=1000')).items.filter((j) => j.request.controller_id === id && j.id !== jobId);
+    assert.deepEqual(mine.map((j) => j.request.model_id).sort(), members.slice().sort());
+    for (const j of mine) {
+      close(await page.textContent(`#analysis-${j.id} [data-metric="loop.phase_margin_deg"]`), j.result.analysis.sampled.loop.phase_margin_deg, `phase margin on model ${j.request.model_id}`);
+    }
+  }
   await page.screenshot({ path: join(artifacts, 'design-result.png'), fullPage: true });
   seed.uiController = id;
   assert.deepEqual(page.problems, []);

@@ -41,7 +41,13 @@ export async function list(view, ctx) {
         h('td', {}, h('code', {}, JSON.stringify(j.request.params || {}))), h('td', {}, resultLink(j)),
         h('td', {}, date(j.created_at)), h('td', {}, date(j.finished_at)), h('td', {}, j.error || ''),
         auth.can('operator') ? h('td', {}, actions(j, load)) : null)), { id: 'jobs' }));
-    if (jobs.some((j) => ['queued', 'running'].includes(j.status))) timer = setTimeout(load, 1000);
+    if (jobs.some((j) => ['queued', 'running'].includes(j.status))) timer = setTimeout(refresh, 1000);
+  }
+  // While jobs are active the list is read again every second, but not re-drawn under the
+  // keyboard focus (a focused Cancel button would be lost).
+  function refresh() {
+    if (out.contains(document.activeElement) && document.activeElement !== document.body) { timer = setTimeout(refresh, 1000); return; }
+    load();
   }
   st.addEventListener('change', load);
   kind.addEventListener('change', load);
