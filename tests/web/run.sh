@@ -14,5 +14,7 @@ if [[ ! -f node_modules/.package-lock.json || package-lock.json -nt node_modules
   npm ci --no-audit --no-fund --loglevel=error
 fi
 mkdir -p build/web-artifacts
-timeout --foreground "${VVT_WEB_TIMEOUT_S:-180}" \
+# ~60-90 s on this 2-core machine; the limit leaves room for a machine loaded by other builds.
+timeout --foreground "${VVT_WEB_TIMEOUT_S:-300}" \
   node --test --test-concurrency=1 --test-reporter=spec tests/web/dashboard.test.mjs
+echo "tests/web: screenshots and metrics.json in build/web-artifacts/"
