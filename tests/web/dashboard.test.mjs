@@ -426,23 +426,23 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
   await signIn(op, 'operator');
   await show(op, '#/experiments');
   assert.ok(await op.$$eval('[data-write]', (e) => e.length) > 0);
-  await show(op, `#/families/${seed.family}`);
-  assert.ok(await op.$$eval('main button', (b) => b.some((x) => /nominal/i.test(x.textContent))));
+  await show(op, `#/controllers/${seed.occ}`);
+  assert.ok(await op.$$eval('main button', (b) => b.some((x) => /^deploy$/i.test(x.textContent))), 'an operator sees Deploy');
   await op.context().close();
   // Forged writes with the viewer's token from the page's own session storage.
-  const statuses = await page.evaluate(async ({ model, controller, experiment }) => {
+  const statuses = await page.evaluate(async ({ model, controller, experiment, family }) => {
     const t = sessionStorage.getItem('vvt.token');
     const H = { Authorization: `Bearer ${t}`, 'Content-Type': 'application/json' };
     const out = [];
     for (const [method, path, body] of [
       ['POST', '/api/v1/jobs', { kind: 'design', model_id: model, params: { variant: 'pi' } }],
       ['POST', '/api/v1/controllers', { model_id: model, transfer_function: { num: [0.2], den: [1] } }],
-      ['PUT', `/api/v1/families/1/nominal`, { model_id: model }],
+      ['PUT', `/api/v1/families/${family}/nominal`, { model_id: model }],
       ['DELETE', `/api/v1/experiments/${experiment}`, undefined],
       ['DELETE', `/api/v1/controllers/${controller}`, undefined],
     ]) out.push((await fetch(path, { method, headers: H, body: body && JSON.stringify(body) })).status);
     return out;
-  }, { model: seed.model, controller: seed.pi, experiment: seed.experiment });
+  }, { model: seed.model, controller: seed.pi, experiment: seed.experiment, family: seed.family });
   assert.deepEqual(statuses, [403, 403, 403, 403, 403]);
   assert.equal((await admin.get(`controllers/${seed.pi}`)).id, seed.pi, 'nothing was deleted');
   await page.context().close();
