@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include "vvt/error.hpp"
@@ -94,7 +95,13 @@ ControllerExecutor::ControllerExecutor(const Controller& controller, double u0,
     : ControllerExecutor(controller.discrete, controller.limits, u0, anti_windup) {}
 
 double ControllerExecutor::step(double error) {
-  if (!std::isfinite(error)) error = 0.0;
+  if (!std::isfinite(error)) {
+    // A dead sensor must not look like zero error: report it through a non-finite output (the
+    // caller's guard falls back) and keep the state as it was.
+    last_unsaturated_ = std::numeric_limits<double>::quiet_NaN();
+    saturated_ = false;
+    return last_unsaturated_;
+  }
   const double u_unsat = u0_ + c_.dot(x_) + d_ * error;
   const double u = std::clamp(u_unsat, limits_.u_min, limits_.u_max);
   saturated_ = u != u_unsat;

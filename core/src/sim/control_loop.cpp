@@ -22,6 +22,13 @@ void validate(const ControlLoopOptions& o) {
   if (!(std::isfinite(o.baseline_kp) && std::isfinite(o.baseline_ki))) {
     throw InvalidArgument("control loop: baseline PI gains must be finite");
   }
+  if (std::isnan(o.measurement_min_deg) || std::isnan(o.measurement_max_deg) ||
+      !(o.measurement_min_deg < o.measurement_max_deg)) {
+    throw InvalidArgument("control loop: measurement range must have min < max");
+  }
+  if (!(std::isfinite(o.stale_limit_s) && o.stale_limit_s >= 0.0)) {
+    throw InvalidArgument("control loop: stale limit must be >= 0 s");
+  }
 }
 
 const ControlLoopOptions& checked(const ControlLoopOptions& o) {
@@ -47,6 +54,12 @@ std::string_view to_string(FallbackReason reason) {
       return "non_finite_output";
     case FallbackReason::saturated_too_long:
       return "saturated_too_long";
+    case FallbackReason::measurement_non_finite:
+      return "measurement_non_finite";
+    case FallbackReason::measurement_out_of_range:
+      return "measurement_out_of_range";
+    case FallbackReason::measurement_stale:
+      return "measurement_stale";
   }
   return "none";
 }
@@ -61,6 +74,9 @@ ControlLoop::ControlLoop(const lti::StateSpace& discrete_controller,
   active_.emplace(discrete_controller, options_.limits, options_.u0);
   saturation_ticks_limit_ =
       std::max(1L, std::lround(options_.saturation_limit_s / options_.period_s));
+  if (options_.stale_limit_s > 0.0) {
+    stale_ticks_limit_ = std::max(1L, std::lround(options_.stale_limit_s / options_.period_s));
+  }
   last_command_ = std::clamp(options_.u0, options_.limits.u_min, options_.limits.u_max);
 }
 
@@ -99,7 +115,23 @@ void ControlLoop::engage_fallback(FallbackReason reason, double command_v) {
   baseline_.initialize_bumpless(command_v);
 }
 
-double ControlLoop::tick(double reference_deg, double measured_deg) {
+double ControlLoop::tick(double reference_deg, double measured_deg, long measurement_age_ticks) {
+  measurement_fault_ = FallbackReason::none;
+  if (!std::isfinite(measured_deg)) {
+    measurement_fault_ = FallbackReason::measurement_non_finite;
+  } else if (measured_deg < options_.measurement_min_deg ||
+             measured_deg > options_.measurement_max_deg) {
+    measurement_fault_ = FallbackReason::measurement_out_of_range;
+  } else if (stale_ticks_limit_ > 0 && measurement_age_ticks > stale_ticks_limit_) {
+    measurement_fault_ = FallbackReason::measurement_stale;
+  } else {
+    last_good_measurement_ = measured_deg;
+  }
+  if (measurement_fault_ != FallbackReason::none) {
+    if (!using_baseline_) engage_fallback(measurement_fault_, last_command_);
+    // The PI holds on the last good measurement (none yet: zero error, the command stays).
+    measured_deg = std::isfinite(last_good_measurement_) ? last_good_measurement_ : reference_deg;
+  }
   const double error = reference_deg - measured_deg;
   double command = 0.0;
   if (using_baseline_) {

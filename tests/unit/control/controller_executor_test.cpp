@@ -196,10 +196,17 @@ TEST(ControllerExecutor, StepDoesNotAllocate) {
   EXPECT_TRUE(std::isfinite(sink));
 }
 
-TEST(ControllerExecutor, NonFiniteErrorIsTreatedAsZero) {
+// A dead sensor (NaN error) must not read as zero error: the output says so and the state is kept.
+TEST(ControllerExecutor, NonFiniteErrorGivesANonFiniteOutputAndKeepsTheState) {
   ControllerExecutor ex(pi_tustin(), Limits{}, 2.5);
-  EXPECT_NEAR(ex.step(std::numeric_limits<double>::quiet_NaN()), 2.5, 1e-15);
-  EXPECT_TRUE(ex.state().allFinite());
+  ex.step(1.0);
+  ex.step(1.0);
+  const Eigen::VectorXd before = ex.state();
+  EXPECT_TRUE(std::isnan(ex.step(std::numeric_limits<double>::quiet_NaN())));
+  EXPECT_TRUE(std::isnan(ex.last_unsaturated()));
+  EXPECT_EQ(ex.state(), before);
+  EXPECT_TRUE(std::isnan(ex.step(std::numeric_limits<double>::infinity())));
+  EXPECT_TRUE(std::isfinite(ex.step(0.5)));  // recovers with a good measurement
 }
 
 TEST(ControllerExecutor, RejectsUnusableControllers) {

@@ -81,6 +81,58 @@ TEST(ControlLoop, FallsBackWhenSaturatedTooLong) {
   EXPECT_EQ(to_string(loop.fallback_reason()), "saturated_too_long");
 }
 
+// The measurement guard: each bad measurement hands the loop to the PI on the tick it is seen,
+// and the PI then runs on the last good measurement instead of the bad one.
+TEST(ControlLoop, NonFiniteMeasurementFallsBackWithinOneTick) {
+  ControlLoop loop(gain(0.1));
+  loop.tick(14.0, 12.0);
+  const double u = loop.tick(14.0, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_TRUE(loop.fallback_active());
+  EXPECT_EQ(loop.fallback_reason(), FallbackReason::measurement_non_finite);
+  EXPECT_EQ(loop.fallback_tick(), 1);
+  EXPECT_TRUE(std::isfinite(u));
+  // The PI starts bumpless from the last command and sees the last good error (2 deg).
+  const double pi_first = 2.5 + 0.1 * 2.0 + 0.2 * 2.0 + 0.1 * 0.0025 * 2.0;
+  EXPECT_NEAR(u, pi_first, 1e-9);
+  EXPECT_EQ(loop.measurement_fault(), FallbackReason::measurement_non_finite);
+  loop.tick(14.0, 13.0);
+  EXPECT_EQ(loop.measurement_fault(), FallbackReason::none);
+  EXPECT_EQ(loop.fallback_reason(), FallbackReason::measurement_non_finite);  // sticky
+}
+
+TEST(ControlLoop, OutOfTravelMeasurementFallsBack) {
+  ControlLoopOptions options;
+  options.measurement_min_deg = -2.0;
+  options.measurement_max_deg = 32.0;
+  ControlLoop loop(gain(0.1), options);
+  loop.tick(14.0, 31.5);
+  EXPECT_FALSE(loop.fallback_active());
+  loop.tick(14.0, 40.0);
+  EXPECT_EQ(loop.fallback_reason(), FallbackReason::measurement_out_of_range);
+  EXPECT_EQ(to_string(loop.fallback_reason()), "measurement_out_of_range");
+}
+
+TEST(ControlLoop, StaleMeasurementFallsBackAfterTheLimit) {
+  ControlLoopOptions options;
+  options.stale_limit_s = 0.06;  // 12 ticks
+  ControlLoop loop(gain(0.1), options);
+  for (long age = 0; age <= 12; ++age) loop.tick(14.0, 14.0, age);
+  EXPECT_FALSE(loop.fallback_active());
+  loop.tick(14.0, 14.0, 13);
+  EXPECT_EQ(loop.fallback_reason(), FallbackReason::measurement_stale);
+  EXPECT_EQ(loop.fallback_tick(), 13);
+}
+
+TEST(ControlLoop, RejectsAnEmptyMeasurementRange) {
+  ControlLoopOptions options;
+  options.measurement_min_deg = 10.0;
+  options.measurement_max_deg = 10.0;
+  EXPECT_THROW(ControlLoop(gain(0.1), options), InvalidArgument);
+  options.measurement_max_deg = 30.0;
+  options.stale_limit_s = -1.0;
+  EXPECT_THROW(ControlLoop(gain(0.1), options), InvalidArgument);
+}
+
 TEST(ControlLoop, SwitchingToAnIntegratingControllerIsBumpless) {
   ControlLoop loop(gain(0.1));
   const double before = loop.tick(17.0, 14.0);  // 2.8 V

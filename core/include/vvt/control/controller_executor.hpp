@@ -50,8 +50,8 @@ class ControllerExecutor {
   ControllerExecutor(const Controller& controller, double u0,
                      AntiWindup anti_windup = AntiWindup::automatic);
 
-  // One tick: error e = r - y (deg) -> saturated absolute command (V). Non-finite e is treated as 0
-  // (the caller's fallback guard decides what to do about bad measurements).
+  // One tick: error e = r - y (deg) -> saturated absolute command (V). A non-finite e returns NaN
+  // and leaves the state untouched (the caller's fallback guard decides what to do).
   double step(double error);
 
   void reset();                                // x = 0
