@@ -11,6 +11,7 @@ option(VVT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(VVT_BUILD_TESTS "Build unit and integration tests" ON)
 option(VVT_BUILD_BENCH "Build benchmarks" ON)
 option(VVT_CCACHE "Compile through ccache when it is installed" ON)
+option(VVT_FAULT_INJECTION "Compile the test hooks that inject faults (test builds only)" OFF)
 
 # ccache, keyed on paths relative to the source root so that a clone in another folder (CI) hits
 # the same cache; the sloppiness is what precompiled headers need.
@@ -53,6 +54,7 @@ find_package(Threads REQUIRED)
 add_subdirectory(core)
 add_subdirectory(api)
 add_subdirectory(server)
+add_subdirectory(agent)
 
 if(VVT_BUILD_TESTS)
   enable_testing()

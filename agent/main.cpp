@@ -1,0 +1,147 @@
+// vvt-agent: runs a bench's 5 ms control loop and connects it to vvt-server (see README). With
+// --fleet-file it runs many simulated benches in one process (one loop thread and one link per
+// bench, one network thread for all): the load generator of the streaming benchmark.
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <memory>
+#include <sstream>
+
+#include "agent_options.hpp"
+#include "bench_loop.hpp"
+#include "loop_thread.hpp"
+#include "server_link.hpp"
+#include "sim_driver.hpp"
+#include "udp_driver.hpp"
+
+namespace {
+
+using namespace vvt::agent;
+
+struct RunningBench {
+  std::unique_ptr<Driver> driver;
+  std::unique_ptr<BenchLoop> loop;
+  std::unique_ptr<LoopThread> thread;
+  std::unique_ptr<ServerLink> link;
+};
+
+std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
+  if (options.driver == "udp") {
+    // Wait for the target's answer at most 80 % of the (accelerated) period.
+    const auto timeout = std::chrono::microseconds(
+        static_cast<long>(options.udp_timeout_ms ? 1e3 * *options.udp_timeout_ms
+                                                 : 0.8e6 * options.period_s / options.speed));
+    return std::make_unique<UdpDriver>(options.udp_host, options.udp_port, options.operating_point,
+                                       timeout);
+  }
+  auto sim = std::make_unique<SimDriver>(options.operating_point, options.seed, options.period_s);
+  if (options.inject_fault) {
+    const bool silent = *options.inject_fault == "sensor_stale";
+    const double value =
+        *options.inject_fault == "sensor_nan" ? std::numeric_limits<double>::quiet_NaN() : 90.0;
+    sim->inject_sensor_fault(options.inject_at_s, value, silent);
+  }
+  return sim;
+}
+
+RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options,
+                        bool try_realtime) {
+  RunningBench b;
+  b.driver = make_driver(options);
+  BenchLoopOptions loop_options;
+  loop_options.period_s = options.period_s;
+  loop_options.u0 = options.u0;
+  b.loop = std::make_unique<BenchLoop>(*b.driver, loop_options);
+  b.thread = std::make_unique<LoopThread>(*b.loop, options.period_s, options.speed, try_realtime);
+  LinkOptions link_options;
+  link_options.host = options.host;
+  link_options.port = options.port;
+  link_options.path = options.path;
+  link_options.token = options.token;
+  link_options.bench = options.bench;
+  link_options.driver = options.driver;
+  link_options.period_s = options.period_s;
+  b.link = std::make_unique<ServerLink>(
+      io, link_options, *b.thread,
+      std::vector<std::string>{"prbs_id", "step_test", "open_loop", "set_operating_point"});
+  return b;
+}
+
+// Lines "NAME TOKEN [RPM OIL_PSI]" (# comments allowed).
+std::vector<AgentOptions> fleet_from(const AgentOptions& base, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw UsageError("cannot read --fleet-file " + path);
+  std::vector<AgentOptions> out;
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream fields(line);
+    AgentOptions o = base;
+    if (!(fields >> o.bench >> o.token)) throw UsageError("--fleet-file: bad line '" + line + "'");
+    double rpm = 0, oil = 0;
+    if (fields >> rpm >> oil) {
+      o.operating_point.rpm = rpm;
+      o.operating_point.oil_psi = oil;
+    }
+    o.seed = base.seed + out.size();
+    out.push_back(std::move(o));
+  }
+  if (out.empty()) throw UsageError("--fleet-file " + path + " lists no bench");
+  return out;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  AgentOptions options;
+  std::vector<AgentOptions> benches;
+  try {
+    std::vector<std::string> args(argv + 1, argv + argc);
+    std::string fleet_file;
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+      if (args[i] == "--fleet-file") {
+        fleet_file = args[i + 1];
+        args.erase(args.begin() + static_cast<std::ptrdiff_t>(i),
+                   args.begin() + static_cast<std::ptrdiff_t>(i) + 2);
+        // Token and bench come from the file.
+        args.insert(args.end(), {"--token", "fleet", "--bench", "fleet"});
+        break;
+      }
+    }
+    options = parse_agent_options(args);
+    benches =
+        fleet_file.empty() ? std::vector<AgentOptions>{options} : fleet_from(options, fleet_file);
+  } catch (const UsageError& e) {
+    std::cerr << "vvt-agent: " << e.what() << "\n" << agent_usage();
+    return 2;
+  }
+  try {
+    boost::asio::io_context io;
+    std::vector<RunningBench> running;
+    running.reserve(benches.size());
+    const bool try_realtime = options.speed == 1.0 && benches.size() == 1;
+    for (const auto& o : benches) running.push_back(make_bench(io, o, try_realtime));
+
+    boost::asio::signal_set signals(io, SIGINT, SIGTERM);
+    signals.async_wait([&](const boost::system::error_code&, int) {
+      for (auto& b : running) b.link->shutdown(std::chrono::milliseconds(500));
+      io.stop();
+    });
+    for (auto& b : running) {
+      b.thread->start();
+      b.link->start();
+    }
+    std::cerr << "vvt-agent: " << running.size() << " bench(es), first '" << benches[0].bench
+              << "' (" << options.driver << ", " << benches[0].operating_point.rpm << " rpm, x"
+              << options.speed << ") -> ws://" << options.host << ":" << options.port
+              << options.path << "\n";
+    io.run();
+    for (auto& b : running) b.thread->stop();
+    return 0;
+  } catch (const std::exception& e) {
+    std::cerr << "vvt-agent: " << e.what() << "\n";
+    return 1;
+  }
+}

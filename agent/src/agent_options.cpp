@@ -1,0 +1,153 @@
+#include "agent_options.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+
+namespace vvt::agent {
+
+namespace {
+
+const std::vector<std::string> kValueFlags = {
+    "server", "token", "bench",       "driver",       "rpm",        "oil-psi",       "oil-temp",
+    "seed",   "u0",    "accelerated", "inject-fault", "udp-target", "udp-timeout-ms"};
+
+std::string env_name(const std::string& flag) {
+  std::string name = "VVT_AGENT_";
+  for (char c : flag) name += c == '-' ? '_' : static_cast<char>(std::toupper(c));
+  return name;
+}
+
+double number(const std::map<std::string, std::string>& values, const std::string& flag,
+              double fallback) {
+  const auto it = values.find(flag);
+  if (it == values.end()) return fallback;
+  char* end = nullptr;
+  const double x = std::strtod(it->second.c_str(), &end);
+  if (it->second.empty() || *end != '\0' || !std::isfinite(x)) {
+    throw UsageError("--" + flag + " expects a number, got '" + it->second + "'");
+  }
+  return x;
+}
+
+}  // namespace
+
+std::string agent_usage() {
+  return "usage: vvt-agent --server ws://HOST:PORT --token T --bench NAME\n"
+         "                 [--driver sim | --driver udp --udp-target HOST:PORT]\n"
+         "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
+         "                 [--realtime | --accelerated X] [--fleet-file FILE]\n"
+         "  every flag may also be given as VVT_AGENT_<FLAG> (e.g. VVT_AGENT_TOKEN)\n";
+}
+
+AgentOptions parse_agent_options(const std::vector<std::string>& args) {
+  std::map<std::string, std::string> values;
+  bool realtime = false;
+  for (const auto& flag : kValueFlags) {
+    if (const char* v = std::getenv(env_name(flag).c_str())) values[flag] = v;
+  }
+  if (const char* v = std::getenv("VVT_AGENT_REALTIME")) realtime = std::string(v) == "1";
+  bool accelerated_flag = false;
+  for (std::size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
+    std::string flag = a.substr(2);
+    std::optional<std::string> inline_value;
+    if (const auto eq = flag.find('='); eq != std::string::npos) {
+      inline_value = flag.substr(eq + 1);
+      flag = flag.substr(0, eq);
+    }
+    if (flag == "realtime") {
+      realtime = true;
+      continue;
+    }
+    if (std::find(kValueFlags.begin(), kValueFlags.end(), flag) == kValueFlags.end()) {
+      throw UsageError("unknown flag --" + flag);
+    }
+    if (!inline_value) {
+      if (i + 1 >= args.size()) throw UsageError("--" + flag + " needs a value");
+      inline_value = args[++i];
+    }
+    values[flag] = *inline_value;
+    if (flag == "accelerated") accelerated_flag = true;
+  }
+
+  AgentOptions o;
+  if (!values.count("server")) throw UsageError("--server ws://HOST:PORT is required");
+  std::string url = values["server"];
+  if (url.rfind("ws://", 0) != 0)
+    throw UsageError("--server must start with ws://, got '" + url + "'");
+  url = url.substr(5);
+  const auto slash = url.find('/');
+  o.path = slash == std::string::npos ? "/api/v1/agents/connect" : url.substr(slash);
+  const std::string authority = url.substr(0, slash);
+  const auto colon = authority.rfind(':');
+  if (colon == std::string::npos || colon == 0 || colon + 1 == authority.size()) {
+    throw UsageError("--server needs HOST:PORT, got '" + authority + "'");
+  }
+  o.host = authority.substr(0, colon);
+  o.port = authority.substr(colon + 1);
+  if (!values.count("token") || values["token"].empty()) throw UsageError("--token is required");
+  o.token = values["token"];
+  if (!values.count("bench") || values["bench"].empty()) throw UsageError("--bench is required");
+  o.bench = values["bench"];
+  if (values.count("driver")) o.driver = values["driver"];
+  if (o.driver != "sim" && o.driver != "udp") {
+    throw UsageError("--driver must be sim or udp (replay is not built yet), got '" + o.driver +
+                     "'");
+  }
+  if (values.count("udp-target")) {
+    const std::string& t = values["udp-target"];
+    const auto c = t.rfind(':');
+    if (c == std::string::npos || c == 0) throw UsageError("--udp-target expects HOST:PORT");
+    o.udp_host = t.substr(0, c);
+    std::map<std::string, std::string> p{{"port", t.substr(c + 1)}};
+    const double port = number(p, "port", 0);
+    if (!(port >= 1 && port <= 65535 && port == std::floor(port))) {
+      throw UsageError("--udp-target port must be within 1..65535");
+    }
+    o.udp_port = static_cast<int>(port);
+  }
+  if (values.count("udp-timeout-ms")) {
+    o.udp_timeout_ms = number(values, "udp-timeout-ms", 0.0);
+    if (!(*o.udp_timeout_ms > 0.0 && *o.udp_timeout_ms <= 1000.0)) {
+      throw UsageError("--udp-timeout-ms must be within 0..1000");
+    }
+  }
+  o.operating_point.rpm = number(values, "rpm", o.operating_point.rpm);
+  o.operating_point.oil_psi = number(values, "oil-psi", o.operating_point.oil_psi);
+  o.operating_point.oil_temp_c = number(values, "oil-temp", o.operating_point.oil_temp_c);
+  const double seed = number(values, "seed", 1.0);
+  if (!(seed >= 0.0 && seed < 9e15 && seed == std::floor(seed))) {
+    throw UsageError("--seed must be a non-negative integer");
+  }
+  o.seed = static_cast<std::uint64_t>(seed);
+  o.u0 = number(values, "u0", o.u0);
+  if (realtime && accelerated_flag)
+    throw UsageError("--realtime and --accelerated exclude each other");
+  o.speed = realtime ? 1.0 : number(values, "accelerated", 1.0);
+  if (!(o.speed >= 1.0 && o.speed <= 1000.0)) {
+    throw UsageError("--accelerated must be within 1..1000");
+  }
+  if (values.count("inject-fault")) {
+#ifdef VVT_FAULT_INJECTION
+    const std::string& spec = values["inject-fault"];
+    const auto at = spec.find('@');
+    if (at == std::string::npos) throw UsageError("--inject-fault expects KIND@SECONDS");
+    o.inject_fault = spec.substr(0, at);
+    std::map<std::string, std::string> t{{"at", spec.substr(at + 1)}};
+    o.inject_at_s = number(t, "at", 0.0);
+    if (*o.inject_fault != "sensor_nan" && *o.inject_fault != "sensor_range" &&
+        *o.inject_fault != "sensor_stale") {
+      throw UsageError("--inject-fault kind must be sensor_nan, sensor_range or sensor_stale");
+    }
+#else
+    throw UsageError("--inject-fault is only available in test builds");
+#endif
+  }
+  return o;
+}
+
+}  // namespace vvt::agent

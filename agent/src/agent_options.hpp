@@ -1,0 +1,43 @@
+#pragma once
+// vvt-agent's command line. Every flag may also come from the environment as VVT_AGENT_<FLAG>
+// (upper case, dashes as underscores, e.g. VVT_AGENT_SERVER); a flag on the command line wins.
+
+#include <cstdint>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "vvt/sim/phaser_parameters.hpp"
+
+namespace vvt::agent {
+
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct AgentOptions {
+  std::string host, port, path;  // from --server ws://HOST:PORT[/PATH]
+  std::string token;
+  std::string bench;
+  std::string driver = "sim";          // sim | udp
+  std::string udp_host = "127.0.0.1";  // --udp-target HOST:PORT (the bench's I/O target)
+  int udp_port = 9750;
+  std::optional<double> udp_timeout_ms;  // wait for the target's answer; default 80 % of a period
+  sim::OperatingPoint operating_point;
+  std::uint64_t seed = 1;
+  double u0 = 2.5;
+  double speed = 1.0;  // --realtime: 1; --accelerated X: X
+  double period_s = 0.005;
+  // --inject-fault KIND@S (builds with VVT_FAULT_INJECTION only): sensor_nan, sensor_range or
+  // sensor_stale from simulated time S on.
+  std::optional<std::string> inject_fault;
+  double inject_at_s = 0.0;
+};
+
+// Throws UsageError naming the flag.
+AgentOptions parse_agent_options(const std::vector<std::string>& args);
+std::string agent_usage();
+
+}  // namespace vvt::agent

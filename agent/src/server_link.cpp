@@ -1,0 +1,276 @@
+#include "server_link.hpp"
+
+#include <boost/asio/connect.hpp>
+#include <iostream>
+
+namespace vvt::agent {
+
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace websocket = beast::websocket;
+namespace aa = api::agent;
+
+namespace {
+constexpr std::chrono::milliseconds kMaxBackoff{5000};
+}
+
+ServerLink::ServerLink(asio::io_context& io, LinkOptions options, LoopThread& loop,
+                       std::vector<std::string> capabilities)
+    : io_(io),
+      options_(std::move(options)),
+      loop_(loop),
+      capabilities_(std::move(capabilities)),
+      resolver_(io),
+      flush_timer_(io),
+      status_timer_(io),
+      reconnect_timer_(io) {}
+
+void ServerLink::start() {
+  connect();
+  on_flush_timer();
+  status_timer_.expires_after(options_.status_interval);
+  status_timer_.async_wait([this](beast::error_code ec) {
+    if (!ec) on_status_timer();
+  });
+}
+
+void ServerLink::connect() {
+  ++generation_;
+  open_ = welcomed_ = writing_ = false;
+  write_queue_.clear();
+  buffer_.clear();
+  ws_ = std::make_shared<Ws>(io_);
+  resolver_.async_resolve(options_.host, options_.port,
+                          [this, g = generation_](beast::error_code ec, auto results) {
+                            if (g == generation_) on_resolve(ec, results);
+                          });
+}
+
+void ServerLink::on_resolve(beast::error_code ec, asio::ip::tcp::resolver::results_type results) {
+  if (ec) return fail("resolve", ec);
+  beast::get_lowest_layer(*ws_).expires_after(std::chrono::seconds(5));
+  beast::get_lowest_layer(*ws_).async_connect(
+      results, [this, g = generation_, keep = ws_](beast::error_code cec, const auto&) {
+        if (g == generation_) on_connect(cec);
+      });
+}
+
+void ServerLink::on_connect(beast::error_code ec) {
+  if (ec) return fail("connect", ec);
+  beast::get_lowest_layer(*ws_).socket().set_option(asio::ip::tcp::no_delay(true));
+  beast::get_lowest_layer(*ws_).expires_never();
+  websocket::stream_base::timeout timeout{};
+  timeout.handshake_timeout = std::chrono::seconds(5);
+  timeout.idle_timeout = std::chrono::seconds(2);  // a ping after 1 s of silence, closed at 2 s
+  timeout.keep_alive_pings = true;
+  ws_->set_option(timeout);
+  ws_->set_option(websocket::stream_base::decorator([token = options_.token](auto& req) {
+    req.set(beast::http::field::authorization, "Bearer " + token);
+    req.set(beast::http::field::user_agent, "vvt-agent");
+  }));
+  ws_->read_message_max(aa::kMaxFrameBytes);
+  ws_->async_handshake(options_.host + ":" + options_.port, options_.path,
+                       [this, g = generation_, keep = ws_](beast::error_code hec) {
+                         if (g == generation_) on_handshake(hec);
+                       });
+}
+
+void ServerLink::on_handshake(beast::error_code ec) {
+  if (ec) return fail("handshake", ec);
+  open_ = true;
+  ++connects_;
+  ws_->text(true);
+  aa::Hello hello;
+  hello.bench = options_.bench;
+  hello.driver = options_.driver;
+  hello.capabilities = capabilities_;
+  hello.operating_point = loop_.status().operating_point;
+  hello.period_s = options_.period_s;
+  hello.last_acked_seq = outbox_.last_acked();
+  send(aa::encode(aa::AgentMessage{hello}));
+  read();
+}
+
+void ServerLink::read() {
+  ws_->async_read(buffer_,
+                  [this, g = generation_, keep = ws_](beast::error_code ec, std::size_t n) {
+                    if (g == generation_) on_read(ec, n);
+                  });
+}
+
+void ServerLink::on_read(beast::error_code ec, std::size_t) {
+  if (ec) return fail("read", ec);
+  const std::string text = beast::buffers_to_string(buffer_.data());
+  buffer_.consume(buffer_.size());
+  handle(text);
+  if (open_) read();
+}
+
+void ServerLink::handle(const std::string& text) {
+  aa::ServerMessage message;
+  try {
+    message = aa::decode_server_message(text);
+  } catch (const aa::ProtocolError& e) {
+    std::cerr << "vvt-agent: refused a server message (" << e.code() << "): " << e.what() << "\n";
+    send(aa::encode(aa::AgentMessage{aa::Error{e.code(), e.what(), std::nullopt}}));
+    return;
+  }
+  if (auto* w = std::get_if<aa::Welcome>(&message)) {
+    outbox_.rebase(w->last_seq);
+    welcomed_ = true;
+    backoff_ = std::chrono::milliseconds(200);
+    std::cerr << "vvt-agent: connected as bench " << w->bench_id << ", resuming after seq "
+              << w->last_seq << " (" << outbox_.unacked() << " to resend)\n";
+    pump();
+  } else if (auto* a = std::get_if<aa::Ack>(&message)) {
+    outbox_.ack(a->seq);
+    pump();
+  } else if (auto* s = std::get_if<aa::StartExperiment>(&message)) {
+    loop_.post([start = *s](BenchLoop& loop) {
+      if (auto refused = loop.start_experiment(start.experiment_id, start.plan, start.seed)) {
+        aa::ExperimentDone done;
+        done.experiment_id = start.experiment_id;
+        done.status = "failed";
+        done.reason = *refused;
+        done.checksum = aa::SampleChecksum{}.hex();
+        loop.outbox().emplace_back(std::move(done));
+      }
+    });
+  } else if (auto* st = std::get_if<aa::Stop>(&message)) {
+    loop_.post([id = st->experiment_id](BenchLoop& loop) { loop.stop(id); });
+  } else if (auto* d = std::get_if<aa::DeployController>(&message)) {
+    loop_.post([deploy = *d](BenchLoop& loop) {
+      loop.deploy(deploy.deployment_id, deploy.version, deploy.controller);
+    });
+  } else if (auto* op = std::get_if<aa::SetOperatingPoint>(&message)) {
+    loop_.post([point = op->operating_point](BenchLoop& loop) {
+      if (auto refused = loop.set_operating_point(point)) {
+        loop.outbox().emplace_back(aa::Error{"operating_point_refused", *refused, std::nullopt});
+      }
+    });
+  } else if (auto* e = std::get_if<aa::Error>(&message)) {
+    std::cerr << "vvt-agent: server error " << e->code << ": " << e->message << "\n";
+  }
+}
+
+void ServerLink::send(std::string text) {
+  write_queue_.push_back(std::make_shared<const std::string>(std::move(text)));
+  if (!writing_) write_next();
+}
+
+void ServerLink::write_next() {
+  if (write_queue_.empty() || !open_) {
+    writing_ = false;
+    return;
+  }
+  writing_ = true;
+  auto frame = write_queue_.front();
+  ws_->async_write(asio::buffer(*frame),
+                   [this, g = generation_, keep = ws_, frame](beast::error_code ec, std::size_t n) {
+                     if (g == generation_) on_write(ec, n);
+                   });
+}
+
+void ServerLink::on_write(beast::error_code ec, std::size_t) {
+  if (ec) return fail("write", ec);
+  write_queue_.pop_front();
+  write_next();
+}
+
+void ServerLink::fail(const std::string& what, beast::error_code ec) {
+  if (stopping_) return;
+  if (open_ || welcomed_) {
+    std::cerr << "vvt-agent: link lost (" << what << ": " << ec.message() << "), "
+              << outbox_.unacked() << " messages kept for resending\n";
+  }
+  ++generation_;  // callbacks of the old connection are ignored from now on
+  open_ = welcomed_ = writing_ = false;
+  write_queue_.clear();
+  outbox_.link_lost();
+  if (ws_) {
+    beast::error_code ignored;
+    beast::get_lowest_layer(*ws_).socket().close(ignored);
+  }
+  schedule_reconnect();
+}
+
+void ServerLink::schedule_reconnect() {
+  std::uniform_real_distribution<double> jitter(0.75, 1.25);
+  const auto delay = std::chrono::milliseconds(
+      static_cast<std::int64_t>(static_cast<double>(backoff_.count()) * jitter(random_)));
+  backoff_ = std::min(kMaxBackoff, backoff_ * 2);
+  reconnect_timer_.expires_after(delay);
+  reconnect_timer_.async_wait([this](beast::error_code ec) {
+    if (!ec && !stopping_) connect();
+  });
+}
+
+void ServerLink::pump() {
+  std::optional<aa::Telemetry> live;
+  for (auto& m : loop_.take_output()) {
+    if (auto* t = std::get_if<aa::Telemetry>(&m)) {
+      // One live frame per flush, of the latest ticks; dropped while the link is down.
+      if (!live) {
+        live = std::move(*t);
+      } else {
+        live->r.insert(live->r.end(), t->r.begin(), t->r.end());
+        live->u.insert(live->u.end(), t->u.begin(), t->u.end());
+        live->y.insert(live->y.end(), t->y.begin(), t->y.end());
+      }
+      continue;
+    }
+    outbox_.add(std::move(m));
+  }
+  if (!welcomed_) return;
+  if (live) {
+    constexpr std::size_t kMaxLive = 400;
+    if (live->r.size() > kMaxLive) {
+      const auto drop = static_cast<std::ptrdiff_t>(live->r.size() - kMaxLive);
+      live->t0_s += live->dt_s * static_cast<double>(drop);
+      live->r.erase(live->r.begin(), live->r.begin() + drop);
+      live->u.erase(live->u.begin(), live->u.begin() + drop);
+      live->y.erase(live->y.begin(), live->y.begin() + drop);
+    }
+    send(aa::encode(aa::AgentMessage{std::move(*live)}));
+  }
+  // Keep the write queue short so that acknowledgements, not the socket buffer, pace resending.
+  while (write_queue_.size() < 16) {
+    auto next = outbox_.next_to_send(options_.window);
+    if (!next) break;
+    send(std::move(*next));
+  }
+}
+
+void ServerLink::on_flush_timer() {
+  pump();
+  flush_timer_.expires_after(options_.flush_interval);
+  flush_timer_.async_wait([this](beast::error_code ec) {
+    if (!ec && !stopping_) on_flush_timer();
+  });
+}
+
+void ServerLink::on_status_timer() {
+  if (welcomed_) {
+    aa::Status s = loop_.status();
+    s.unacked_batches = static_cast<std::int64_t>(outbox_.unacked());
+    send(aa::encode(aa::AgentMessage{s}));
+  }
+  status_timer_.expires_after(options_.status_interval);
+  status_timer_.async_wait([this](beast::error_code ec) {
+    if (!ec && !stopping_) on_status_timer();
+  });
+}
+
+void ServerLink::shutdown(std::chrono::milliseconds deadline) {
+  pump();
+  stopping_ = true;
+  flush_timer_.cancel();
+  status_timer_.cancel();
+  reconnect_timer_.cancel();
+  if (ws_ && open_) {
+    beast::get_lowest_layer(*ws_).expires_after(deadline);
+    ws_->async_close(websocket::close_code::going_away, [keep = ws_](beast::error_code) {});
+  }
+}
+
+}  // namespace vvt::agent

@@ -1,0 +1,91 @@
+#pragma once
+// The agent's WebSocket link to vvt-server (Boost.Beast, one network thread): connects, sends
+// hello, follows the server's commands by posting them to the loop thread, and sends what the loop
+// produced (through the Outbox) every 50 ms and a status every second. Heartbeats are WebSocket
+// pings (Beast's keep-alive: a ping after 1 s of silence, the link closed after 2 s). On any error
+// it reconnects with exponential backoff (0.2 s doubling to 5 s) and +-25 % jitter. Nothing here
+// touches the control loop other than LoopThread::post.
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <random>
+#include <string>
+
+#include "loop_thread.hpp"
+#include "outbox.hpp"
+
+namespace vvt::agent {
+
+struct LinkOptions {
+  std::string host = "127.0.0.1";
+  std::string port = "8080";
+  std::string path = "/api/v1/agents/connect";
+  std::string token;
+  std::string bench;
+  std::string driver = "sim";
+  double period_s = 0.005;
+  std::chrono::milliseconds flush_interval{50};
+  std::chrono::milliseconds status_interval{1000};
+  std::size_t window = 256;  // unacknowledged reliable frames in flight
+};
+
+class ServerLink {
+ public:
+  ServerLink(boost::asio::io_context& io, LinkOptions options, LoopThread& loop,
+             std::vector<std::string> capabilities);
+
+  void start();
+  // Sends what is left (best effort within the deadline), closes the link, stops the timers.
+  void shutdown(std::chrono::milliseconds deadline);
+
+  bool connected() const { return welcomed_; }
+  const Outbox& outbox() const { return outbox_; }
+  std::int64_t connects() const { return connects_; }
+
+ private:
+  using Ws = boost::beast::websocket::stream<boost::beast::tcp_stream>;
+
+  void connect();
+  void on_resolve(boost::beast::error_code ec, boost::asio::ip::tcp::resolver::results_type r);
+  void on_connect(boost::beast::error_code ec);
+  void on_handshake(boost::beast::error_code ec);
+  void read();
+  void on_read(boost::beast::error_code ec, std::size_t);
+  void handle(const std::string& text);
+  void send(std::string text);
+  void write_next();
+  void on_write(boost::beast::error_code ec, std::size_t);
+  void fail(const std::string& what, boost::beast::error_code ec);
+  void schedule_reconnect();
+  void on_flush_timer();
+  void on_status_timer();
+  void pump();  // loop output -> outbox -> link
+
+  boost::asio::io_context& io_;
+  LinkOptions options_;
+  LoopThread& loop_;
+  std::vector<std::string> capabilities_;
+  boost::asio::ip::tcp::resolver resolver_;
+  std::shared_ptr<Ws> ws_;  // handlers hold it: a replaced stream lives until its ops end
+  boost::beast::flat_buffer buffer_;
+  std::deque<std::shared_ptr<const std::string>> write_queue_;  // front: being written
+  bool writing_ = false;
+  bool open_ = false;      // handshake done
+  bool welcomed_ = false;  // welcome received: reliable frames may flow
+  bool stopping_ = false;
+  std::uint64_t generation_ = 0;  // of the current connection attempt
+  Outbox outbox_;
+  boost::asio::steady_timer flush_timer_, status_timer_, reconnect_timer_;
+  std::chrono::milliseconds backoff_{200};
+  std::mt19937 random_{std::random_device{}()};
+  std::int64_t connects_ = 0;
+};
+
+}  // namespace vvt::agent
