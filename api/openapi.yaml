@@ -112,6 +112,109 @@ paths:
         '204': {description: Removed}
         '409': {$ref: '#/components/responses/Problem'}
 
+  /api/v1/benches/{id}/experiments:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Start a plan on the bench's connected agent; operator. The agent streams the samples.
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [plan]
+              properties:
+                plan: {type: object, description: "prbs_id, step_test (controller, or controller_id, or none: the deployed one) or open_loop; see api/asyncapi.yaml"}
+                name: {type: string, maxLength: 200}
+                seed: {type: integer, minimum: 0}
+      responses:
+        '201': {description: Started (status running), headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/benches/{id}/stop:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Stop what runs on the bench; operator
+      responses:
+        '202': {description: Sent to the agent, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+  /api/v1/benches/{id}/operating-point:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Move a simulated bench's operating point; operator
+      requestBody:
+        required: true
+        content: {application/json: {schema: {$ref: '#/components/schemas/OperatingPoint'}}}
+      responses:
+        '202': {description: Sent to the agent, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/benches/{id}/faults:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: Faults the bench's agent reported (fallback to the baseline PI), newest first
+      parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {description: The faults, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+  /api/v1/agents/connect:
+    get:
+      summary: The bench agents' WebSocket (api/asyncapi.yaml); authenticated by the bench's agent token
+      security: []
+      responses:
+        '101': {description: Switching protocols}
+        '426': {$ref: '#/components/responses/Problem'}
+  /api/v1/stream:
+    get:
+      summary: Live telemetry WebSocket for browsers and scripts (?ticket=, see api/asyncapi.yaml)
+      security: []
+      parameters: [{name: ticket, in: query, required: true, schema: {type: string}}]
+      responses:
+        '101': {description: Switching protocols}
+        '426': {$ref: '#/components/responses/Problem'}
+  /api/v1/stream/tickets:
+    post:
+      summary: A single-use ticket for the stream WebSocket, valid 30 s; viewer
+      responses:
+        '201': {description: The ticket, content: {application/json: {schema: {type: object, properties: {ticket: {type: string}, expires_in_s: {type: integer}, url: {type: string}}}}}}
+  /api/v1/deployments:
+    get:
+      summary: Deployments of controllers to benches, newest first
+      parameters: [{name: bench_id, in: query, schema: {type: integer}}, {$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+  /api/v1/deployments/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One deployment with its validation report and status history
+      responses:
+        '200': {description: The deployment, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+  /api/v1/controllers/{id}/deploy:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Validate the controller on every model of its family (or family_id), then send it to the bench; operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [bench_id]
+              properties:
+                bench_id: {type: integer}
+                family_id: {type: integer}
+      responses:
+        '201': {description: Sent to the agent (status pending until it acknowledges), headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
+        '422': {description: Refused by validation; names the failing model and margin, content: {application/problem+json: {schema: {type: object}}}}
+
   /api/v1/experiments:
     get:
       summary: List experiments

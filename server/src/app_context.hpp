@@ -3,12 +3,15 @@
 
 #include <string>
 
+#include "agent_hub.hpp"
+#include "agent_repository.hpp"
 #include "auth.hpp"
 #include "config.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
 #include "router.hpp"
 #include "store.hpp"
+#include "stream_hub.hpp"
 
 namespace vvt::server {
 
@@ -18,6 +21,9 @@ struct AppContext {
   Auth& auth;
   Metrics& metrics;
   JobRunner& jobs;
+  AgentHub& hub;
+  StreamHub& streams;
+  AgentRepository& agents;
 };
 
 // Route registration, one function per resource (routes_<resource>.cpp).
@@ -29,5 +35,7 @@ void add_family_routes(Router& router, AppContext& app);
 void add_controller_routes(Router& router, AppContext& app);
 void add_job_routes(Router& router, AppContext& app);
 void add_token_routes(Router& router, AppContext& app);
+void add_agent_routes(Router& router,
+                      AppContext& app);  // bench commands, deployments, the agent socket
 
 }  // namespace vvt::server

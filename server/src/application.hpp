@@ -9,6 +9,9 @@
 #include <optional>
 #include <string>
 
+#include "agent_hub.hpp"
+#include "agent_repository.hpp"
+#include "agent_session.hpp"
 #include "auth.hpp"
 #include "config.hpp"
 #include "http_message.hpp"
@@ -16,7 +19,9 @@
 #include "metrics.hpp"
 #include "router.hpp"
 #include "static_files.hpp"
+#include "storage_writer.hpp"
 #include "store.hpp"
+#include "stream_hub.hpp"
 
 namespace vvt::server {
 
@@ -60,6 +65,9 @@ class Application {
   const Router& router() const { return router_; }
   Store& store() { return store_; }
   JobRunner& jobs() { return jobs_; }
+  AgentHub& hub() { return hub_; }
+  StreamHub& streams() { return streams_; }
+  AgentServices agent_services() { return {hub_, streams_, *agents_, writer_}; }
   const ServerConfig& config() const { return config_; }
 
  private:
@@ -70,6 +78,10 @@ class Application {
 
   ServerConfig config_;
   Store store_;
+  AgentHub hub_;
+  StreamHub streams_;
+  std::unique_ptr<AgentRepository> agents_;
+  StorageWriter writer_;  // after the store: stopped (its queue run) before the store closes
   Auth auth_;
   Metrics metrics_;
   JobRunner jobs_;

@@ -45,6 +45,10 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.max_connections = static_cast<int>(parse_int(value, what, 1, 1000000));
   } else if (key == "max-connections-per-client") {
     c.max_connections_per_client = static_cast<int>(parse_int(value, what, 1, 1000000));
+  } else if (key == "deploy-min-gain-margin-db") {
+    c.deploy_min_gain_margin_db = static_cast<double>(parse_int(value, what, 0, 60));
+  } else if (key == "deploy-min-phase-margin-deg") {
+    c.deploy_min_phase_margin_deg = static_cast<double>(parse_int(value, what, 0, 90));
   } else {
     throw ConfigError("unknown option --" + key);
   }
@@ -65,7 +69,9 @@ ServerConfig parse_config(const std::vector<std::string>& args,
       {"VVT_ADMIN_TOKEN", "admin-token"},
       {"VVT_MAX_BODY_MB", "max-body-mb"},
       {"VVT_MAX_CONNECTIONS", "max-connections"},
-      {"VVT_MAX_CONNECTIONS_PER_CLIENT", "max-connections-per-client"}};
+      {"VVT_MAX_CONNECTIONS_PER_CLIENT", "max-connections-per-client"},
+      {"VVT_DEPLOY_MIN_GAIN_MARGIN_DB", "deploy-min-gain-margin-db"},
+      {"VVT_DEPLOY_MIN_PHASE_MARGIN_DEG", "deploy-min-phase-margin-deg"}};
   for (const auto& [variable, key] : kEnv) {
     if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
   }
@@ -94,6 +100,7 @@ std::string config_usage() {
   return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE] [--web-root DIR] [--workers N]\n"
          "                  [--io-threads N] [--admin-token T] [--max-body-mb M]\n"
          "                  [--max-connections N] [--max-connections-per-client N]\n"
+         "                  [--deploy-min-gain-margin-db 6] [--deploy-min-phase-margin-deg 30]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
          "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB, VVT_MAX_CONNECTIONS,\n"
          "VVT_MAX_CONNECTIONS_PER_CLIENT (flags win).\n";

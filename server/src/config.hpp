@@ -24,6 +24,9 @@ struct ServerConfig {
   // with Retry-After and closes. The total is lowered to what the open-file limit allows.
   int max_connections = 1024;
   int max_connections_per_client = 256;
+  // Margins a controller must keep on every model before it is deployed to a bench.
+  double deploy_min_gain_margin_db = 6.0;
+  double deploy_min_phase_margin_deg = 30.0;
   // Test hook (VVT_TEST_HOLD_MS only, never a flag): CSV imports hold their write transaction open
   // and running jobs pause this long, so that tests can kill the server at those moments.
   int test_hold_ms = 0;

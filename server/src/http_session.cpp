@@ -2,11 +2,13 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
 #include <limits>
 #include <map>
 #include <string>
 
 #include "problem.hpp"
+#include "websocket_endpoints.hpp"
 
 namespace vvt::server {
 
@@ -102,6 +104,12 @@ void HttpSession::on_header(beast::error_code ec, std::size_t) {
                      body_over_limit(admission_->body_limit, static_cast<std::int64_t>(*length)),
                      head_.path),
                  false);
+  }
+  if (admission_->route && !admission_->route->websocket.empty() &&
+      boost::beast::websocket::is_upgrade(parser_->get())) {
+    // The connection leaves HTTP: the endpoint's session owns the socket from here on.
+    return start_websocket_session(admission_->route->websocket, std::move(stream_),
+                                   parser_->release(), app_);
   }
   parser_->body_limit(limit);  // also bounds a chunked body
   if (parser_->is_done()) return run_handler(std::move(head_));

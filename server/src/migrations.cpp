@@ -25,10 +25,20 @@ int apply_migrations(Database& db, std::span<const Migration> migrations) {
                          " is newer than this server knows (" + std::to_string(newest) +
                          "); refusing to start");
   }
+  // Foreign keys off while migrating (SQLite's procedure for rebuilding a table: a DROP TABLE
+  // with them on would cascade into the tables that reference it), checked before each commit.
+  db.exec("PRAGMA foreign_keys = OFF");
+  struct ForeignKeysBackOn {
+    Database& db;
+    ~ForeignKeysBackOn() { db.exec("PRAGMA foreign_keys = ON"); }
+  } back_on{db};
   for (const auto& m : migrations) {
     if (m.version <= current) continue;
     Transaction tx(db);
     db.exec(std::string(m.sql));
+    if (db.prepare("PRAGMA foreign_key_check")->step()) {
+      throw MigrationError("migration " + std::string(m.name) + " leaves a foreign key violated");
+    }
     db.prepare("INSERT INTO schema_migrations(version, name, applied_at) VALUES (?, ?, ?)")
         ->bind(1, m.version)
         .bind(2, m.name)

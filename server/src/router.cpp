@@ -2,6 +2,8 @@
 
 #include <string_view>
 
+#include "problem.hpp"
+
 namespace vvt::server {
 
 std::string role_name(Role role) {
@@ -26,7 +28,12 @@ Role role_from_name(const std::string& name) {
 }
 
 void Router::add(std::string method, std::string pattern, Role required_role, Handler handler) {
-  routes_.push_back({std::move(method), std::move(pattern), required_role, std::move(handler)});
+  Route route;
+  route.method = std::move(method);
+  route.pattern = std::move(pattern);
+  route.required_role = required_role;
+  route.handler = std::move(handler);
+  routes_.push_back(std::move(route));
 }
 
 void Router::add_offloaded(std::string method, std::string pattern, Role required_role,
@@ -34,6 +41,19 @@ void Router::add_offloaded(std::string method, std::string pattern, Role require
   add(std::move(method), std::move(pattern), required_role, std::move(handler));
   routes_.back().offload = true;
   routes_.back().body_limit = body_limit;
+}
+
+void Router::add_websocket(std::string pattern, Role required_role, std::string name) {
+  add("GET", std::move(pattern), required_role, [](RouteContext&) -> Response {
+    // Reached only by a GET without an Upgrade header.
+    Response r =
+        problem_response(Problem(426, "upgrade-required", "Upgrade Required",
+                                 "this endpoint is a WebSocket: send GET with Upgrade: websocket"),
+                         "");
+    r.headers.emplace_back("Upgrade", "websocket");
+    return r;
+  });
+  routes_.back().websocket = std::move(name);
 }
 
 namespace {

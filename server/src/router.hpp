@@ -49,6 +49,9 @@ struct Route {
   // compute pool so that the I/O threads keep answering other requests meanwhile.
   bool offload = false;
   BodyLimit body_limit = BodyLimit::document;
+  // A WebSocket endpoint (GET with an Upgrade): the HTTP session hands the connection to the
+  // endpoint registered under this name instead of calling `handler`. Empty for plain routes.
+  std::string websocket;
 };
 
 class Router {
@@ -64,6 +67,10 @@ class Router {
     std::string allowed;  // for 405: the methods of the matching pattern, comma separated
     bool path_matched = false;
   };
+  // A WebSocket endpoint at `pattern` (GET), served by the listener's endpoint `name`. It
+  // authenticates its peers itself when required_role is Role::none (agents: per-bench tokens).
+  void add_websocket(std::string pattern, Role required_role, std::string name);
+
   Match match(const std::string& method, const std::string& path) const;
 
   const std::vector<Route>& routes() const { return routes_; }

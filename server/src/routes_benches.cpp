@@ -1,5 +1,5 @@
-// /api/v1/benches: the test benches (agents). Live status arrives with the agent connection; for
-// now a bench is registered by an admin, which also issues its per-bench agent token.
+// /api/v1/benches: the test benches. An admin registers a bench, which issues its per-bench agent
+// token; "live" is what its connected agent reports (routes_agents.cpp has the commands).
 
 #include "app_context.hpp"
 #include "clock.hpp"
@@ -92,7 +92,11 @@ void add_bench_routes(Router& router, AppContext& app) {
       json items = json::array();
       auto s = db.prepare(sql_select(kBenchColumns, " FROM benches ORDER BY id LIMIT ? OFFSET ?"));
       s->bind(1, page.limit).bind(2, page.offset);
-      while (s->step()) items.push_back(bench_json(*s));
+      while (s->step()) {
+        json bench = bench_json(*s);
+        bench["live"] = app.hub.live(bench["id"].get<std::int64_t>());
+        items.push_back(std::move(bench));
+      }
       auto c = db.prepare("SELECT COUNT(*) FROM benches");
       c->step();
       return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
@@ -106,7 +110,9 @@ void add_bench_routes(Router& router, AppContext& app) {
       auto s = db.prepare(sql_select(kBenchColumns, " FROM benches WHERE id = ?"));
       s->bind(1, id);
       if (!s->step()) throw not_found("bench " + std::to_string(id) + " does not exist");
-      return json_response(200, bench_json(*s));
+      json bench = bench_json(*s);
+      bench["live"] = app.hub.live(id);  // what the agent reports, if one is connected
+      return json_response(200, bench);
     });
   });
 

@@ -22,7 +22,8 @@ namespace {
 
 constexpr const char* kExperimentColumns =
     "id, bench_id, kind, name, status, input_period_s, kp, rpm, oil_psi, oil_temp_c, metadata, "
-    "config, tick_count, measurement_count, created_at, started_at, finished_at";
+    "config, tick_count, measurement_count, created_at, started_at, finished_at, error, "
+    "agent_checksum";
 
 json experiment_json(Statement& s) {
   const auto id = s.int64(0);
@@ -48,6 +49,8 @@ json experiment_json(Statement& s) {
           {"created_at", s.text(14)},
           {"started_at", s.is_null(15) ? json(nullptr) : json(s.text(15))},
           {"finished_at", s.is_null(16) ? json(nullptr) : json(s.text(16))},
+          {"error", s.is_null(17) ? json(nullptr) : json(s.text(17))},
+          {"agent_checksum", s.is_null(18) ? json(nullptr) : json(s.text(18))},
           {"links", {{"samples_csv", base + "/samples.csv"}, {"samples_json", base + "/samples"}}}};
 }
 

@@ -41,8 +41,10 @@ int unknown(const std::string& action, const std::string& usage) {
 int benches_command(Args raw) {
   const std::string usage =
       "benches list | get ID | create --name N [--driver sim|udp|replay|real] [--description T] | "
-      "delete ID";
-  ParsedArguments args(raw, online_options({"limit", "offset", "name", "driver", "description"}),
+      "delete ID | stop ID | faults ID | operating-point ID --rpm R --oil-psi P [--oil-temp T]";
+  ParsedArguments args(raw,
+                       online_options({"limit", "offset", "name", "driver", "description", "rpm",
+                                       "oil-psi", "oil-temp"}),
                        {});
   auto client = connect(args);
   if (int rc = common_action(*client, args, "/api/v1/benches", usage, {}); rc >= 0) return rc;
@@ -53,15 +55,33 @@ int benches_command(Args raw) {
     if (auto d = args.value("description")) body["description"] = *d;
     return print_response(client->post_json("/api/v1/benches", body));
   }
+  if (action == "stop") {
+    return print_response(
+        client->post_json("/api/v1/benches/" + id_of(args, usage) + "/stop", json::object()));
+  }
+  if (action == "faults") {
+    return print_response(client->get("/api/v1/benches/" + id_of(args, usage) + "/faults"));
+  }
+  if (action == "operating-point") {
+    json body = json::object();
+    if (auto v = args.number("rpm")) body["rpm"] = *v;
+    if (auto v = args.number("oil-psi")) body["oil_psi"] = *v;
+    if (auto v = args.number("oil-temp")) body["oil_temp_c"] = *v;
+    return print_response(
+        client->post_json("/api/v1/benches/" + id_of(args, usage) + "/operating-point", body));
+  }
   return unknown(action, usage);
 }
 
 int experiments_command(Args raw) {
   const std::string usage =
       "experiments list [--bench-id B] | get ID | import FILE.csv [--name N] [--bench-id B] | "
-      "export ID [--format csv|json] [--output FILE] | delete ID";
-  ParsedArguments args(
-      raw, online_options({"limit", "offset", "name", "bench-id", "format", "output"}), {});
+      "export ID [--format csv|json] [--output FILE] | delete ID | "
+      "start --bench B --plan PLAN.json|prbs_id|step_test [--seed S] [--name N]";
+  ParsedArguments args(raw,
+                       online_options({"limit", "offset", "name", "bench-id", "format", "output",
+                                       "bench", "plan", "seed"}),
+                       {});
   auto client = connect(args);
   if (int rc =
           common_action(*client, args, "/api/v1/experiments", usage, {{"bench-id", "bench_id"}});
@@ -69,6 +89,22 @@ int experiments_command(Args raw) {
     return rc;
   }
   const std::string action = action_of(args, usage);
+  if (action == "start") {
+    const auto bench = args.value("bench");
+    const auto plan = args.value("plan");
+    if (!bench || !plan) throw UsageError("start needs --bench B and --plan; usage: " + usage);
+    json body;
+    // A plan kind alone starts it with its defaults (step_test: the bench's deployed controller).
+    if (*plan == "prbs_id" || *plan == "step_test" || *plan == "open_loop") {
+      body["plan"] = {{"kind", *plan}};
+    } else {
+      body["plan"] = json::parse(read_text_file(*plan), nullptr, false);
+      if (body["plan"].is_discarded()) throw UsageError("--plan " + *plan + " is not JSON");
+    }
+    if (auto s = args.integer("seed")) body["seed"] = *s;
+    if (auto n = args.value("name")) body["name"] = *n;
+    return print_response(client->post_json("/api/v1/benches/" + *bench + "/experiments", body));
+  }
   if (action == "import") {
     if (args.positional().size() < 2) throw UsageError("missing FILE.csv; usage: " + usage);
     const std::string csv = read_text_file(args.positional()[1]);
@@ -165,11 +201,20 @@ int families_command(Args raw) {
 
 int controllers_command(Args raw) {
   const std::string usage =
-      "controllers list [--model-id M] | get ID | create BODY.json | delete ID   (BODY: "
+      "controllers list [--model-id M] | get ID | create BODY.json | delete ID | "
+      "deploy ID --bench B [--family F]   (BODY: "
       "{\"transfer_function\":{...}} | {\"state_space\":{...}} | {\"controller\":{...}}, see "
       "api/openapi.yaml)";
-  ParsedArguments args(raw, online_options({"limit", "offset", "model-id"}), {});
+  ParsedArguments args(raw, online_options({"limit", "offset", "model-id", "bench", "family"}), {});
   auto client = connect(args);
+  if (action_of(args, usage) == "deploy") {
+    const auto bench = args.integer("bench");
+    if (!bench) throw UsageError("deploy needs --bench B; usage: " + usage);
+    json body = {{"bench_id", *bench}};
+    if (auto f = args.integer("family")) body["family_id"] = *f;
+    return print_response(
+        client->post_json("/api/v1/controllers/" + id_of(args, usage) + "/deploy", body));
+  }
   if (int rc =
           common_action(*client, args, "/api/v1/controllers", usage, {{"model-id", "model_id"}});
       rc >= 0) {

@@ -1,0 +1,36 @@
+#pragma once
+// One thread that runs the agents' storage work in order (sample appends, faults, experiment
+// ends), so that no SQL from a WebSocket session runs on an I/O thread and the appends of one
+// bench are applied in the order they arrived.
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/post.hpp>
+#include <thread>
+
+namespace vvt::server {
+
+class StorageWriter {
+ public:
+  StorageWriter() : work_(io_.get_executor()), thread_([this] { io_.run(); }) {}
+  ~StorageWriter() { stop(); }
+  StorageWriter(const StorageWriter&) = delete;
+  StorageWriter& operator=(const StorageWriter&) = delete;
+
+  template <class F>
+  void post(F&& fn) {
+    boost::asio::post(io_, std::forward<F>(fn));
+  }
+  // Runs what was posted, then ends the thread.
+  void stop() {
+    work_.reset();
+    if (thread_.joinable()) thread_.join();
+  }
+
+ private:
+  boost::asio::io_context io_;
+  boost::asio::executor_work_guard<boost::asio::io_context::executor_type> work_;
+  std::thread thread_;
+};
+
+}  // namespace vvt::server
