@@ -14,8 +14,8 @@ stage "configure (asan)" cmake --preset asan
 stage "build (asan: everything)" cmake --build --preset asan -j "$jobs"
 stage "tests (asan: unit, cli, integration)" ctest --preset asan -j "$jobs"
 stage "configure (release)" cmake --preset release
-stage "build (release: vvt-server, vvtctl)" \
-  cmake --build --preset release -j "$jobs" --target vvt-server vvtctl
+stage "build (release: vvt-server, vvtctl, vvt-agent, vvt-bench-peer)" \
+  cmake --build --preset release -j "$jobs" --target vvt-server vvtctl vvt-agent vvt-bench-peer
 stage "tests (browser: dashboard)" bash tests/web/run.sh
 if command -v ccache >/dev/null; then ccache --show-stats | grep -E 'Hits|Misses' || true; fi
 [[ -n "${VVT_STAGES_NESTED:-}" ]] || stage_summary

@@ -45,6 +45,8 @@ vvt_test_relative(rel_source "${PROJECT_SOURCE_DIR}")
 vvt_test_relative(rel_binary "${PROJECT_BINARY_DIR}")
 vvt_test_relative(rel_vvtctl "${PROJECT_BINARY_DIR}/server/vvtctl")
 vvt_test_relative(rel_server "${PROJECT_BINARY_DIR}/server/vvt-server")
+vvt_test_relative(rel_agent "${PROJECT_BINARY_DIR}/agent/vvt-agent")
+vvt_test_relative(rel_peer "${PROJECT_BINARY_DIR}/agent/vvt-bench-peer")
 target_compile_definitions(vvt_test_support INTERFACE
   VVT_REFERENCE_DIR_REL="${rel_reference}" VVT_TEST_DATA_DIR_REL="${rel_data}"
   VVT_SOURCE_DIR_REL="${rel_source}" VVT_BINARY_DIR_REL="${rel_binary}")
@@ -60,6 +62,7 @@ vvt_unit_test_area(control vvt_control)
 vvt_unit_test_area(sim vvt_sim vvt_ident)
 vvt_unit_test_area(api vvt_api)
 vvt_unit_test_area(server vvt_server_lib vvt_http_client)
+vvt_unit_test_area(agent vvt_agent_lib)
 
 # Command-line tests: run the real vvtctl binary (tests/unit/cli/*.cpp spawn it).
 vvt_unit_test_area(cli vvt_api)
@@ -87,9 +90,11 @@ if(integration_sources)
   target_link_libraries(test_integration PRIVATE vvt_http_client vvt_api SQLite::SQLite3 GTest::gtest
                                                  GTest::gtest_main vvt_warnings vvt_test_support)
   vvt_unity(test_integration)
-  add_dependencies(test_integration vvt-server vvtctl)
+  add_dependencies(test_integration vvt-server vvtctl vvt-agent vvt-bench-peer)
   target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH_REL="${rel_server}"
-                                                      VVTCTL_PATH_REL="${rel_vvtctl}")
+                                                      VVTCTL_PATH_REL="${rel_vvtctl}"
+                                                      VVT_AGENT_PATH_REL="${rel_agent}"
+                                                      VVT_BENCH_PEER_PATH_REL="${rel_peer}")
   gtest_discover_tests(test_integration DISCOVERY_TIMEOUT 60
                        PROPERTIES LABELS integration TIMEOUT 300 COST 50)
 endif()
@@ -100,4 +105,4 @@ target_link_libraries(make_example_csv PRIVATE vvt_ident vvt_api vvt_warnings)
 
 vvt_pch(test_linalg HEADERS <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>
         REUSERS test_lti test_ident test_control test_sim test_api test_cli test_server
-                test_integration)
+                test_integration test_agent)

@@ -35,6 +35,12 @@ inline std::string from_test_binary_dir(const char* relative) {
 #ifdef VVTCTL_PATH_REL
 #define VVTCTL_PATH ::vvt::testing::from_test_binary_dir(VVTCTL_PATH_REL)
 #endif
+#ifdef VVT_BENCH_PEER_PATH_REL
+#define VVT_BENCH_PEER_PATH ::vvt::testing::from_test_binary_dir(VVT_BENCH_PEER_PATH_REL)
+#endif
+#ifdef VVT_AGENT_PATH_REL
+#define VVT_AGENT_PATH ::vvt::testing::from_test_binary_dir(VVT_AGENT_PATH_REL)
+#endif
 #ifdef VVT_SERVER_PATH_REL
 #define VVT_SERVER_PATH ::vvt::testing::from_test_binary_dir(VVT_SERVER_PATH_REL)
 #endif

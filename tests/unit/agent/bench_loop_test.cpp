@@ -1,0 +1,233 @@
+// The agent's tick without threads: an experiment's batches are contiguous and add up to the
+// plan's record (checksum included), a bad measurement hands the loop to the PI within one tick
+// and fails the experiment, and deployments are validated, acknowledged and bumpless.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "bench_loop.hpp"
+#include "outbox.hpp"
+#include "sim_driver.hpp"
+#include "vvt/control/occ_design.hpp"
+#include "vvt/sim/experiment_runner.hpp"
+
+namespace vvt::agent {
+namespace {
+
+namespace aa = api::agent;
+
+template <class T>
+std::vector<T> take(BenchLoop& loop) {
+  std::vector<T> out;
+  for (auto& m : loop.outbox()) {
+    if (auto* x = std::get_if<T>(&m)) out.push_back(*x);
+  }
+  return out;
+}
+
+sim::ExperimentPlan short_prbs() {
+  sim::ExperimentPlan plan;
+  sim::PrbsIdPlan p;
+  p.prbs_order = 8;
+  p.settle_s = 0.5;
+  plan.kind = p;
+  return plan;
+}
+
+TEST(BenchLoop, ExperimentBatchesAreContiguousAndMatchTheChecksum) {
+  SimDriver driver({}, 4, 0.005);
+  BenchLoop loop(driver, {});
+  for (int k = 0; k < 100; ++k) loop.tick();  // idle under the baseline PI first
+  ASSERT_FALSE(loop.start_experiment(1, short_prbs()));
+  EXPECT_TRUE(loop.start_experiment(2, short_prbs()).has_value());  // busy
+  const long expected = sim::recorded_ticks(short_prbs(), 0.005);
+  for (int k = 0; k < 100 + expected + 10 && loop.experiment_running(); ++k) loop.tick();
+  ASSERT_FALSE(loop.experiment_running());
+  const auto batches = take<aa::Samples>(loop);
+  const auto done = take<aa::ExperimentDone>(loop);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].status, "complete");
+  EXPECT_EQ(done[0].tick_count, expected);
+  long next = 0;
+  double last_t = -1.0;
+  aa::SampleChecksum sum;
+  std::int64_t measurements = 0;
+  for (const auto& b : batches) {
+    EXPECT_EQ(b.first_tick, next);
+    EXPECT_LE(b.r.size(), 10u);
+    next += static_cast<long>(b.r.size());
+    for (std::size_t i = 0; i < b.r.size(); ++i) sum.add_tick(b.r[i], b.u[i]);
+    for (std::size_t i = 0; i < b.y.size(); ++i) {
+      EXPECT_GT(b.y_time[i], last_t);
+      last_t = b.y_time[i];
+      sum.add_measurement(b.y_time[i], b.y[i]);
+      ++measurements;
+    }
+  }
+  EXPECT_EQ(next, expected);
+  EXPECT_EQ(sum.hex(), done[0].checksum);
+  EXPECT_EQ(measurements, done[0].measurement_count);
+  EXPECT_LT(last_t, 0.005 * static_cast<double>(expected));
+  // 1500 rpm: a cam event every 4 ticks.
+  EXPECT_NEAR(static_cast<double>(measurements), static_cast<double>(expected) / 4.0, 2.0);
+}
+
+TEST(BenchLoop, NonFiniteMeasurementFallsBackOnTheTickItArrivesAndFailsTheExperiment) {
+  SimDriver driver({}, 4, 0.005);
+  driver.inject_sensor_fault(1.0, std::numeric_limits<double>::quiet_NaN(), false);
+  BenchLoop loop(driver, {});
+  ASSERT_FALSE(loop.start_experiment(1, short_prbs()));
+  std::int64_t first_nan_tick = -1;
+  for (int k = 0; k < 400; ++k) {
+    loop.tick();
+    if (first_nan_tick < 0 && std::isnan(loop.held_measurement())) first_nan_tick = loop.ticks();
+    if (!take<aa::Fault>(loop).empty()) break;
+  }
+  const auto faults = take<aa::Fault>(loop);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].reason, "measurement_non_finite");
+  // The NaN held after tick n is used (and caught) in tick n + 1.
+  EXPECT_EQ(faults[0].tick, first_nan_tick);
+  EXPECT_TRUE(std::isfinite(loop.last_command()));
+  const auto done = take<aa::ExperimentDone>(loop);
+  ASSERT_EQ(done.size(), 1u);
+  EXPECT_EQ(done[0].status, "failed");
+  EXPECT_NE(done[0].reason.find("measurement_non_finite"), std::string::npos);
+}
+
+TEST(BenchLoop, SilentSensorIsStaleAfterThreeCamPeriods) {
+  SimDriver driver({}, 4, 0.005);
+  driver.inject_sensor_fault(1.0, 0.0, true);
+  BenchLoop loop(driver, {});
+  long silent_from = -1;
+  for (int k = 0; k < 400 && take<aa::Fault>(loop).empty(); ++k) {
+    loop.tick();
+    if (silent_from < 0 && driver.time_s() >= 1.0) silent_from = loop.ticks();
+  }
+  const auto faults = take<aa::Fault>(loop);
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].reason, "measurement_stale");
+  // 3 cam periods of 4 ticks at 1500 rpm, counted from the last event before the silence.
+  EXPECT_GE(faults[0].tick - silent_from, 9);
+  EXPECT_LE(faults[0].tick - silent_from, 14);
+}
+
+TEST(BenchLoop, DeploymentIsAcknowledgedValidatedAndBumpless) {
+  SimDriver driver({}, 4, 0.005);
+  BenchLoop loop(driver, {});
+  for (int k = 0; k < 400; ++k) loop.tick();
+  const double before = loop.last_command();
+  const double error = 0.0 - loop.held_measurement();  // idle reference 0 deg
+  loop.deploy(3, 3, control::pi_controller(0.1, 0.05, 0.005));
+  loop.tick();
+  // Bumpless: the new PI starts from the last command; the only change is its own action on the
+  // error of this tick (Tustin: Kp + Ki T / 2).
+  EXPECT_NEAR(loop.last_command(), before + (0.1 + 0.05 * 0.0025) * error, 1e-9);
+  auto acks = take<aa::ControllerAck>(loop);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_TRUE(acks[0].accepted);
+  EXPECT_EQ(loop.controller_version(), 3);
+  loop.outbox().clear();
+  loop.deploy(4, 4, control::pi_controller(0.1, 0.05, 0.01));  // sampled at 10 ms: refused
+  acks = take<aa::ControllerAck>(loop);
+  ASSERT_EQ(acks.size(), 1u);
+  EXPECT_FALSE(acks[0].accepted);
+  EXPECT_NE(acks[0].reason.find("sample time"), std::string::npos) << acks[0].reason;
+  EXPECT_EQ(loop.controller_version(), 3);  // the running one stays
+}
+
+TEST(Outbox, ResendsUnacknowledgedAfterReconnectAndRenumbersFromTheServer) {
+  Outbox box;
+  for (int i = 0; i < 5; ++i) box.add(aa::Fault{0, "measurement_stale", i, std::nullopt, 0});
+  box.rebase(10);  // the server has applied 10 messages of an earlier run of this agent
+  auto first = box.next_to_send(100);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(aa::sequence_number(aa::decode_agent_message(*first)), 11);
+  box.next_to_send(100);
+  box.ack(11);
+  box.link_lost();
+  box.rebase(11);
+  const auto again = box.next_to_send(100);
+  EXPECT_EQ(aa::sequence_number(aa::decode_agent_message(*again)), 12);
+  EXPECT_EQ(box.unacked(), 4u);
+  int sent = 1;
+  while (box.next_to_send(2)) ++sent;
+  EXPECT_EQ(sent, 2);  // the window
+}
+
+}  // namespace
+}  // namespace vvt::agent
+
+namespace vvt::agent {
+namespace {
+
+TEST(Outbox, UnsentBatchesOfOneExperimentMergeIntoOneFrame) {
+  Outbox box;
+  api::agent::Samples a;
+  a.experiment_id = 1;
+  a.first_tick = 0;
+  a.r = {1, 2};
+  a.u = {3, 4};
+  api::agent::Samples b = a;
+  b.first_tick = 2;
+  b.y_time = {0.011};
+  b.y = {5};
+  box.add(a);
+  box.add(b);
+  EXPECT_EQ(box.unacked(), 1u);
+  const auto frame = box.next_to_send(10);
+  ASSERT_TRUE(frame);
+  const auto merged = std::get<api::agent::Samples>(api::agent::decode_agent_message(*frame));
+  EXPECT_EQ(merged.r, (std::vector<double>{1, 2, 1, 2}));
+  EXPECT_EQ(merged.y, (std::vector<double>{5}));
+  api::agent::Samples c = a;
+  c.first_tick = 4;
+  box.add(c);  // the merged one went out: a new frame
+  EXPECT_EQ(box.unacked(), 2u);
+}
+
+}  // namespace
+}  // namespace vvt::agent
+
+namespace vvt::agent {
+namespace {
+
+// A seeded experiment on a simulated bench is what the simulator gives for that plan, operating
+// point and seed, sample for sample, whatever the bench did before.
+TEST(BenchLoop, SeededExperimentOnASimulatedBenchIsTheSimulatorsBitForBit) {
+  sim::OperatingPoint op;
+  op.rpm = 1000.0;
+  op.oil_psi = 45.0;
+  SimDriver driver(op, 99, 0.005);
+  BenchLoop loop(driver, {});
+  for (int k = 0; k < 250; ++k) loop.tick();  // idle first: state that must not leak in
+  const sim::ExperimentPlan plan = short_prbs();
+  ASSERT_FALSE(loop.start_experiment(5, plan, 17));
+  for (int k = 0; k < 20000 && loop.experiment_running(); ++k) loop.tick();
+  ASSERT_FALSE(loop.experiment_running());
+  std::vector<double> r, u, t, y;
+  for (const auto& b : take<api::agent::Samples>(loop)) {
+    r.insert(r.end(), b.r.begin(), b.r.end());
+    u.insert(u.end(), b.u.begin(), b.u.end());
+    t.insert(t.end(), b.y_time.begin(), b.y_time.end());
+    y.insert(y.end(), b.y.begin(), b.y.end());
+  }
+  sim::SimulationSetup setup;
+  setup.operating_point = op;
+  setup.seed = 17;
+  const auto reference = sim::run_experiment(plan, setup);
+  ASSERT_EQ(static_cast<Eigen::Index>(r.size()), reference.record.r.size());
+  ASSERT_EQ(static_cast<Eigen::Index>(y.size()), reference.record.y.size());
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    ASSERT_EQ(r[k], reference.record.r(static_cast<Eigen::Index>(k))) << k;
+    ASSERT_EQ(u[k], reference.record.u(static_cast<Eigen::Index>(k))) << k;
+  }
+  for (std::size_t k = 0; k < y.size(); ++k) {
+    ASSERT_EQ(t[k], reference.record.y_time(static_cast<Eigen::Index>(k))) << k;
+    ASSERT_EQ(y[k], reference.record.y(static_cast<Eigen::Index>(k))) << k;
+  }
+}
+
+}  // namespace
+}  // namespace vvt::agent
