@@ -192,19 +192,28 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
       for (Eigen::Index j = 0; j < ns; ++j) {
         if (instants.tick(j) >= start + std::max<Eigen::Index>(lags, settle)) window.push_back(j);
       }
-      const Eigen::Index usable = static_cast<Eigen::Index>(window.size()) / m * m;
-      // Operating point: for odd N it cancels; for even N it must come from the settled second
-      // half of the lead-in (algorithms.md §2.2, offset caveat).
+      // Operating point (algorithms.md §2.2): it cancels exactly only for odd N over whole
+      // multiples of 2m samples, so those are used when there are any; otherwise y_op must be
+      // measured on the settled second half of a lead-in, and without one the exact path is not
+      // taken (least squares estimates the constant). Assuming y_op = 0 here returned a plant
+      // 100 % wrong at any nonzero nominal phase.
       std::vector<double> lead_y;
       for (Eigen::Index j = 0; j < ns; ++j) {
         if (instants.tick(j) >= start / 2 && instants.tick(j) < start)
           lead_y.push_back(record.y(j));
       }
-      const bool y_op_known = stride % 2 == 1 || lead_y.size() >= 10;
-      if (usable >= m && y_op_known) {
-        const double y_op = lead_y.empty() ? 0.0
-                                           : std::accumulate(lead_y.begin(), lead_y.end(), 0.0) /
-                                                 static_cast<double>(lead_y.size());
+      const auto available = static_cast<Eigen::Index>(window.size());
+      const Eigen::Index cancelling = available / (2 * m) * (2 * m);
+      Eigen::Index usable = 0;
+      std::optional<double> y_op;
+      if (stride % 2 == 1 && cancelling > 0) {
+        usable = cancelling;
+      } else if (lead_y.size() >= 10 && available >= m) {
+        usable = available / m * m;
+        y_op =
+            std::accumulate(lead_y.begin(), lead_y.end(), 0.0) / static_cast<double>(lead_y.size());
+      }
+      if (usable > 0) {
         Eigen::VectorXi kk(usable);
         Eigen::VectorXd yy(usable);
         for (Eigen::Index i = 0; i < usable; ++i) {
@@ -213,7 +222,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
         }
         h = exact_correlation_markov(e.tail(ticks - start), m, amplitude, kk, yy, y_op, lags);
         h(0) = 0.0;
-        result.output_offset = y_op;
+        result.output_offset = y_op.value_or(yy.mean());
         result.fit.estimator = "exact-correlation";
         exact = true;
       }

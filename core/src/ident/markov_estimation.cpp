@@ -59,9 +59,14 @@ double anti_periodic(const Eigen::VectorXd& e, long m, long i) {
 
 }  // namespace
 
+bool operating_point_cancels(int stride, long count, int m) {
+  return m > 0 && stride > 0 && stride % 2 == 1 && std::gcd(stride, m) == 1 && count > 0 &&
+         count % (2L * m) == 0;
+}
+
 Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int m, double amplitude,
                                          const Eigen::VectorXi& ticks, const Eigen::VectorXd& y,
-                                         double y_op, int lags) {
+                                         std::optional<double> y_op, int lags) {
   if (m < 3 || excitation.size() < m) {
     throw DataError("exact correlation: the excitation must hold at least one PRBS period");
   }
@@ -86,7 +91,14 @@ Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int 
   if (ticks(count - 1) >= excitation.size() || ticks(0) < 0) {
     throw DataError("exact correlation: output instants outside the excitation record");
   }
-  const Eigen::VectorXd yd = y.array() - y_op;
+  if (!y_op && !operating_point_cancels(stride, static_cast<long>(count), m)) {
+    throw DataError("exact correlation: the operating point y_op does not cancel over " +
+                    std::to_string(count) + " output samples at stride " + std::to_string(stride) +
+                    " (it cancels only for an odd stride over whole multiples of 2m = " +
+                    std::to_string(2L * m) +
+                    "); measure it on a settled lead-in or use least squares");
+  }
+  const Eigen::VectorXd yd = y.array() - y_op.value_or(0.0);
   Eigen::VectorXd r = Eigen::VectorXd::Zero(lags);
   for (Eigen::Index j = 0; j < count; ++j) {
     const long k = ticks(j);

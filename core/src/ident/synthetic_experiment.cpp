@@ -50,15 +50,16 @@ SyntheticExperiment simulate_prbs_experiment(const lti::StateSpace& plant,
   const Eigen::Index ticks = lead + prbs.size();
 
   const double dc = lti::dc_gain(plant)(0, 0);
-  const double u_ff = o.feedforward ? o.reference_nominal_deg / dc : 0.0;
+  const double u0 = o.input_offset_v;
+  const double u_ff = (o.feedforward ? o.reference_nominal_deg / dc : 0.0) + u0;
   // Start in the steady state of the constant input u_ff (and held measurement = its output).
   Eigen::VectorXd x = Eigen::VectorXd::Zero(plant.order());
   if (plant.order() > 0) {
-    x = -plant.a.fullPivLu().solve(plant.b * u_ff);
+    x = -plant.a.fullPivLu().solve(plant.b * (u_ff - u0));
   }
   const double d = plant.d(0, 0);
   auto output = [&](const Eigen::VectorXd& state, double u) {
-    return (plant.c * state)(0, 0) + d * u;
+    return (plant.c * state)(0, 0) + d * (u - u0);
   };
 
   PortableRandom rng(o.seed);
@@ -106,7 +107,7 @@ SyntheticExperiment simulate_prbs_experiment(const lti::StateSpace& plant,
     double t = t_k;
     const double t_next = t_k + T;
     while (next < rec.y_time.size() && rec.y_time(next) < t_next) {
-      propagate.step(x, u, rec.y_time(next) - t);
+      propagate.step(x, u - u0, rec.y_time(next) - t);
       t = rec.y_time(next);
       out.y_true(next) = output(x, u);
       rec.y(next) = measure(out.y_true(next));
@@ -114,7 +115,7 @@ SyntheticExperiment simulate_prbs_experiment(const lti::StateSpace& plant,
       y_held = rec.y(next);
       ++next;
     }
-    propagate.step(x, u, t_next - t);
+    propagate.step(x, u - u0, t_next - t);
     u_prev = u;
   }
   return out;

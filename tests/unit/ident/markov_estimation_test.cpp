@@ -98,8 +98,39 @@ TEST(ExactCorrelation, OffsetBreaksTheClosedFormForEvenRatios) {
   EXPECT_LT((right - ex.f).cwiseAbs().maxCoeff(), 1e-11);
   // For odd N the residues mod 2m are all visited by 2m slow samples, so y_op cancels there.
   slow_samples(ex, 5, 2, ticks, y, 25.0, 2);
-  const Eigen::VectorXd odd = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+  EXPECT_TRUE(operating_point_cancels(5, ticks.size(), ex.m));
+  const Eigen::VectorXd odd =
+      exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m);
   EXPECT_LT((odd - ex.f).cwiseAbs().maxCoeff(), 1e-11);
+}
+
+// Issue 14: over an odd number of m-sample blocks an odd N does not cancel y_op (identify()
+// assumed it did and returned a plant 100 % wrong at 14 deg). An unknown y_op is refused there,
+// and the size of the error it would have made is the one the refusal prevents.
+TEST(ExactCorrelation, UnknownOffsetOverAnOddBlockCountIsRefused) {
+  const Experiment ex = run(9, 6);
+  Eigen::VectorXi ticks;
+  Eigen::VectorXd y;
+  for (int n : {1, 3, 5}) {
+    slow_samples(ex, n, 1, ticks, y, 14.0, 1);  // m samples: one block
+    EXPECT_FALSE(operating_point_cancels(n, ticks.size(), ex.m));
+    try {
+      exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m);
+      ADD_FAILURE() << "expected DataError for N = " << n;
+    } catch (const DataError& e) {
+      EXPECT_NE(std::string(e.what()).find("does not cancel"), std::string::npos) << e.what();
+    }
+    // Taking y_op = 0 instead is wrong by far more than the response itself ...
+    const Eigen::VectorXd zero = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+    EXPECT_GT((zero - ex.f).cwiseAbs().maxCoeff(), ex.f.cwiseAbs().maxCoeff()) << "N = " << n;
+    // ... and the measured one is exact.
+    const Eigen::VectorXd known = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 14.0, ex.m);
+    EXPECT_LT((known - ex.f).cwiseAbs().maxCoeff(), 1e-11) << "N = " << n;
+  }
+  // Even N never cancels, at any length.
+  slow_samples(ex, 4, 1, ticks, y, 14.0, 2);
+  EXPECT_FALSE(operating_point_cancels(4, ticks.size(), ex.m));
+  EXPECT_THROW(exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m), DataError);
 }
 
 TEST(LeastSquaresMarkov, ConstantTermFixesTheOffset) {

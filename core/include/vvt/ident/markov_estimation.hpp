@@ -11,6 +11,7 @@
 // plant is smooth on that scale). Rounding the instant to a tick instead would add a delay of up
 // to one tick. On-grid instants (alpha = 0) are the exact single-rate model.
 
+#include <optional>
 #include <vector>
 
 #include <Eigen/Dense>
@@ -30,17 +31,24 @@ OutputInstants place_on_grid(const Eigen::VectorXd& y_time, const Eigen::VectorX
 // True if every frac is zero and the ticks have one constant stride N; then *stride = N.
 bool uniform_on_grid(const OutputInstants& instants, int* stride);
 
+// True if the operating point cancels exactly from exact_correlation_markov over `count`
+// consecutive output instants of tick stride N: N odd (with gcd(N, m) = 1) and count a multiple
+// of 2m, so that the instants visit every residue mod 2m once and both sum_j u(k_j - tau) and
+// sum_j (-1)^k_j vanish. Over an odd number of m-sample blocks, or for even N, they do not.
+bool operating_point_cancels(int stride, long count, int m);
+
 // §2.2: exact multirate correlation and deconvolution of the inverse PRBS (hold 1).
 // excitation: the anti-periodic inverse PRBS e(k), k = 0.., with e(k + m) = -e(k) (values before
 // index 0 are its anti-periodic extension). ticks: m p consecutive output instants N j + phi
-// (steady state) with gcd(N, m) = 1; y: the outputs there; y_op: the operating point subtracted
-// (it cancels only for odd N over an even number p of m-sample blocks, where the instants visit
-// every residue mod 2m once; otherwise it must be measured separately, algorithms.md §2.2). Returns
-// the folded response f_0 .. f_{lags-1}, exact for noise-free steady-state LTI data. DataError if
-// the conditions (whole periods, stride, gcd) do not hold.
+// (steady state) with gcd(N, m) = 1; y: the outputs there. y_op: the operating point subtracted,
+// measured separately (algorithms.md §2.2); unset = unknown, allowed only where it cancels
+// (operating_point_cancels), because elsewhere an unknown y_op enters every f_tau at the size
+// y_op / (a sqrt(m)) (odd N) or y_op / a (even N): a silently wrong response. Returns the folded
+// response f_0 .. f_{lags-1}, exact for noise-free steady-state LTI data. DataError if the
+// conditions (whole periods, stride, gcd, operating point) do not hold.
 Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int m, double amplitude,
                                          const Eigen::VectorXi& ticks, const Eigen::VectorXd& y,
-                                         double y_op, int lags);
+                                         std::optional<double> y_op, int lags);
 
 // Result of the least-squares estimators: h_l for l = 0 .. size-1 (lags below first_lag are 0),
 // the constant c_0 (operating point) and drift c_1 per output sample.

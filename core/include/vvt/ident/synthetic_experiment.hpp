@@ -32,6 +32,9 @@ struct SyntheticExperimentOptions {
   // u_ff = r_nominal / G(0), so that the loop settles at the nominal phase (the bench's operating
   // point); the loop starts in that steady state.
   bool feedforward = true;
+  // Actuator offset u0 (V): the plant sees u - u0, so holding any phase takes u0 more command
+  // (e.g. a spring preload); u_ff includes it. Gives a nonzero u operating point at 0 deg.
+  double input_offset_v = 0.0;
 };
 
 struct SyntheticExperiment {
