@@ -32,7 +32,13 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
               {"markov_nrmse", r.fit.markov_nrmse},
               {"eigenvalue_gap_ratio", finite_or_null(r.fit.eigenvalue_gap_ratio)},
               {"max_pole_magnitude", r.fit.max_pole_magnitude},
-              {"estimator", r.fit.estimator}};
+              {"estimator", r.fit.estimator},
+              {"estimator_condition", finite_or_null(r.fit.estimator_condition)},
+              {"estimator_solver", r.fit.estimator_solver}};
+  j["warnings"] = nlohmann::json::array();
+  for (const auto& w : r.warnings) {
+    j["warnings"].push_back({{"code", ident::to_string(w.code)}, {"message", w.message}});
+  }
   j["covariance"] = ident::to_string(r.covariance);
   if (r.covariance == ident::IdentifyCovariance::data) {
     const auto& res = r.residual_resonance;

@@ -91,6 +91,11 @@ int identify_command(Args args) {
       return 1;
     }
     std::cout << out.dump(2) << "\n";
+    // The JSON carries them too; a person at a terminal should not have to dig for them.
+    for (const auto& w : result.warnings) {
+      std::cerr << "vvtctl identify: warning [" << vvt::ident::to_string(w.code)
+                << "]: " << w.message << "\n";
+    }
     return 0;
   } catch (const vvt::DataError& e) {
     std::cerr << "vvtctl identify: " << path << ": " << e.what() << "\n";

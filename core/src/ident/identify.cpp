@@ -25,6 +25,20 @@ const char* to_string(IdentifyCovariance covariance) {
   return covariance == IdentifyCovariance::data ? "data" : "markov";
 }
 
+const char* to_string(IdentifyWarningCode code) {
+  switch (code) {
+    case IdentifyWarningCode::indirect_periodic_loop:
+      return "indirect_periodic_loop";
+    case IdentifyWarningCode::measured_operating_point:
+      return "measured_operating_point";
+    case IdentifyWarningCode::weak_order_gap:
+      return "weak_order_gap";
+    case IdentifyWarningCode::ill_conditioned_estimator:
+      return "ill_conditioned_estimator";
+  }
+  return "unknown";
+}
+
 IdentifyCovariance identify_covariance_from_string(const std::string& text) {
   if (text == "markov") return IdentifyCovariance::markov;
   if (text == "data") return IdentifyCovariance::data;
@@ -43,6 +57,8 @@ constexpr int kMinTicks = 200;
 constexpr int kMinOutputSamples = 50;
 constexpr double kMaxRateRatio = 50.0;
 constexpr double kDefaultImpulseSeconds = 1.5;
+constexpr double kWeakGapRatio = 10.0;
+constexpr double kWarnCondition = 1e4;
 
 // Anti-period m = 2^nb - 1 (nb = 6..16) of the excitation after `start`, if it is an inverse PRBS
 // with one digit per tick and at least two periods are recorded; 0 otherwise.
@@ -223,7 +239,17 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
         h = exact_correlation_markov(e.tail(ticks - start), m, amplitude, kk, yy, y_op, lags);
         h(0) = 0.0;
         result.output_offset = y_op.value_or(yy.mean());
+        if (y_op) {
+          result.warnings.push_back(
+              {IdentifyWarningCode::measured_operating_point,
+               "operating point " + std::to_string(*y_op) + " deg measured on the lead-in (" +
+                   std::to_string(lead_y.size()) +
+                   " samples) and subtracted: exact only if the lead-in is settled and the "
+                   "quantisation is dithered by noise"});
+        }
         result.fit.estimator = "exact-correlation";
+        result.fit.estimator_condition = m + 1.0;
+        result.fit.estimator_solver = "closed-form";
         exact = true;
       }
     }
@@ -232,14 +258,33 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
       h = fit.h;
       result.output_offset = fit.offset;
       result.fit.estimator = "least-squares";
+      result.fit.estimator_condition = fit.condition;
+      result.fit.estimator_solver = fit.solver;
     }
   } else {
     const MarkovFit fit = instrumental_variable_markov(record.u, e, instants, ls);
     h = fit.h;
     result.output_offset = fit.offset;
     result.fit.estimator = "iv-least-squares";
+    result.fit.estimator_condition = fit.condition;
+    result.fit.estimator_solver = fit.solver;
   }
   result.markov = h;
+  if (o.method == IdentifyMethod::indirect && ratio > 1.0 + 1e-9) {
+    result.warnings.push_back(
+        {IdentifyWarningCode::indirect_periodic_loop,
+         "indirect method at " + std::to_string(ratio) +
+             " ticks per measurement: the loop acts on the held slow measurement, so it is "
+             "periodic and the closed-to-open-loop conversion is biased; prefer --method direct"});
+  }
+  // (The closed-form deconvolution's m + 1 is along the Nyquist direction alone: not a warning.)
+  if (result.fit.estimator_solver != "closed-form" &&
+      result.fit.estimator_condition > kWarnCondition) {
+    result.warnings.push_back({IdentifyWarningCode::ill_conditioned_estimator,
+                               "Markov estimator condition estimate " +
+                                   std::to_string(result.fit.estimator_condition) +
+                                   ": the input excites the lags poorly"});
+  }
 
   CoverOptions cover;
   cover.q = q;
@@ -276,6 +321,13 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
       realized.order < realized.eigenvalues.size() && realized.eigenvalues(realized.order) > 0.0
           ? realized.eigenvalues(realized.order - 1) / realized.eigenvalues(realized.order)
           : 0.0;
+  if (result.fit.eigenvalue_gap_ratio > 0.0 && result.fit.eigenvalue_gap_ratio < kWeakGapRatio) {
+    result.warnings.push_back({IdentifyWarningCode::weak_order_gap,
+                               "data-matrix eigenvalue gap lambda_n / lambda_n+1 = " +
+                                   std::to_string(result.fit.eigenvalue_gap_ratio) + " at order " +
+                                   std::to_string(realized.order) +
+                                   ": the order is poorly determined"});
+  }
 
   const lti::StateSpace k = lti::static_gain(Eigen::MatrixXd::Constant(1, 1, o.kp), T);
   if (o.method == IdentifyMethod::indirect) {

@@ -57,13 +57,21 @@ Eigen::VectorXd m_sequence(int order, double amplitude, const std::vector<int>& 
   }
   // history[i] holds b(k-1-i); seed: all ones (the all-zero state is forbidden).
   std::vector<unsigned char> history(static_cast<size_t>(order), 1);
+  int ones = order;  // ones in the register: the state is the all-ones seed iff ones == order
   Eigen::VectorXd s(m);
   for (int k = 0; k < m; ++k) {
     unsigned char bit = 0;
     for (int t : taps) bit ^= history[static_cast<size_t>(t - 1)];
+    ones += bit - history.back();
     std::rotate(history.rbegin(), history.rbegin() + 1, history.rend());  // shift right by one
     history[0] = bit;
     s(k) = bit ? amplitude : -amplitude;
+    // Back at the seed before m steps: the period divides m' < m (not a primitive polynomial).
+    if (ones == order && k + 1 < m) {
+      throw InvalidArgument("PRBS taps do not give a maximal-length sequence for order " +
+                            std::to_string(order) + ": the register repeats after " +
+                            std::to_string(k + 1) + " steps, not m = " + std::to_string(m));
+    }
   }
   return s;
 }

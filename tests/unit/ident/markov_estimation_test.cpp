@@ -8,6 +8,7 @@
 #include "vvt/error.hpp"
 #include "vvt/ident/markov_estimation.hpp"
 #include "vvt/ident/prbs.hpp"
+#include "vvt/portable_random.hpp"
 
 namespace vvt::ident {
 namespace {
@@ -226,11 +227,55 @@ TEST(InstrumentalVariableMarkov, RecoversAnFirPlantInsideAFeedbackLoop) {
     o.lags = 79;
     const MarkovFit fit = instrumental_variable_markov(u, e, in, o);
     EXPECT_LT((fit.h - g).cwiseAbs().maxCoeff(), 1e-10) << stride;
+    // Always reported (the refined single-precision solve used to skip it).
+    EXPECT_STREQ(fit.solver, "lu");
+    EXPECT_GT(fit.condition, 1.0);
+    EXPECT_LT(fit.condition, 1e3);
     EXPECT_NEAR(fit.offset, 2.0, 1e-10);
     // The structured (uniform-stride) normal equations agree with plain least squares here.
     const MarkovFit ls = least_squares_markov(u, in, o);
     EXPECT_LT((ls.h - g).cwiseAbs().maxCoeff(), 1e-10) << stride;
   }
+}
+
+// Issue 14: the Gram (normal-equations) path only where its condition makes it as accurate as
+// QR; a strongly coloured input (kappa(Phi)^2 beyond 1e8) goes to QR, and both report kappa.
+TEST(LeastSquaresMarkov, ConditionDecidesBetweenNormalEquationsAndQr) {
+  const int lags = 40;
+  Eigen::VectorXd h(lags + 1);
+  for (int l = 0; l <= lags; ++l) h(l) = l == 0 ? 0.0 : std::exp(-0.1 * l) * std::sin(0.3 * l);
+  auto fit_on = [&](const Eigen::VectorXd& x) {
+    OutputInstants in;
+    const int count = static_cast<int>(x.size()) - lags - 1;
+    in.tick = Eigen::VectorXi::LinSpaced(count, lags + 1, lags + count);
+    in.frac = Eigen::VectorXd::Zero(count);
+    in.y.resize(count);
+    for (int j = 0; j < count; ++j)
+      in.y(j) = h.dot(x.segment(in.tick(j) - lags, lags + 1).reverse()) + 1.5;
+    LeastSquaresOptions o;
+    o.lags = lags;
+    const MarkovFit fit = least_squares_markov(x, in, o);
+    EXPECT_LT((fit.h - h).cwiseAbs().maxCoeff(), 1e-8 * h.cwiseAbs().maxCoeff()) << fit.solver;
+    EXPECT_NEAR(fit.offset, 1.5, 1e-7) << fit.solver;
+    return fit;
+  };
+  const MarkovFit white = fit_on(inverse_prbs({11, 1.0, 1, 1}));
+  EXPECT_STREQ(white.solver, "normal-equations");
+  EXPECT_GT(white.condition, 1.0);
+  EXPECT_LT(white.condition, 3.0);  // inverse PRBS regressors: nearly orthogonal
+  // Twice low-passed noise (poles 0.995): neighbouring lags almost collinear.
+  PortableRandom rng(3);
+  Eigen::VectorXd coloured(4000);
+  double s1 = 0.0, s2 = 0.0;
+  for (Eigen::Index k = 0; k < coloured.size(); ++k) {
+    s1 = 0.995 * s1 + rng.normal();
+    s2 = 0.995 * s2 + s1;
+    coloured(k) = s2;
+  }
+  const MarkovFit qr = fit_on(coloured);
+  EXPECT_STREQ(qr.solver, "qr");
+  EXPECT_GT(qr.condition, 1e3);  // (QR's |R_11| / |R_nn|: a lower bound, the Gram rcond chose)
+  EXPECT_LT(qr.condition, kMarkovMaxCondition);
 }
 
 TEST(LeastSquaresMarkov, RejectsUnexcitedAndShortData) {

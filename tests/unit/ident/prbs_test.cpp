@@ -139,5 +139,38 @@ TEST(InversePrbs, RejectsBadSpecs) {
   EXPECT_THROW(m_sequence(7, 1.0, {3, 6}), InvalidArgument);
 }
 
+// Issue 14: the orders accepted are exactly those with taps, and each gives its full period.
+TEST(InversePrbs, SupportedOrdersAreExactlyThoseWithTaps) {
+  for (int order = 2; order <= 30; ++order) {
+    if (prbs_order_supported(order)) {
+      EXPECT_EQ(inverse_prbs({order, 1.0, 1, 1}).size(), 2 * prbs_length(order)) << order;
+    } else {
+      EXPECT_THROW(default_prbs_taps(order), InvalidArgument) << order;
+      EXPECT_THROW(inverse_prbs({order, 1.0, 1, 1}), InvalidArgument) << order;
+    }
+  }
+  EXPECT_EQ(kMinPrbsOrder, 6);
+  EXPECT_EQ(kMaxPrbsOrder, 16);
+}
+
+// Custom taps whose polynomial is not primitive repeat early: refused, with the period found.
+TEST(MSequence, CustomTapsMustRunTheFullPeriod) {
+  // x^4 + x^2 + 1 = (x^2 + x + 1)^2: period 6, not 15.
+  EXPECT_EQ(lfsr_period(4, {2, 4}), 6);
+  try {
+    m_sequence(4, 1.0, {2, 4});
+    FAIL() << "expected InvalidArgument";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("repeats after 6 steps"), std::string::npos) << e.what();
+  }
+  // x^8 + x^4 + 1 is not primitive either.
+  EXPECT_LT(lfsr_period(8, {4, 8}), 255);
+  EXPECT_THROW(m_sequence(8, 1.0, {4, 8}), InvalidArgument);
+  // Primitive custom taps (the table's alternatives, and x^4 + x^3 + 1) pass.
+  EXPECT_EQ(m_sequence(4, 1.0, {3, 4}).size(), 15);
+  EXPECT_EQ(m_sequence(13, 1.0, {1, 3, 4, 13}).size(), 8191);
+  EXPECT_EQ(m_sequence(18, 1.0, {11, 18}).size(), (1 << 18) - 1);  // beyond the default table
+}
+
 }  // namespace
 }  // namespace vvt::ident

@@ -56,12 +56,42 @@ struct IdentifyOptions {
   IdentifyCovariance covariance = IdentifyCovariance::markov;
 };
 
+// Something the caller should know about a result that was returned: a code a program can act on
+// and a message for a person. Errors (no result) stay exceptions.
+enum class IdentifyWarningCode {
+  // Indirect method at a rate ratio above 1: the bench controller acts on the held slow
+  // measurement, so the loop is N-periodic and G = H (1 - H)^-1 / kp is biased (on the paper's
+  // plant, noise-free: 4 % at N = 3, 7 % at N = 4; with noise 10-16 % at N = 6-8). The direct
+  // method is not.
+  indirect_periodic_loop,
+  // The exact deconvolution used an operating point measured on the lead-in (even N, or too few
+  // samples for whole 2m blocks): an unsettled lead-in or undithered quantisation biases it.
+  measured_operating_point,
+  // The data matrix eigenvalue gap at the chosen order is small (lambda_n / lambda_n+1 < 10):
+  // the order is poorly determined by the data.
+  weak_order_gap,
+  // The Markov estimator's condition estimate exceeds 1e4: the estimates lose that many digits
+  // to the data's noise.
+  ill_conditioned_estimator,
+};
+const char* to_string(IdentifyWarningCode code);
+
+struct IdentifyWarning {
+  IdentifyWarningCode code;
+  std::string message;
+};
+
 struct FitMetrics {
   double closed_loop_output_nrmse = 0.0;  // simulated vs measured y at the output instants
   double markov_nrmse = 0.0;              // model Markov parameters vs estimated ones (first q)
   double eigenvalue_gap_ratio = 0.0;      // lambda_n / lambda_{n+1} (inf printed as 0 if n = all)
   double max_pole_magnitude = 0.0;        // of the discrete open-loop model
   std::string estimator;  // "exact-correlation" | "least-squares" | "iv-least-squares"
+  // Estimated condition number of the Markov estimator's equations (always set): exactly m + 1
+  // for the exact deconvolution (its circulant's eigenvalues a^2 (1 + 1/m) and a^2 / m), the
+  // regressor's for least squares, the scaled IV correlation matrix's (1 / rcond) for IV.
+  double estimator_condition = 0.0;
+  std::string estimator_solver;  // "closed-form" | "normal-equations" | "qr" | "lu"
 };
 
 struct IdentificationResult {
@@ -81,6 +111,7 @@ struct IdentificationResult {
   IdentifyCovariance covariance = IdentifyCovariance::markov;
   ResidualResonance residual_resonance;  // covariance == data only
   FitMetrics fit;
+  std::vector<IdentifyWarning> warnings;
 };
 
 // Throws DataError (too few samples, no excitation, unusable rate ratio, non-identifiable data) or

@@ -58,6 +58,11 @@ struct MarkovFit {
   double drift = 0.0;
   double residual_rms = 0.0;
   int samples_used = 0;
+  // Estimated 2-norm condition number of the (column-scaled) regressor / correlation matrix the
+  // parameters were solved from, and how: "normal-equations" (least squares, only where the
+  // condition makes it as accurate as QR), "qr" (least squares otherwise), "lu" (IV equations).
+  double condition = 0.0;
+  const char* solver = "";
 };
 
 struct LeastSquaresOptions {
@@ -73,15 +78,23 @@ Eigen::VectorXd predict_from_markov(const Eigen::VectorXd& x, const Eigen::Vecto
                                     const OutputInstants& instants);
 
 // §2.4: y(j) = sum_l h_l x~_j(l) + c_0 [+ c_1 j] + e(j) over every output instant whose lags lie
-// inside the record. x~ is the (interpolated, see above) regressor. DataError if there are too
-// few usable samples or the regressors are not excited.
+// inside the record. x~ is the (interpolated, see above) regressor. Solved through the Gram
+// matrix (fast polyphase products) only when its condition estimate kappa_G = kappa^2 is below
+// kNormalEquationsMaxCondition, where the normal equations lose at most kappa^2 eps <= 1e-8
+// relative, no more than QR's kappa^2 eps ||r|| term for noisy data; otherwise by column-pivoted
+// Householder QR of the regressor matrix (algorithms.md §2.4). DataError if there are too few
+// usable samples or the regressors are not excited (numerical rank below the column count).
+constexpr double kNormalEquationsMaxCondition = 1e8;  // of the scaled Gram matrix
+// Estimated condition above which the estimates carry no digits worth having: refused.
+constexpr double kMarkovMaxCondition = 1e10;
 MarkovFit least_squares_markov(const Eigen::VectorXd& x, const OutputInstants& instants,
                                const LeastSquaresOptions& options);
 
 // Instrumental-variable form for closed-loop data: regressor x (measured fast input u), instrument
 // z (the external PRBS excitation, uncorrelated with the noise). The cross-correlation equations
 // sum_j z~_j(tau) [y_j - sum_l h_l x~_j(l) - c] = 0, tau over the same lags (and the constant),
-// averaged over the actual output instants, solved by least squares (QR).
+// averaged over the actual output instants, solved by LU in double precision; its condition
+// estimate is always reported, and equations above kMarkovMaxCondition are refused (DataError).
 MarkovFit instrumental_variable_markov(const Eigen::VectorXd& x, const Eigen::VectorXd& z,
                                        const OutputInstants& instants,
                                        const LeastSquaresOptions& options);

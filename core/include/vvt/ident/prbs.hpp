@@ -8,14 +8,23 @@
 
 namespace vvt::ident {
 
+// The orders the generator has taps for (algorithms.md §1.1): what plans, the CLI and the API may
+// accept for a default-tap PRBS.
+constexpr int kMinPrbsOrder = 6;
+constexpr int kMaxPrbsOrder = 16;
+constexpr bool prbs_order_supported(int order) {
+  return order >= kMinPrbsOrder && order <= kMaxPrbsOrder;
+}
+
 // The primary taps of algorithms.md §1.1 for orders 6..16 (largest tap = order).
 // InvalidArgument for any other order.
 std::vector<int> default_prbs_taps(int order);
 
 // One period (m = 2^order - 1) of the m-sequence b(k) = XOR_{t in taps} b(k - t), seeded with all
 // ones, as levels +amplitude (b = 1) / -amplitude (b = 0). Empty taps = default_prbs_taps(order).
-// InvalidArgument if the order is outside 2..30, a tap is out of 1..order or the largest tap is
-// not the order.
+// InvalidArgument if the order is outside 2..30, a tap is out of 1..order, the largest tap is
+// not the order, or (custom taps) the register does not run its full period m: a non-primitive
+// polynomial repeats early and the sequence has none of the m-sequence properties.
 Eigen::VectorXd m_sequence(int order, double amplitude = 1.0, const std::vector<int>& taps = {});
 
 struct PrbsSpec {
