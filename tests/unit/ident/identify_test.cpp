@@ -8,10 +8,13 @@
 #include <complex>
 #include <cstdio>
 #include <limits>
+#include <string>
+#include <vector>
 
 #include "reference_data.hpp"
 #include "vvt/error.hpp"
 #include "vvt/ident/identify.hpp"
+#include "vvt/ident/prbs.hpp"
 #include "vvt/ident/synthetic_experiment.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/reduction.hpp"
@@ -132,6 +135,19 @@ TEST(Identify, IndirectUsesExactCorrelationOnWholePeriods) {
   o.order = 2;
   const IdentificationResult r = identify(ex.record, o);
   EXPECT_EQ(r.fit.estimator, "exact-correlation");
+  EXPECT_EQ(r.fit.estimator_solver, "closed-form");
+  EXPECT_EQ(r.fit.estimator_condition, prbs_length(11) + 1.0);
+  // Typed warnings: even N, so y_op came from the lead-in; N = 4 makes the indirect loop periodic;
+  // and the indirect method's noisier Markov parameters leave a gap below 10 at order 2.
+  std::vector<std::string> codes;
+  for (const auto& w : r.warnings) {
+    codes.emplace_back(to_string(w.code));
+    EXPECT_FALSE(w.message.empty());
+  }
+  EXPECT_EQ(codes, (std::vector<std::string>{"measured_operating_point", "indirect_periodic_loop",
+                                             "weak_order_gap"}));
+  EXPECT_LT(r.fit.eigenvalue_gap_ratio, 10.0);
+  EXPECT_NEAR(r.output_offset, 14.0, 0.05);
   const double err = max_relative_error(r.open_loop_continuous, truth);
   std::printf("[accuracy] indirect, exact correlation (nb 11, 3 periods): %.4f\n", err);
   EXPECT_LT(err, 0.10);
@@ -174,6 +190,10 @@ TEST(Identify, AutomaticOrderFindsTheSecondOrderPlant) {
   const SyntheticExperiment ex = simulate_prbs_experiment(truth, paper_loop(4, 2));
   const IdentificationResult r = identify(ex.record, IdentifyOptions{});
   EXPECT_EQ(r.order, 2);
+  // The direct method on a clear second-order gap: nothing to warn about.
+  EXPECT_TRUE(r.warnings.empty()) << to_string(r.warnings.front().code);
+  EXPECT_EQ(r.fit.estimator_solver, "lu");
+  EXPECT_GT(r.fit.estimator_condition, 1.0);
   EXPECT_GT(r.eigenvalues.size(), 2);
   EXPECT_GE(r.eigenvalues(0), r.eigenvalues(1));
   EXPECT_GT(r.fit.eigenvalue_gap_ratio, 1.0);
