@@ -16,9 +16,10 @@ const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const bin = resolve(root, process.env.VVT_SERVER_BIN || 'build/release/server/vvt-server');
 const artifacts = resolve(root, process.env.VVT_WEB_ARTIFACTS || 'build/web-artifacts');
 const csvPath = join(root, 'tests/data/example-prbs-1500rpm.csv');
-// A bench agent for the live-bench test, when one is built (the release build does not build it).
 const ctlBin = resolve(root, process.env.VVT_CTL_BIN || 'build/release/server/vvtctl');
-const agentBin = [process.env.VVT_AGENT_BIN, 'build/release/agent/vvt-agent'].filter(Boolean).map((p) => resolve(root, p)).find((p) => existsSync(p));
+// The bench agent of the live tests (deploy/test.sh builds the release one before this stage).
+const agentPath = resolve(root, process.env.VVT_AGENT_BIN || 'build/release/agent/vvt-agent');
+const agentBin = existsSync(agentPath) ? agentPath : null;
 mkdirSync(artifacts, { recursive: true });
 
 let server, admin, browser;
@@ -618,38 +619,166 @@ test('live plots: 4 benches fed at display rate redraw at >= 30 fps and their la
   await page.context().close();
 });
 
-test('live bench (with a simulated agent): status, PRBS start with progress, stop, operating point, deploy verdict', { skip: !agentBin && 'no vvt-agent binary (VVT_AGENT_BIN)' }, async (t) => {
-  const bench = await admin.post('benches', { name: 'live sim', driver: 'sim', operating_point: { rpm: 1500, oil_psi: 60 } });
-  if (!('live' in (await admin.get(`benches/${bench.id}`)))) { t.skip('this server reports no live bench status'); return; }
-  const agent = spawn(agentBin, ['--server', server.url.replace('http', 'ws'), '--token', bench.agent_token, '--bench', 'live sim', '--realtime'], { stdio: 'ignore' });
+// A real bench: registered over REST, its vvt-agent (sim driver) connected; ends with the test.
+async function startAgent(t, name, speed) {
+  const bench = await admin.post('benches', { name, driver: 'sim', operating_point: { rpm: 1500, oil_psi: 60 } });
+  const agent = spawn(agentBin, ['--server', server.url.replace('http', 'ws'), '--token', bench.agent_token, '--bench', name,
+    '--driver', 'sim', '--accelerated', String(speed)], { stdio: ['ignore', 'ignore', 'pipe'] });
+  let stderr = '';
+  agent.stderr.on('data', (d) => { stderr = (stderr + d).slice(-2000); });
   t.after(() => agent.kill('SIGTERM'));
-  for (let i = 0; i < 100 && !(await admin.get(`benches/${bench.id}`)).live?.connected; i++) await new Promise((r) => setTimeout(r, 100));
+  for (let i = 0; i < 100 && !(await admin.get(`benches/${bench.id}`)).live?.connected; i++) {
+    assert.equal(agent.exitCode, null, `vvt-agent exited: ${stderr}`);
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  assert.ok((await admin.get(`benches/${bench.id}`)).live?.connected, `bench ${name} did not connect: ${stderr}`);
+  return bench.id;
+}
+
+// Counts the page's WebSockets: how many were opened, and the most that were open at once.
+function watchSockets(page) {
+  const w = { opened: 0, open: 0, maxOpen: 0, urls: [] };
+  page.on('websocket', (ws) => {
+    w.opened++; w.open++; w.maxOpen = Math.max(w.maxOpen, w.open);
+    w.urls.push(new URL(ws.url()).pathname);
+    ws.on('close', () => { w.open--; });
+  });
+  return w;
+}
+
+const lastX = (page) => page.$eval('#live-plot .plot', (e) => Number(e.dataset.lastX ?? NaN));
+
+test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows the stream, PRBS from the form runs to completion, stop, operating point, deploy verdict', async (t) => {
+  assert.ok(agentBin, `no vvt-agent binary at ${agentPath} (VVT_AGENT_BIN)`);
+  const benchId = await startAgent(t, 'live sim', 2);
   const page = await openPage();
-  await signIn(page, 'operator', `#/benches/${bench.id}`);
+  const sockets = watchSockets(page);
+  await signIn(page, 'operator', `#/benches/${benchId}`);
   await settled(page, /^#\/benches\/\d+$/);
+  // Status from bench_status, the plot from telemetry: the last x (the bench clock) advances.
   await page.waitForFunction(() => document.querySelector('[data-live=connected]')?.textContent === 'yes');
+  await page.waitForFunction(() => document.querySelector('#stream-state')?.dataset.state === 'open');
+  await page.waitForFunction(() => Number(document.querySelector('#live-plot .plot')?.dataset.lastX) > 0, null, { timeout: 10000 });
+  const x0 = await lastX(page);
+  await page.waitForTimeout(1500);
+  const x1 = await lastX(page);
+  assert.ok(x1 > x0 + 1.5, `the bench clock runs twice real time: last x ${x0} -> ${x1} in 1.5 s`);
+  const plotted = await page.$eval('#live-plot .plot', (e) => Number(e.dataset.points));
+  assert.ok(plotted > 500, `${plotted} ticks plotted`);
+  assert.equal(sockets.opened, 1, 'one WebSocket');
+  assert.deepEqual(sockets.urls, ['/api/v1/stream']);
+
+  // A dropped connection: a fresh ticket, re-subscribed, never two sockets at once.
+  await page.evaluate(async () => { const { stream } = await import('/js/stream.js'); stream.socket.close(4000, 'test'); });
+  await page.waitForFunction(() => document.querySelector('#stream-state')?.dataset.state !== 'open');
+  await page.waitForFunction(() => document.querySelector('#stream-state')?.dataset.state === 'open', null, { timeout: 10000 });
+  const x2 = await lastX(page);
+  await page.waitForFunction((x) => Number(document.querySelector('#live-plot .plot').dataset.lastX) > x + 0.5, x2, { timeout: 10000 });
+  assert.equal(sockets.opened, 2, 'reconnected once');
+  assert.equal(sockets.maxOpen, 1, 'never more than one socket');
+
+  // A PRBS experiment from the form: progress from bench_status, then complete once stored.
   await page.fill('#prbs-form input[name=prbs_order]', '8');
   await page.fill('#prbs-form input[name=settle_s]', '0.5');
   await page.click('#prbs-form button[type=submit]');
   await page.waitForFunction(() => /Experiment \d+ started/.test(document.querySelector('#bench-msg')?.textContent || ''));
   const expId = Number((await page.textContent('#bench-msg')).match(/Experiment (\d+)/)[1]);
-  await page.waitForFunction(() => document.querySelector('#bench-controls progress')?.value > 0.05, null, { timeout: 15000 });
-  assert.match(await page.textContent('[data-live=running]'), new RegExp(`experiment ${expId}`));
+  await page.waitForFunction(() => document.querySelector('#bench-experiment')?.dataset.status === 'complete', null, { timeout: 30000 });
+  assert.equal(await page.$eval('#bench-progress', (p) => p.value), 1, 'the progress bar reached completion');
+  assert.equal(await page.$eval('#bench-experiment', (e) => e.dataset.experiment), String(expId));
+  const stored = await admin.get(`experiments/${expId}`);
+  assert.equal(stored.status, 'complete');
+  assert.equal(await page.textContent('#bench-experiment'), `Experiment ${expId} complete: ${stored.tick_count} ticks.`);
+  assert.match(await page.textContent(`#bench-experiments tr[data-id="${expId}"]`), new RegExp(`complete${stored.tick_count}`));
+  // The seeded experiment restarted the simulated phaser (its clock from 0): the plot started
+  // again from there and goes on.
+  assert.ok(await page.$eval('#live-plot .plot', (e) => Number(e.dataset.restarts)) >= 1, 'the plot followed the restart');
+  const x3 = await lastX(page);
+  await page.waitForFunction((x) => Number(document.querySelector('#live-plot .plot').dataset.lastX) > x + 0.5, x3, { timeout: 10000 });
+
+  // A longer experiment, stopped from the UI.
+  await page.fill('#prbs-form input[name=prbs_order]', '11');
+  await page.click('#prbs-form button[type=submit]');
+  await page.waitForFunction((id) => /Experiment \d+ started/.test(document.querySelector('#bench-msg')?.textContent || '') &&
+    !document.querySelector('#bench-msg').textContent.includes(`Experiment ${id} `), expId);
+  const exp2 = Number((await page.textContent('#bench-msg')).match(/Experiment (\d+)/)[1]);
+  await page.waitForFunction((id) => (document.querySelector('[data-live=running]')?.textContent || '').includes(`experiment ${id}`), exp2, { timeout: 15000 });
+  await page.waitForFunction(() => { const v = document.querySelector('#bench-progress')?.value; return v > 0.02 && v < 1; }, null, { timeout: 15000 });
   await page.click('#bench-controls button[data-write=stop]');
   await page.waitForFunction(() => /^idle/.test(document.querySelector('[data-live=running]')?.textContent || ''), null, { timeout: 15000 });
+  await page.waitForFunction(() => document.querySelector('#bench-experiment')?.dataset.status === 'stopped', null, { timeout: 15000 });
+  assert.equal((await admin.get(`experiments/${exp2}`)).status, 'stopped');
   await page.fill('#op-form input[name=rpm]', '2000');
   await page.click('#op-form button[type=submit]');
   await page.waitForFunction(() => /^2000 rpm/.test(document.querySelector('[data-live=operating_point]')?.textContent || ''), null, { timeout: 15000 });
-  assert.equal((await admin.get(`benches/${bench.id}`)).live.status.operating_point.rpm, 2000);
+  assert.equal((await admin.get(`benches/${benchId}`)).live.status.operating_point.rpm, 2000);
   // Deploy: the verdict on every family model is shown, and it is the server's.
   await show(page, `#/controllers/${seed.occ}`);
-  await page.selectOption('#deploy select[name=bench_id]', String(bench.id));
+  await page.selectOption('#deploy select[name=bench_id]', String(benchId));
   await page.click('#deploy button[data-write=deploy]');
   await page.waitForFunction(() => !/validating/.test(document.querySelector('#deploy-result')?.textContent || 'validating'), null, { timeout: 15000 });
-  const shown = await page.textContent('#deploy-result');
-  assert.match(shown, /Validated and sent|Refused by validation/);
+  assert.match(await page.textContent('#deploy-result'), /Validated and sent|Refused by validation/);
   assert.ok(await page.$('#deploy-result table'), 'the validation table is shown');
   page.problems = page.problems.filter((p) => !/422.*\/deploy/.test(p));  // a refusal is an answer
+  assert.deepEqual(page.problems, []);
+  assert.equal(sockets.maxOpen, 1);
+  await page.context().close();
+});
+
+test('live plots fed by the real stream: 4 vvt-agents in real time, one socket, every tick arrives', async (t) => {
+  assert.ok(agentBin, `no vvt-agent binary at ${agentPath} (VVT_AGENT_BIN)`);
+  const ids = [];
+  for (let i = 0; i < 4; i++) ids.push(await startAgent(t, `stream ${i + 1}`, 1));
+  const page = await openPage();
+  const sockets = watchSockets(page);
+  await signIn(page, 'viewer');
+  await settled(page, /^#\/benches$/);
+  const seconds = 4;
+  const r = await page.evaluate(async ({ ids, seconds }) => {
+    const { LivePlot } = await import('/js/live.js');
+    const { stream } = await import('/js/stream.js');
+    const main = document.querySelector('main');
+    const plots = ids.map((id) => {
+      const el = document.createElement('div');
+      main.append(el);
+      const p = new LivePlot(el, { title: `bench ${id}`, width: 600, height: 200 });
+      const off = stream.subscribe(id, { onTelemetry: (m) => p.pushTelemetry(m) });
+      return { el, p, off };
+    });
+    // Warm-up until every plot has data, then measure.
+    while (!plots.every(({ el }) => el.dataset.lastX)) await new Promise((res) => setTimeout(res, 50));
+    const before = plots.map(({ p, el }) => ({ frames: p.frames, ticks: p.ticks, drawMs: p.drawMs, x: Number(el.dataset.lastX) }));
+    let raf = 0;
+    const t0 = performance.now();
+    await new Promise((res) => { const f = (now) => { raf++; if (now - t0 < seconds * 1000) requestAnimationFrame(f); else res(); }; requestAnimationFrame(f); });
+    const s = (performance.now() - t0) / 1000;
+    const out = {
+      seconds: s, page_fps: raf / s,
+      redraws_per_s: plots.map(({ p }, i) => (p.frames - before[i].frames) / s),
+      ticks_per_s: plots.map(({ p }, i) => (p.ticks - before[i].ticks) / s),
+      ms_per_redraw: plots.map(({ p }, i) => (p.drawMs - before[i].drawMs) / Math.max(1, p.frames - before[i].frames)),
+      bench_s: plots.map(({ el }, i) => Number(el.dataset.lastX) - before[i].x),
+      dropped: plots.map(({ p }) => p.dropped || 0),
+      gaps: plots.map(({ p }) => p.gaps || 0),  // frames not starting one tick after the last
+      sockets: stream.opened,
+    };
+    for (const { el, p, off } of plots) { off(); p.destroy(); el.remove(); }
+    return out;
+  }, { ids, seconds });
+  const load = loadavg()[0] / cpus().length;
+  const minFps = Number(process.env.VVT_WEB_MIN_FPS || (load > 3 ? 20 : 30));
+  metrics.live_plots_stream = { benches: 4, agents: 'vvt-agent --driver sim --accelerated 1', ...r, load_1min: loadavg()[0], load_per_core: load, asserted_min_fps: minFps };
+  for (let i = 0; i < 4; i++) {
+    // 200 ticks/s per bench in real time; every one arrives (the rings would show a gap otherwise).
+    assert.ok(r.ticks_per_s[i] > 150 && r.ticks_per_s[i] < 260, `bench ${i + 1}: ${r.ticks_per_s[i].toFixed(0)} ticks/s`);
+    assert.equal(r.dropped[i], 0, `bench ${i + 1}: ticks dropped by the server for this page`);
+    assert.equal(r.gaps[i], 0, `bench ${i + 1}: frames that do not follow on from the last tick`);
+    assert.ok(r.bench_s[i] > seconds * 0.7, `bench ${i + 1}: the plot advanced ${r.bench_s[i]} s in ${r.seconds} s`);
+    // A plot redraws when telemetry arrives (~10 frames/s per bench).
+    assert.ok(r.redraws_per_s[i] >= 5, `bench ${i + 1}: ${r.redraws_per_s[i].toFixed(1)} redraws/s`);
+  }
+  assert.ok(r.page_fps >= minFps, `the page ran at ${r.page_fps.toFixed(1)} fps while 4 plots followed the stream`);
+  assert.equal(sockets.opened, 1, 'one WebSocket for the 4 benches');
   assert.deepEqual(page.problems, []);
   await page.context().close();
 });

@@ -1,12 +1,15 @@
 #!/usr/bin/env bash
 # Browser tests of the dashboard: playwright-core drives Debian's chromium (headless, --no-sandbox
 # as root) against a real vvt-server (VVT_SERVER_BIN, default the release build) on a free loopback
-# port with a temporary database. Screenshots and metrics go to build/web-artifacts/.
+# port with a temporary database, and real bench agents (VVT_AGENT_BIN, default the release
+# vvt-agent) for the live tests. Screenshots and metrics go to build/web-artifacts/.
 # Usage: bash tests/web/run.sh   (after deploy/install-deps.sh and the release build)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 export VVT_SERVER_BIN=${VVT_SERVER_BIN:-build/release/server/vvt-server}
+export VVT_AGENT_BIN=${VVT_AGENT_BIN:-build/release/agent/vvt-agent}
 [[ -x "$VVT_SERVER_BIN" ]] || { echo "tests/web: no server binary at $VVT_SERVER_BIN" >&2; exit 1; }
+[[ -x "$VVT_AGENT_BIN" ]] || { echo "tests/web: no bench agent at $VVT_AGENT_BIN (the live-bench tests need it)" >&2; exit 1; }
 command -v "${CHROMIUM:-/usr/bin/chromium}" >/dev/null || { echo "tests/web: chromium is not installed (deploy/install-deps.sh)" >&2; exit 1; }
 # node_modules from the lockfile (npm ci also copies uPlot into web/vendor/).
 if [[ ! -f node_modules/.package-lock.json || package-lock.json -nt node_modules/.package-lock.json ||

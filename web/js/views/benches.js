@@ -1,7 +1,9 @@
-// Benches: the list with the status fields the API has today; one bench with its experiments.
-// Live r/u/y plots need the stream WebSocket (/api/v1/stream), which the server does not serve yet.
+// Benches: the list with each bench's live status (polled: a stream subscription would bring every
+// bench's telemetry too); one bench with its live status, r/u/y plot and progress from the stream.
 import { h, fmt, date, opPoint, dl, table, field, select, status } from '../dom.js';
 import { get, all, post, del, auth } from '../api.js';
+import { stream } from '../stream.js';
+import { LivePlot } from '../live.js';
 
 // The "live" object of a bench (what its connected agent reports: connected, status {activity,
 // progress, controller, controller_version, loop {jitter_p99_us, overruns, ...}}, last_fault), shown
@@ -60,10 +62,11 @@ export async function list(view, ctx) {
 }
 
 export async function one(view, ctx) {
-  const id = ctx.params[0];
+  const id = Number(ctx.params[0]);
   const [b, exps] = await Promise.all([get(`benches/${id}`), all(`experiments?bench_id=${id}`)]);
   if (!ctx.alive()) return;
   const liveBox = h('div', { id: 'bench-live' });
+  const expTable = table(['id', 'name', 'kind', 'status', 'ticks', 'created'], exps.map(expRow), { id: 'bench-experiments' });
   view.append(h('h1', {}, `Bench ${b.id}: ${b.name}`),
     h('section', { class: 'card' }, dl([['driver', b.driver], ['status', h('span', { id: 'bench-status' }, status(b.status || 'unknown'))],
       ['operating point', opPoint(b.operating_point)],
@@ -72,29 +75,90 @@ export async function one(view, ctx) {
       if (!confirm(`Remove bench ${b.id}?`)) return;
       try { await del(`benches/${b.id}`); location.hash = '#/benches'; } catch (err) { alert(err.message); }
     } }, 'Remove bench')) : null);
-  // With agents (the server sends "live"): live status every second, and the bench controls.
-  if (b.live) {
-    const progress = h('progress', { max: 1, value: 0, 'aria-label': 'experiment progress' });
-    const renderLive = (bench) => {
-      liveBox.replaceChildren(dl(LIVE.map(([k, l, f]) => [l, h('span', { 'data-live': k }, f(bench.live))])));
-      progress.value = bench.live?.status?.progress ?? 0;
-      document.getElementById('bench-status')?.replaceChildren(status(bench.status || 'unknown'));
-    };
-    renderLive(b);
-    let timer = setInterval(async () => {
-      try { const nb = await get(`benches/${id}`); if (ctx.alive()) renderLive(nb); } catch { clearInterval(timer); }
-    }, 1000);
-    ctx.onLeave(() => clearInterval(timer));
-    if (auth.can('operator')) view.append(benchControls(b, progress));
+  if (!b.live) {
+    // A server without bench agents: no live status, no stream.
+    view.append(h('h2', {}, 'Experiments on this bench'), expTable);
+    return;
   }
-  view.append(h('h2', {}, 'Live plots'), h('p', { class: 'muted', id: 'live-note' }, 'Live r/u/y plots need the browser stream (/api/v1/stream), not served yet.'),
-    h('h2', {}, 'Experiments on this bench'),
-    table(['id', 'name', 'kind', 'status', 'created'], exps.map((e) => h('tr', {}, h('td', {}, h('a', { href: `#/experiments/${e.id}` }, String(e.id))),
-      h('td', {}, e.name || ''), h('td', {}, e.kind), h('td', {}, status(e.status)), h('td', {}, date(e.created_at))))));
+  // Live status and r/u/y plots from the stream (bench_status every second, telemetry ~10 times a
+  // second); REST only while the stream is down (the first status and a fallback poll).
+  const progress = h('progress', { id: 'bench-progress', max: 1, value: 0, 'aria-label': 'experiment progress' });
+  const outcome = h('p', { id: 'bench-experiment', role: 'status', class: 'muted' });
+  let tracking = null;  // the experiment the bench runs (seen in its status)
+  const refreshExperiments = async () => {
+    const fresh = await all(`experiments?bench_id=${id}`);
+    if (ctx.alive()) expTable.querySelector('tbody').replaceChildren(...fresh.map(expRow));
+  };
+  // The bench left an experiment: show how it ended once the server has stored it.
+  const finished = async (expId) => {
+    outcome.replaceChildren(`Experiment ${expId} finished on the bench; storing…`);
+    for (let i = 0; i < 40 && ctx.alive(); i++) {
+      const e = await get(`experiments/${expId}`);
+      if (e.status !== 'running' && e.status !== 'pending') {
+        if (!ctx.alive() || tracking) return;
+        if (e.status === 'complete') progress.value = 1;
+        outcome.dataset.experiment = String(expId);
+        outcome.dataset.status = e.status;
+        outcome.replaceChildren(h('a', { href: `#/experiments/${expId}` }, `Experiment ${expId}`),
+          ` ${e.status}: ${e.tick_count ?? 0} ticks${e.error ? ` (${e.error})` : ''}.`);
+        return refreshExperiments();
+      }
+      await new Promise((r) => setTimeout(r, 250));
+    }
+  };
+  const renderLive = (live, benchStatus) => {
+    liveBox.replaceChildren(dl(LIVE.map(([k, l, f]) => [l, h('span', { 'data-live': k }, f(live))])));
+    document.getElementById('bench-status')?.replaceChildren(status(benchStatus || 'unknown'));
+    const st = live?.status;
+    if (st?.activity === 'experiment' && st.experiment_id) {
+      if (tracking !== st.experiment_id) {
+        tracking = st.experiment_id;
+        delete outcome.dataset.status;
+        outcome.replaceChildren(h('a', { href: `#/experiments/${tracking}` }, `Experiment ${tracking}`), ' running.');
+        refreshExperiments().catch(() => {});
+      }
+      progress.value = st.progress ?? 0;
+    } else if (tracking) {
+      const done = tracking;
+      tracking = null;
+      finished(done).catch((err) => outcome.replaceChildren(`Experiment ${done}: ${err.message}`));
+    }
+  };
+  renderLive(b.live, b.status);
+
+  const note = h('span', { id: 'stream-state', class: 'muted' });
+  const holder = h('div', { class: 'plot' });
+  const fig = h('figure', { class: 'chart live', id: 'live-plot', 'aria-label': 'live r, y and u of this bench' },
+    h('figcaption', {}, h('span', {}, 'Live: reference r and cam phase y (deg), command u (V), last 30 s of the bench clock'), note), holder);
+  view.append(h('h2', {}, 'Live'), fig, h('div', { class: 'actions' }, h('span', {}, 'experiment progress'), progress), outcome);
+  if (auth.can('operator')) view.append(benchControls(b));
+  view.append(h('h2', {}, 'Experiments on this bench'), expTable);
+
+  const plot = new LivePlot(holder, { title: '', width: Math.max(300, holder.clientWidth || 600), height: 220 });
+  const ro = new ResizeObserver(() => plot.resize(Math.max(300, holder.clientWidth)));
+  ro.observe(holder);
+  let lastStatus = 0;
+  const unsubscribe = stream.subscribe(id, {
+    onTelemetry: (m) => plot.pushTelemetry(m),
+    onStatus: (m) => { lastStatus = performance.now(); renderLive(m.live, m.live?.connected ? 'online' : 'offline'); },
+  });
+  const offState = stream.onState((s) => {
+    note.dataset.state = s.state;
+    note.textContent = s.state === 'open' ? 'streaming' : s.state === 'waiting' ? `stream ${s.lastError}; reconnecting…` : `stream ${s.state}`;
+  });
+  // Fallback: no bench_status for 3 s (the stream is down or reconnecting): the REST status.
+  const poll = setInterval(async () => {
+    if (performance.now() - lastStatus < 3000) return;
+    try { const nb = await get(`benches/${id}`); if (ctx.alive() && performance.now() - lastStatus >= 3000) renderLive(nb.live, nb.status); } catch { /* shown by the next poll */ }
+  }, 2000);
+  ctx.onLeave(() => { unsubscribe(); offState(); clearInterval(poll); ro.disconnect(); plot.destroy(); });
 }
 
+const expRow = (e) => h('tr', { 'data-id': e.id }, h('td', {}, h('a', { href: `#/experiments/${e.id}` }, String(e.id))),
+  h('td', {}, e.name || ''), h('td', {}, e.kind), h('td', {}, status(e.status)), h('td', {}, String(e.tick_count ?? '')), h('td', {}, date(e.created_at)));
+
 // Start a PRBS identification experiment, stop, and (simulated benches) set the operating point.
-function benchControls(b, progress) {
+function benchControls(b) {
   const msg = h('div', { role: 'status', id: 'bench-msg' });
   const say = (cls, text) => msg.replaceChildren(h('p', { class: `msg ${cls}`, role: cls === 'error' ? 'alert' : null }, text));
   const n = (name, value, attrs = {}) => h('input', { name, type: 'number', step: 'any', value, size: 6, ...attrs });
@@ -115,7 +179,6 @@ function benchControls(b, progress) {
     field('periods', f.periods), field('settle (s)', f.settle), field('seed', f.seed), field('name', f.name),
     h('button', { type: 'submit', 'data-write': 'start-prbs' }, 'Start PRBS experiment'),
     h('button', { type: 'button', class: 'danger', 'data-write': 'stop', onclick: () => run(() => post(`benches/${b.id}/stop`), () => 'Stopping.') }, 'Stop')),
-    h('div', { class: 'actions' }, h('span', {}, 'progress'), progress),
     b.driver === 'sim' ? h('form', { class: 'form', id: 'op-form', onsubmit: (e) => {
       e.preventDefault();
       run(() => post(`benches/${b.id}/operating-point`, { rpm: Number(op.rpm.value), oil_psi: Number(op.psi.value), oil_temp_c: Number(op.temp.value) }),
