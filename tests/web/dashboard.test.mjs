@@ -198,6 +198,7 @@ test('every view loads with no console error or failed request, passes axe, is s
     await show(page, hash);
     const t1 = Date.now();
     assert.deepEqual(page.problems, [], `${name} (${hash})`);
+    assert.doesNotMatch(await page.innerText('main'), /^(null|undefined)$/m, `${name}: a stray null or undefined is shown`);
     await page.screenshot({ path: join(artifacts, `${name}.png`), fullPage: true });
     const t2 = Date.now();
     const result = await new AxeBuilder({ page }).setLegacyMode(true).options({ resultTypes: ['violations'] }).analyze();
@@ -667,6 +668,7 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
   assert.ok(plotted > 500, `${plotted} ticks plotted`);
   assert.equal(sockets.opened, 1, 'one WebSocket');
   assert.deepEqual(sockets.urls, ['/api/v1/stream']);
+  await page.screenshot({ path: join(artifacts, 'bench-live.png'), fullPage: true });
 
   // A dropped connection: a fresh ticket, re-subscribed, never two sockets at once.
   await page.evaluate(async () => { const { stream } = await import('/js/stream.js'); stream.socket.close(4000, 'test'); });
@@ -727,8 +729,7 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
 
 test('live plots fed by the real stream: 4 vvt-agents in real time, one socket, every tick arrives', async (t) => {
   assert.ok(agentBin, `no vvt-agent binary at ${agentPath} (VVT_AGENT_BIN)`);
-  const ids = [];
-  for (let i = 0; i < 4; i++) ids.push(await startAgent(t, `stream ${i + 1}`, 1));
+  const ids = await Promise.all([1, 2, 3, 4].map((i) => startAgent(t, `stream ${i}`, 1)));
   const page = await openPage();
   const sockets = watchSockets(page);
   await signIn(page, 'viewer');

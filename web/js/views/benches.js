@@ -1,6 +1,6 @@
 // Benches: the list with each bench's live status (polled: a stream subscription would bring every
 // bench's telemetry too); one bench with its live status, r/u/y plot and progress from the stream.
-import { h, fmt, date, opPoint, dl, table, field, select, status } from '../dom.js';
+import { h, append, fmt, date, opPoint, dl, table, field, select, status } from '../dom.js';
 import { get, all, post, del, auth } from '../api.js';
 import { stream } from '../stream.js';
 import { LivePlot } from '../live.js';
@@ -44,7 +44,7 @@ export async function list(view, ctx) {
     h('td', {}, date(b.last_seen_at)), h('td', {}, b.description || ''));
   const t = table(['id', 'name', 'driver', 'status', 'operating point', ...live.map(([, l]) => l), 'last seen', 'description'],
     benches.map(row), { id: 'benches' });
-  view.append(t, live.length ? null : h('p', { class: 'muted' }, 'Live status (running what, controller version, loop jitter, last fault) comes with the bench agents.'));
+  append(view, [t, live.length ? null : h('p', { class: 'muted' }, 'Live status (running what, controller version, loop jitter, last fault) comes with the bench agents.')]);
   if (live.length) {
     // Live status: the list again every 2 s (rows replaced in place, focus stays where it is).
     const timer = setInterval(async () => {
@@ -67,14 +67,14 @@ export async function one(view, ctx) {
   if (!ctx.alive()) return;
   const liveBox = h('div', { id: 'bench-live' });
   const expTable = table(['id', 'name', 'kind', 'status', 'ticks', 'created'], exps.map(expRow), { id: 'bench-experiments' });
-  view.append(h('h1', {}, `Bench ${b.id}: ${b.name}`),
+  append(view, [h('h1', {}, `Bench ${b.id}: ${b.name}`),
     h('section', { class: 'card' }, dl([['driver', b.driver], ['status', h('span', { id: 'bench-status' }, status(b.status || 'unknown'))],
       ['operating point', opPoint(b.operating_point)],
       ['last seen', date(b.last_seen_at)], ['created', date(b.created_at)], ['description', b.description || '—']]), liveBox),
     auth.can('admin') ? h('div', { class: 'actions' }, h('button', { type: 'button', class: 'danger', 'data-write': 'delete-bench', onclick: async () => {
       if (!confirm(`Remove bench ${b.id}?`)) return;
       try { await del(`benches/${b.id}`); location.hash = '#/benches'; } catch (err) { alert(err.message); }
-    } }, 'Remove bench')) : null);
+    } }, 'Remove bench')) : null]);
   if (!b.live) {
     // A server without bench agents: no live status, no stream.
     view.append(h('h2', {}, 'Experiments on this bench'), expTable);

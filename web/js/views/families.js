@@ -40,7 +40,7 @@ export async function one(view, ctx) {
   const act = (fn) => async () => {
     try { await fn(); window.dispatchEvent(new HashChangeEvent('hashchange')); } catch (err) { msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, err.message)); }
   };
-  view.append(h('h1', {}, `Family ${fam.id}: ${fam.name}`), fam.description ? h('p', {}, fam.description) : null, msg,
+  view.append(h('h1', {}, `Family ${fam.id}: ${fam.name}`), fam.description ? h('p', {}, fam.description) : '', msg,
     h('h2', {}, 'Members'),
     table(['model', 'operating point', 'states', 'engine-cycle mode', 'nominal', ...(writer ? ['actions'] : [])], fam.models.map((m) => {
       const nominal = m.id === fam.nominal_model_id;
