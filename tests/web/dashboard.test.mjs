@@ -677,6 +677,7 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
   const x2 = await lastX(page);
   await page.waitForFunction((x) => Number(document.querySelector('#live-plot .plot').dataset.lastX) > x + 0.5, x2, { timeout: 10000 });
   assert.equal(sockets.opened, 2, 'reconnected once');
+  assert.ok(await page.$eval('#live-plot .plot', (e) => Number(e.dataset.gaps)) >= 1, 'the ticks missed while reconnecting break the lines');
   assert.equal(sockets.maxOpen, 1, 'never more than one socket');
 
   // A PRBS experiment from the form: progress from bench_status, then complete once stored.

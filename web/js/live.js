@@ -10,6 +10,7 @@ export class Ring {
     this.r = new Float64Array(capacity);
     this.u = new Float64Array(capacity);
     this.y = new Float64Array(capacity);  // NaN where no measurement arrived on that tick
+    // (r, u and y NaN: a break in the lines where ticks are missing)
     this.start = 0;
     this.size = 0;
   }
@@ -39,10 +40,11 @@ export class Ring {
     if (!out || out[0].length !== n) out = [new Array(n), new Array(n), new Array(n), new Array(n)];
     for (let i = 0; i < n; i++) {
       const k = (this.start + i) % this.cap;
-      out[0][i] = this.t[k]; out[1][i] = this.r[k];
-      const y = this.y[k];
+      const r = this.r[k], y = this.y[k], u = this.u[k];
+      out[0][i] = this.t[k];
+      out[1][i] = Number.isNaN(r) ? null : r;
       out[2][i] = Number.isNaN(y) ? null : y;
-      out[3][i] = this.u[k];
+      out[3][i] = Number.isNaN(u) ? null : u;
     }
     return out;
   }
@@ -83,6 +85,7 @@ export class LivePlot {
         el.dataset.lastX = String(last);
         el.dataset.points = String(this.data[0].length);
         el.dataset.restarts = String(this.restarts || 0);
+        el.dataset.gaps = String(this.gaps || 0);
       }
       this.raf = requestAnimationFrame(loop);
     };
@@ -94,8 +97,13 @@ export class LivePlot {
   pushTelemetry(m) {
     if (!m.r?.length) return;
     const last = this.ring.lastT;
-    if (m.t0_s < last - m.dt_s / 2) { this.ring.clear(); this.restarts = (this.restarts || 0) + 1; }
-    else if (Number.isFinite(last) && Math.abs(m.t0_s - last - m.dt_s) > m.dt_s / 2) this.gaps = (this.gaps || 0) + 1;
+    // (x must increase: a frame that does not start after the last tick starts the plot again)
+    if (m.t0_s < last + m.dt_s / 2) { this.ring.clear(); this.restarts = (this.restarts || 0) + 1; }
+    else if (Number.isFinite(last) && m.t0_s > last + 1.5 * m.dt_s) {
+      // Ticks missed (a reconnect, or dropped for a slow reader): break the lines there.
+      this.gaps = (this.gaps || 0) + 1;
+      this.ring.pushTicks(last + m.dt_s, m.dt_s, [NaN], [NaN], [NaN]);
+    }
     this.ring.pushTicks(m.t0_s, m.dt_s, m.r, m.u, m.y);
     this.ticks = (this.ticks || 0) + m.r.length;
     this.dropped = (this.dropped || 0) + (m.dropped || 0);
