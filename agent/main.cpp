@@ -63,6 +63,11 @@ RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options
   link_options.bench = options.bench;
   link_options.driver = options.driver;
   link_options.period_s = options.period_s;
+  if (options.spool_dir) {
+    // One folder per bench of a fleet.
+    link_options.spool_dir = *options.spool_dir + "/" + options.bench;
+    link_options.spool_after = options.spool_after;
+  }
   b.link = std::make_unique<ServerLink>(
       io, link_options, *b.thread,
       std::vector<std::string>{"prbs_id", "step_test", "open_loop", "set_operating_point"});

@@ -35,6 +35,12 @@ paths:
       responses:
         '200': {description: OpenAPI 3 YAML, content: {application/yaml: {schema: {type: string}}}}
 
+  /api/v1/whoami:
+    get:
+      summary: The caller's token (id, name, role), so that a UI can show what the role allows
+      responses:
+        '200': {description: The principal, content: {application/json: {schema: {type: object, properties: {token_id: {type: integer}, name: {type: string}, role: {type: string, enum: [viewer, operator, admin]}}}}}}
+        '401': {$ref: '#/components/responses/Problem'}
   /api/v1/tokens:
     get:
       summary: List tokens (never their secrets); admin
@@ -159,7 +165,7 @@ paths:
       summary: Faults the bench's agent reported (fallback to the baseline PI), newest first
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
-        '200': {description: The faults, content: {application/json: {schema: {type: object}}}}
+        '200': {$ref: '#/components/responses/List'}
         '404': {$ref: '#/components/responses/Problem'}
   /api/v1/agents/connect:
     get:
@@ -599,9 +605,11 @@ components:
       properties:
         id: {type: integer}
         bench_id: {type: integer, nullable: true}
-        kind: {type: string, enum: [import, prbs, step]}
+        kind: {type: string, enum: [import, prbs, step, open_loop]}
         name: {type: string}
-        status: {type: string, enum: [pending, running, complete, failed]}
+        status: {type: string, enum: [pending, running, complete, failed, stopped]}
+        error: {type: string, nullable: true, description: why a commanded experiment failed or stopped}
+        agent_checksum: {type: string, nullable: true, description: the agent's checksum of what it recorded (the server compares it with what it stored)}
         input_period_s: {type: number}
         kp: {type: number, nullable: true}
         operating_point: {$ref: '#/components/schemas/OperatingPoint'}

@@ -11,8 +11,9 @@ namespace vvt::agent {
 namespace {
 
 const std::vector<std::string> kValueFlags = {
-    "server", "token", "bench",       "driver",       "rpm",        "oil-psi",       "oil-temp",
-    "seed",   "u0",    "accelerated", "inject-fault", "udp-target", "udp-timeout-ms"};
+    "server",       "token",      "bench",          "driver", "rpm",
+    "oil-psi",      "oil-temp",   "seed",           "u0",     "accelerated",
+    "inject-fault", "udp-target", "udp-timeout-ms", "spool",  "spool-after"};
 
 std::string env_name(const std::string& flag) {
   std::string name = "VVT_AGENT_";
@@ -39,6 +40,7 @@ std::string agent_usage() {
          "                 [--driver sim | --driver udp --udp-target HOST:PORT]\n"
          "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
          "                 [--realtime | --accelerated X] [--fleet-file FILE]\n"
+         "                 [--spool DIR [--spool-after N]]\n"
          "  every flag may also be given as VVT_AGENT_<FLAG> (e.g. VVT_AGENT_TOKEN)\n";
 }
 
@@ -109,6 +111,17 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
       throw UsageError("--udp-target port must be within 1..65535");
     }
     o.udp_port = static_cast<int>(port);
+  }
+  if (values.count("spool")) {
+    if (values["spool"].empty()) throw UsageError("--spool needs a folder");
+    o.spool_dir = values["spool"];
+  }
+  if (values.count("spool-after")) {
+    const double n = number(values, "spool-after", 0.0);
+    if (!(n >= 2 && n <= 1e7 && n == std::floor(n))) {
+      throw UsageError("--spool-after must be an integer within 2..10000000");
+    }
+    o.spool_after = static_cast<std::size_t>(n);
   }
   if (values.count("udp-timeout-ms")) {
     o.udp_timeout_ms = number(values, "udp-timeout-ms", 0.0);

@@ -1,6 +1,12 @@
 #include "outbox.hpp"
 
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <stdexcept>
 #include <variant>
+#include <vector>
 
 namespace vvt::agent {
 
@@ -22,10 +28,78 @@ void set_seq(aa::AgentMessage& m, std::int64_t seq) {
 
 }  // namespace
 
+namespace {
+
+std::filesystem::path spool_file(const std::filesystem::path& dir, std::uint64_t n) {
+  char name[32];
+  std::snprintf(name, sizeof name, "%020llu.json", static_cast<unsigned long long>(n));
+  return dir / name;
+}
+
+}  // namespace
+
+Outbox::Outbox(std::filesystem::path spool_dir, std::size_t memory_limit)
+    : spool_dir_(std::move(spool_dir)), memory_limit_(std::max<std::size_t>(memory_limit, 2)) {
+  std::filesystem::create_directories(*spool_dir_);
+  // What an earlier run spooled comes first, in its order.
+  std::vector<std::uint64_t> numbers;
+  for (const auto& entry : std::filesystem::directory_iterator(*spool_dir_)) {
+    const std::string stem = entry.path().stem().string();
+    if (entry.path().extension() == ".json" && !stem.empty() &&
+        stem.find_first_not_of("0123456789") == std::string::npos) {
+      numbers.push_back(std::stoull(stem));
+    }
+  }
+  std::sort(numbers.begin(), numbers.end());
+  if (!numbers.empty()) {
+    spool_first_ = numbers.front();
+    spool_next_ = numbers.back() + 1;
+    spooled_ = numbers.size();
+    if (spool_next_ - spool_first_ != spooled_) {
+      throw std::runtime_error("spool folder " + spool_dir_->string() + " has gaps");
+    }
+  }
+  refill();
+}
+
+void Outbox::spill(const aa::AgentMessage& message) {
+  const auto path = spool_file(*spool_dir_, spool_next_);
+  const auto tmp = path.string() + ".tmp";
+  {
+    aa::AgentMessage numbered = message;
+    set_seq(numbered, 1);  // provisional: the real seq is given when it comes back
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out << aa::encode(numbered);
+    if (!out.flush()) throw std::runtime_error("cannot write the spool file " + tmp);
+  }
+  std::filesystem::rename(tmp, path);  // whole files only
+  ++spool_next_;
+  ++spooled_;
+}
+
+void Outbox::refill() {
+  while (spooled_ > 0 && reliable_.size() < memory_limit_ / 2 + 1) {
+    const auto path = spool_file(*spool_dir_, spool_first_);
+    std::ifstream in(path, std::ios::binary);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    in.close();
+    aa::AgentMessage message = aa::decode_agent_message(text);
+    const std::int64_t seq = next_seq_++;
+    set_seq(message, seq);
+    reliable_.push_back(Item{seq, std::move(message)});
+    std::filesystem::remove(path);
+    ++spool_first_;
+    --spooled_;
+  }
+}
+
 void Outbox::add(aa::AgentMessage message) {
   if (!reliable(message)) {
     once_.push_back(std::move(message));
     return;
+  }
+  if (spool_dir_ && (spooled_ > 0 || reliable_.size() >= memory_limit_)) {
+    return spill(message);  // behind everything in memory and in the spool, in order
   }
   // Consecutive batches of one experiment that have not gone out yet travel as one frame: the
   // loop hands over a batch every 10 ticks, the link sends every 50 ms of wall time, and an
@@ -63,14 +137,16 @@ void Outbox::rebase(std::int64_t last_seq) {
   }
   next_seq_ = seq;
   sent_ = 0;
+  if (spool_dir_) refill();
 }
 
 void Outbox::ack(std::int64_t seq) {
-  while (!reliable_.empty() && reliable_.front().seq <= seq) {
+  while (!reliable_.empty() && reliable_.front().sent && reliable_.front().seq <= seq) {
     reliable_.pop_front();
     if (sent_ > 0) --sent_;
   }
   if (seq > last_acked_) last_acked_ = seq;
+  if (spool_dir_) refill();
 }
 
 std::optional<std::string> Outbox::next_to_send(std::size_t window) {

@@ -21,6 +21,7 @@ ServerLink::ServerLink(asio::io_context& io, LinkOptions options, LoopThread& lo
       loop_(loop),
       capabilities_(std::move(capabilities)),
       resolver_(io),
+      outbox_(options_.spool_dir ? Outbox(*options_.spool_dir, options_.spool_after) : Outbox()),
       flush_timer_(io),
       status_timer_(io),
       reconnect_timer_(io) {}

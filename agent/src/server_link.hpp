@@ -33,7 +33,9 @@ struct LinkOptions {
   double period_s = 0.005;
   std::chrono::milliseconds flush_interval{50};
   std::chrono::milliseconds status_interval{1000};
-  std::size_t window = 256;  // unacknowledged reliable frames in flight
+  std::size_t window = 256;              // unacknowledged reliable frames in flight
+  std::optional<std::string> spool_dir;  // beyond spool_after messages in memory, files there
+  std::size_t spool_after = 20000;
 };
 
 class ServerLink {

@@ -147,13 +147,13 @@ class SqliteAgentRepository final : public AgentRepository {
     });
   }
 
-  json faults(std::int64_t bench_id, std::int64_t limit) override {
+  json faults(std::int64_t bench_id, std::int64_t limit, std::int64_t offset) override {
     return store_.with_db([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(
           "SELECT id, experiment_id, reason, tick, controller_version, created_at FROM faults "
-          "WHERE bench_id = ? ORDER BY id DESC LIMIT ?");
-      s->bind(1, bench_id).bind(2, limit);
+          "WHERE bench_id = ? ORDER BY id DESC LIMIT ? OFFSET ?");
+      s->bind(1, bench_id).bind(2, limit).bind(3, offset);
       while (s->step()) {
         items.push_back({{"id", s->int64(0)},
                          {"bench_id", bench_id},
@@ -163,7 +163,10 @@ class SqliteAgentRepository final : public AgentRepository {
                          {"controller_version", s->int64(4)},
                          {"created_at", s->text(5)}});
       }
-      return items;
+      auto c = db.prepare("SELECT COUNT(*) FROM faults WHERE bench_id = ?");
+      c->bind(1, bench_id);
+      c->step();
+      return json{{"items", std::move(items)}, {"total", c->int64(0)}};
     });
   }
 

@@ -63,7 +63,8 @@ class AgentRepository {
   virtual void fail_experiment(std::int64_t experiment_id, const std::string& reason) = 0;
   virtual std::optional<std::int64_t> running_experiment(std::int64_t bench_id) = 0;
 
-  virtual nlohmann::json faults(std::int64_t bench_id, std::int64_t limit) = 0;
+  // {"items": newest first, "total"}
+  virtual nlohmann::json faults(std::int64_t bench_id, std::int64_t limit, std::int64_t offset) = 0;
 
   // Deployments: created pending with the validation report; status changes go to the history.
   virtual std::int64_t create_deployment(std::int64_t controller_id, std::int64_t bench_id,

@@ -186,8 +186,9 @@ void add_agent_routes(Router& router, AppContext& app) {
     const auto bench_id = path_id(ctx);
     require_bench(app, bench_id);
     const Page page = parse_page(ctx.request);
-    json items = app.agents.faults(bench_id, page.limit);
-    return json_response(200, {{"items", items}});
+    json result = app.agents.faults(bench_id, page.limit, page.offset);
+    return json_response(200, page_json(std::move(result["items"]),
+                                        result["total"].get<std::int64_t>(), page, ctx.request));
   });
 
   // Validation runs numerics: off the I/O threads.

@@ -55,6 +55,13 @@ void add_token_routes(Router& router, AppContext& app) {
     return created_response(out, "/api/v1/tokens/" + std::to_string(id));
   });
 
+  router.add("GET", "/api/v1/whoami", Role::viewer, [](RouteContext& ctx) {
+    check_query(ctx.request, {});
+    return json_response(200, {{"token_id", ctx.principal.token_id},
+                               {"name", ctx.principal.name},
+                               {"role", role_name(ctx.principal.role)}});
+  });
+
   router.add("GET", "/api/v1/tokens", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);

@@ -54,8 +54,10 @@ void validate(const ExperimentPlan& plan) {
   }
   if (const auto* p = std::get_if<PrbsIdPlan>(&plan.kind)) {
     require_plan(finite(p->kp) && p->kp > 0.0, "prbs_id kp must be > 0 V/deg");
-    require_plan(p->prbs_order >= 2 && p->prbs_order <= 20,
-                 "prbs_id PRBS order must be in 2 ... 20");
+    // Only the orders the generator has feedback taps for (a plan must not fail when it runs).
+    require_plan(ident::prbs_order_supported(p->prbs_order),
+                 "prbs_id PRBS order must be in " + std::to_string(ident::kMinPrbsOrder) + " ... " +
+                     std::to_string(ident::kMaxPrbsOrder));
     require_plan(finite(p->amplitude_deg) && p->amplitude_deg > 0.0,
                  "prbs_id amplitude must be > 0 deg");
     require_plan(finite(p->nominal_deg), "prbs_id nominal phase must be finite");

@@ -3,7 +3,11 @@
 // and fails the experiment, and deployments are validated, acknowledged and bumpless.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <limits>
 
 #include "bench_loop.hpp"
@@ -227,6 +231,63 @@ TEST(BenchLoop, SeededExperimentOnASimulatedBenchIsTheSimulatorsBitForBit) {
     ASSERT_EQ(t[k], reference.record.y_time(static_cast<Eigen::Index>(k))) << k;
     ASSERT_EQ(y[k], reference.record.y(static_cast<Eigen::Index>(k))) << k;
   }
+}
+
+}  // namespace
+}  // namespace vvt::agent
+
+namespace vvt::agent {
+namespace {
+
+std::filesystem::path fresh_dir(const std::string& name) {
+  auto dir = std::filesystem::temp_directory_path() /
+             (name + "-" + std::to_string(::getpid()) + "-" + std::to_string(std::rand()));
+  std::filesystem::remove_all(dir);
+  return dir;
+}
+
+api::agent::AgentMessage fault_at(std::int64_t tick) {
+  return api::agent::Fault{0, "measurement_stale", tick, std::nullopt, 0};
+}
+
+// Beyond the memory bound, messages go to spool files and come back in order as the server
+// acknowledges; nothing is lost or reordered, and a restarted agent resends what it spooled.
+TEST(Outbox, SpoolsBeyondTheMemoryBoundAndSurvivesARestart) {
+  const auto dir = fresh_dir("vvt-spool");
+  std::vector<std::int64_t> delivered;
+  {
+    Outbox box(dir, 4);
+    for (int i = 0; i < 10; ++i) box.add(fault_at(i));
+    EXPECT_EQ(box.unacked(), 10u);
+    EXPECT_EQ(box.spooled(), 6u);
+    box.rebase(0);
+    // Deliver three, acknowledging each.
+    for (int i = 0; i < 3; ++i) {
+      const auto text = box.next_to_send(1);
+      ASSERT_TRUE(text);
+      const auto m = api::agent::decode_agent_message(*text);
+      delivered.push_back(std::get<api::agent::Fault>(m).tick);
+      box.ack(*api::agent::sequence_number(m));
+    }
+  }  // the agent stops: 7 left, some of them only in memory (lost) and the rest spooled
+  Outbox again(dir, 4);
+  const std::size_t kept = again.unacked();
+  EXPECT_GT(kept, 0u);
+  again.rebase(3);
+  std::int64_t expected_seq = 4;
+  std::int64_t last_tick = delivered.back();
+  while (auto text = again.next_to_send(100)) {
+    const auto m = api::agent::decode_agent_message(*text);
+    EXPECT_EQ(*api::agent::sequence_number(m), expected_seq++);
+    const auto tick = std::get<api::agent::Fault>(m).tick;
+    EXPECT_GT(tick, last_tick);  // in order, after what was delivered
+    last_tick = tick;
+    again.ack(*api::agent::sequence_number(m));
+  }
+  EXPECT_EQ(last_tick, 9);  // the newest message came back from the spool
+  EXPECT_EQ(again.unacked(), 0u);
+  EXPECT_TRUE(std::filesystem::is_empty(dir));
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

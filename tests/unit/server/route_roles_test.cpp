@@ -37,5 +37,15 @@ TEST_F(ServerTest, EveryRouteNeedsARoleExceptTheAllowList) {
   EXPECT_GT(checked, 40u);
 }
 
+TEST_F(ServerTest, WhoamiNamesTheCallersRole) {
+  const std::string viewer = token_for("viewer");
+  const auto r = call("GET", "/api/v1/whoami", "", "", viewer);
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(body(r)["role"], "viewer");
+  EXPECT_EQ(body(r)["name"], "viewer-token");
+  EXPECT_EQ(body(call("GET", "/api/v1/whoami"))["role"], "admin");
+  EXPECT_EQ(call("GET", "/api/v1/whoami", "", "", "").status, 401);
+}
+
 }  // namespace
 }  // namespace vvt::server::testing

@@ -152,6 +152,24 @@ TEST(ControlLoop, ClearsFallbackOnSwitch) {
   EXPECT_FALSE(loop.fallback_active());
 }
 
+// A plan is refused at once for a PRBS order the generator has no taps for (it used to pass
+// validation and fail only when it ran).
+TEST(ExperimentPlan, RefusesPrbsOrdersWithoutTaps) {
+  ExperimentPlan plan;
+  for (int order : {5, 17, 20}) {
+    PrbsIdPlan p;
+    p.prbs_order = order;
+    plan.kind = p;
+    EXPECT_THROW(validate(plan), InvalidArgument) << order;
+  }
+  for (int order : {6, 16}) {
+    PrbsIdPlan p;
+    p.prbs_order = order;
+    plan.kind = p;
+    EXPECT_NO_THROW(validate(plan)) << order;
+  }
+}
+
 TEST(ExperimentPlan, LengthsAndSchedules) {
   ExperimentPlan prbs;
   prbs.kind = PrbsIdPlan{};
