@@ -84,44 +84,55 @@ export async function one(view, ctx) {
   // second); REST only while the stream is down (the first status and a fallback poll).
   const progress = h('progress', { id: 'bench-progress', max: 1, value: 0, 'aria-label': 'experiment progress' });
   const outcome = h('p', { id: 'bench-experiment', role: 'status', class: 'muted' });
-  let tracking = null;  // the experiment the bench runs (seen in its status)
+  // The experiment the bench runs: the one started here, or one seen in the bench's status (the
+  // status comes every second, so a short experiment may start and end between two of them).
+  let tracking = null;
+  let finishing = null;  // the bench's status no longer shows it: waiting for it to be stored
+  const ended = new Set();  // stored as ended (a status sent before that is late, not news)
   const refreshExperiments = async () => {
     const fresh = await all(`experiments?bench_id=${id}`);
     if (ctx.alive()) expTable.querySelector('tbody').replaceChildren(...fresh.map(expRow));
   };
-  // The bench left an experiment: show how it ended once the server has stored it.
-  const finished = async (expId) => {
-    outcome.replaceChildren(`Experiment ${expId} finished on the bench; storing…`);
-    for (let i = 0; i < 40 && ctx.alive(); i++) {
-      const e = await get(`experiments/${expId}`);
-      if (e.status !== 'running' && e.status !== 'pending') {
-        if (!ctx.alive() || tracking) return;
-        if (e.status === 'complete') progress.value = 1;
-        outcome.dataset.experiment = String(expId);
-        outcome.dataset.status = e.status;
-        outcome.replaceChildren(h('a', { href: `#/experiments/${expId}` }, `Experiment ${expId}`),
-          ` ${e.status}: ${e.tick_count ?? 0} ticks${e.error ? ` (${e.error})` : ''}.`);
-        return refreshExperiments();
-      }
+  const track = (expId) => {
+    tracking = expId;
+    finishing = null;
+    progress.value = 0;
+    delete outcome.dataset.status;
+    outcome.replaceChildren(h('a', { href: `#/experiments/${expId}` }, `Experiment ${expId}`), ' running.');
+    refreshExperiments().catch(() => {});
+  };
+  // How it ended, once the server has stored its end (a status sent before it started only delays
+  // this until the next status shows it running).
+  const finish = async (expId) => {
+    finishing = expId;
+    for (;;) {
       await new Promise((r) => setTimeout(r, 250));
+      if (!ctx.alive() || finishing !== expId) return;
+      const e = await get(`experiments/${expId}`);
+      if (!ctx.alive() || finishing !== expId) return;
+      if (e.status === 'running' || e.status === 'pending') continue;
+      finishing = null;
+      ended.add(expId);
+      if (tracking === expId) tracking = null;
+      if (e.status === 'complete') progress.value = 1;
+      outcome.dataset.experiment = String(expId);
+      outcome.dataset.status = e.status;
+      outcome.replaceChildren(h('a', { href: `#/experiments/${expId}` }, `Experiment ${expId}`),
+        ` ${e.status}: ${e.tick_count ?? 0} ticks${e.error ? ` (${e.error})` : ''}.`);
+      return refreshExperiments();
     }
   };
   const renderLive = (live, benchStatus) => {
     liveBox.replaceChildren(dl(LIVE.map(([k, l, f]) => [l, h('span', { 'data-live': k }, f(live))])));
     document.getElementById('bench-status')?.replaceChildren(status(benchStatus || 'unknown'));
     const st = live?.status;
-    if (st?.activity === 'experiment' && st.experiment_id) {
-      if (tracking !== st.experiment_id) {
-        tracking = st.experiment_id;
-        delete outcome.dataset.status;
-        outcome.replaceChildren(h('a', { href: `#/experiments/${tracking}` }, `Experiment ${tracking}`), ' running.');
-        refreshExperiments().catch(() => {});
-      }
+    if (st?.activity === 'experiment' && st.experiment_id && !ended.has(st.experiment_id)) {
+      if (tracking !== st.experiment_id) track(st.experiment_id);
+      finishing = null;
       progress.value = st.progress ?? 0;
-    } else if (tracking) {
-      const done = tracking;
-      tracking = null;
-      finished(done).catch((err) => outcome.replaceChildren(`Experiment ${done}: ${err.message}`));
+    } else if (tracking && finishing !== tracking) {
+      const expId = tracking;
+      finish(expId).catch((err) => { finishing = null; outcome.replaceChildren(`Experiment ${expId}: ${err.message}`); });
     }
   };
   renderLive(b.live, b.status);
@@ -131,7 +142,7 @@ export async function one(view, ctx) {
   const fig = h('figure', { class: 'chart live', id: 'live-plot', 'aria-label': 'live r, y and u of this bench' },
     h('figcaption', {}, h('span', {}, 'Live: reference r and cam phase y (deg), command u (V), last 30 s of the bench clock'), note), holder);
   view.append(h('h2', {}, 'Live'), fig, h('div', { class: 'actions' }, h('span', {}, 'experiment progress'), progress), outcome);
-  if (auth.can('operator')) view.append(benchControls(b));
+  if (auth.can('operator')) view.append(benchControls(b, track));
   view.append(h('h2', {}, 'Experiments on this bench'), expTable);
 
   const plot = new LivePlot(holder, { title: '', width: Math.max(300, holder.clientWidth || 600), height: 220 });
@@ -158,7 +169,7 @@ const expRow = (e) => h('tr', { 'data-id': e.id }, h('td', {}, h('a', { href: `#
   h('td', {}, e.name || ''), h('td', {}, e.kind), h('td', {}, status(e.status)), h('td', {}, String(e.tick_count ?? '')), h('td', {}, date(e.created_at)));
 
 // Start a PRBS identification experiment, stop, and (simulated benches) set the operating point.
-function benchControls(b) {
+function benchControls(b, onStarted) {
   const msg = h('div', { role: 'status', id: 'bench-msg' });
   const say = (cls, text) => msg.replaceChildren(h('p', { class: `msg ${cls}`, role: cls === 'error' ? 'alert' : null }, text));
   const n = (name, value, attrs = {}) => h('input', { name, type: 'number', step: 'any', value, size: 6, ...attrs });
@@ -174,7 +185,7 @@ function benchControls(b) {
         kp: Number(f.kp.value), periods: Number(f.periods.value), settle_s: Number(f.settle.value) };
       const body = { plan, seed: Number(f.seed.value) };
       if (f.name.value) body.name = f.name.value;
-      run(() => post(`benches/${b.id}/experiments`, body), (r) => `Experiment ${r.id} started.`);
+      run(() => post(`benches/${b.id}/experiments`, body), (r) => { onStarted(r.id); return `Experiment ${r.id} started.`; });
     } }, field('PRBS order', f.order), field('amplitude (deg)', f.amplitude), field('nominal (deg)', f.nominal), field('P gain (V/deg)', f.kp),
     field('periods', f.periods), field('settle (s)', f.settle), field('seed', f.seed), field('name', f.name),
     h('button', { type: 'submit', 'data-write': 'start-prbs' }, 'Start PRBS experiment'),
