@@ -698,6 +698,7 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
   assert.ok(await page.$eval('#live-plot .plot', (e) => Number(e.dataset.restarts)) >= 1, 'the plot followed the restart');
   const x3 = await lastX(page);
   await page.waitForFunction((x) => Number(document.querySelector('#live-plot .plot').dataset.lastX) > x + 0.5, x3, { timeout: 10000 });
+  await page.screenshot({ path: join(artifacts, 'bench-live-prbs.png'), fullPage: true });
 
   // A longer experiment, stopped from the UI.
   await page.fill('#prbs-form input[name=prbs_order]', '11');
