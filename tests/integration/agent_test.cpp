@@ -148,7 +148,45 @@ TEST_F(AgentTest, ThreeAgentsStreamPrbsExperimentsExactlyOnceAndTheyIdentify) {
                                           {"params", {{"markov", 40}, {"order", 2}}}});
   ASSERT_EQ(job.status, 202) << job.body;
   const json done = wait_for_job(c, job.json()["id"]);
-  EXPECT_EQ(done["status"], "succeeded") << done.dump();
+  ASSERT_EQ(done["status"], "succeeded") << done.dump();
+  const auto model_id = done["result"]["model_id"].get<std::int64_t>();
+
+  // The dual-input OCC (Eq. 31 weights) designed on that model is validated, deployed to the
+  // bench and runs a step test there; the baseline PI runs the same test for the comparison.
+  auto design = c.post_json("/api/v1/jobs", {{"kind", "design"},
+                                             {"model_id", model_id},
+                                             {"params",
+                                              {{"variant", "dual_input"},
+                                               {"wp", 1.0},
+                                               {"v", 0.01},
+                                               {"r", {1.0, 20.0}},
+                                               {"ybar", 200.0}}}});
+  ASSERT_EQ(design.status, 202) << design.body;
+  const json designed = wait_for_job(c, design.json()["id"]);
+  ASSERT_EQ(designed["status"], "succeeded") << designed.dump();
+  const auto occ = designed["result"]["controller_id"].get<std::int64_t>();
+  auto deploy = c.post_json("/api/v1/controllers/" + std::to_string(occ) + "/deploy",
+                            {{"bench_id", benches[1].id}});
+  ASSERT_EQ(deploy.status, 201) << deploy.body;
+  const auto deployment = deploy.json()["id"].get<std::int64_t>();
+  ASSERT_TRUE(wait_until([&] {
+    return c.get("/api/v1/deployments/" + std::to_string(deployment)).json()["status"] == "active";
+  }));
+  const json step_plan = {
+      {"kind", "step_test"}, {"steps_deg", {0, 20, 0}}, {"hold_s", 1.5}, {"settle_s", 0.5}};
+  auto step = c.post_json("/api/v1/benches/" + std::to_string(benches[1].id) + "/experiments",
+                          {{"plan", step_plan}, {"name", "step occ"}});  // the deployed OCC
+  ASSERT_EQ(step.status, 201) << step.body;
+  const json occ_step = wait_finished(c, step.json()["id"], std::chrono::seconds(120));
+  EXPECT_EQ(occ_step["status"], "complete") << occ_step.dump();
+  EXPECT_EQ(occ_step["tick_count"].get<long>(), 900);
+  json pi_plan = step_plan;
+  pi_plan["controller"] = api::controller_to_json(control::pi_controller(0.2, 0.1, 0.005));
+  auto pi_step = c.post_json("/api/v1/benches/" + std::to_string(benches[1].id) + "/experiments",
+                             {{"plan", pi_plan}, {"name", "step pi"}});
+  ASSERT_EQ(pi_step.status, 201) << pi_step.body;
+  EXPECT_EQ(wait_finished(c, pi_step.json()["id"], std::chrono::seconds(120))["status"],
+            "complete");
   // The bench reports its loop (the status is sent every second: wait for one after the end).
   json live;
   EXPECT_TRUE(wait_until([&] {
