@@ -27,9 +27,9 @@ const seed = {};
 const tokens = {};
 const metrics = {};
 
-// The role probe (the API has no "who am I"): GET /tokens?limit=1 and a malformed POST /families
-// are refused for non-admins and viewers by design, during sign-in only.
-const PROBES = [/\/api\/v1\/tokens\?limit=1$/, /\/api\/v1\/families$/];
+// The role probe of a server without GET /whoami: GET /tokens?limit=1 and a malformed POST
+// /families are refused for non-admins and viewers by design, during sign-in only.
+const PROBES = [/\/api\/v1\/whoami$/, /\/api\/v1\/tokens\?limit=1$/, /\/api\/v1\/families$/];
 const isProbe = (url) => PROBES.some((re) => re.test(url));
 
 before(async () => {
@@ -82,7 +82,7 @@ async function openPage({ width = 1280, height = 900 } = {}) {
   page.on('response', (r) => {
     if (r.status() === 204) noContent.add(r.request());
     if (r.status() < 400) return;
-    if (page.signingIn && isProbe(r.url()) && [400, 403].includes(r.status())) return;
+    if (page.signingIn && isProbe(r.url()) && [400, 403, 404].includes(r.status())) return;
     page.problems.push(`HTTP ${r.status()}: ${r.request().method()} ${r.url()}`);
   });
   return page;
@@ -174,6 +174,20 @@ test('sign-in: the token is asked once, kept in sessionStorage, and the role is 
   await page.waitForSelector('#role[data-role="operator"]');
   page.signingIn = false;
   assert.equal(await page.evaluate(() => sessionStorage.getItem('vvt.token')), tokens.operator);
+  // A server with GET /whoami is asked that, with no failing probe requests.
+  if ((await admin.call('GET', 'whoami')).status === 200) {
+    const viewer = await openPage();
+    const asked = [];
+    viewer.on('request', (r) => asked.push(`${r.method()} ${new URL(r.url()).pathname}${new URL(r.url()).search}`));
+    await viewer.goto(server.url + '/');
+    await viewer.fill('#token', tokens.viewer);
+    await viewer.click('form.login button[type=submit]');
+    await viewer.waitForSelector('#role[data-role="viewer"]');
+    assert.ok(asked.includes('GET /api/v1/whoami'), asked.join(', '));
+    assert.deepEqual(asked.filter((a) => /tokens\?limit=1|POST \/api\/v1\/families/.test(a)), [], 'no probes');
+    assert.deepEqual(viewer.problems, []);
+    await viewer.context().close();
+  }
   await page.reload();
   await page.waitForSelector('.view[data-ready="1"]');
   assert.equal(await page.isVisible('#token'), false, 'no second sign-in after a reload');

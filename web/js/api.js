@@ -1,6 +1,6 @@
-// REST client: the bearer token lives in sessionStorage; the role is found by probing (the API has
-// no "who am I" endpoint): GET /tokens answers only admins, a malformed POST /families is refused
-// with 403 for viewers before the body is read and with 400 for operators.
+// REST client: the bearer token lives in sessionStorage; the role comes from GET /whoami, or, from a
+// server without it, by probing: GET /tokens answers only admins, a malformed POST /families is
+// refused with 403 for viewers before the body is read and with 400 for operators.
 
 const KEY = 'vvt.token';
 const ROLE = 'vvt.role';
@@ -65,6 +65,12 @@ export async function all(path) {
 }
 
 export async function probeRole(token) {
+  try {
+    const me = await request('GET', 'whoami', { token });
+    if (['viewer', 'operator', 'admin'].includes(me?.role)) return me.role;
+  } catch (e) {
+    if (e.status !== 404) throw e;  // a server without GET /whoami: probe
+  }
   try {
     await request('GET', 'tokens?limit=1', { token });
     return 'admin';
