@@ -37,6 +37,7 @@ int main(int argc, char** argv) {
       app.stop_workers();
     });
     app.stop_workers();
+    app.stop_agents();  // before the listener and its I/O context go
     std::cerr << "vvt-server: stopped" << std::endl;
     return 0;
   } catch (const MigrationError& e) {

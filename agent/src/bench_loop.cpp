@@ -55,6 +55,12 @@ std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_i
   } catch (const std::exception& ex) {
     return std::string("plan refused: ") + ex.what();
   }
+  // Live ticks so far go out before the bench clock may restart (one frame, one clock).
+  if (!telemetry_.r.empty()) {
+    outbox_.emplace_back(std::move(telemetry_));
+    telemetry_ = aa::Telemetry{};
+    telemetry_.dt_s = options_.period_s;
+  }
   const bool restarted = seed && driver_.restart(*seed);
   if (restarted) {
     // From rest, as sim::run_experiment starts: the sensor reads the quantised phase 0 until the

@@ -1,6 +1,7 @@
 #include "server_link.hpp"
 
 #include <boost/asio/connect.hpp>
+#include <cmath>
 #include <iostream>
 
 namespace vvt::agent {
@@ -210,8 +211,13 @@ void ServerLink::pump() {
   std::optional<aa::Telemetry> live;
   for (auto& m : loop_.take_output()) {
     if (auto* t = std::get_if<aa::Telemetry>(&m)) {
-      // One live frame per flush, of the latest ticks; dropped while the link is down.
-      if (!live) {
+      // One live frame per flush, of the latest contiguous ticks (a restarted bench clock starts
+      // a new one); dropped while the link is down.
+      const bool contiguous =
+          live &&
+          std::abs(t->t0_s - (live->t0_s + live->dt_s * static_cast<double>(live->r.size()))) <
+              0.25 * live->dt_s;
+      if (!contiguous) {
         live = std::move(*t);
       } else {
         live->r.insert(live->r.end(), t->r.begin(), t->r.end());

@@ -94,3 +94,15 @@ std::size_t AgentHub::connected_count() const {
 }
 
 }  // namespace vvt::server
+
+namespace vvt::server {
+
+void AgentHub::clear() {
+  std::map<std::int64_t, Entry> gone;
+  {
+    std::lock_guard lock(mutex_);
+    gone.swap(benches_);
+  }
+}
+
+}  // namespace vvt::server

@@ -44,6 +44,8 @@ class AgentHub {
   //  "last_fault": {...} | null}
   nlohmann::json live(std::int64_t bench_id) const;
   std::size_t connected_count() const;
+  // Forgets every session (server shutdown: the sessions must not outlive their I/O context).
+  void clear();
 
  private:
   struct Entry {

@@ -35,7 +35,13 @@ Application::Application(const ServerConfig& config)
 }
 
 Application::~Application() {
+  stop_agents();
   stop_workers();
+}
+
+void Application::stop_agents() {
+  writer_.stop();
+  hub_.clear();
 }
 
 void Application::start_workers() {

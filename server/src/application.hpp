@@ -47,6 +47,9 @@ class Application {
 
   void start_workers();
   void stop_workers();  // waits for running jobs
+  // Stops the agents' storage thread and lets go of their sessions; call after the listener's
+  // I/O has stopped and before it is destroyed. Idempotent.
+  void stop_agents();
 
   // Never throws: every failure becomes a problem+json response. Same as admit() then respond().
   Response handle(const Request& request);

@@ -1,5 +1,7 @@
 #include "stream_hub.hpp"
 
+#include <cmath>
+
 #include "auth.hpp"
 
 namespace vvt::server {
@@ -9,6 +11,18 @@ namespace aa = api::agent;
 void StreamSubscriber::offer(std::int64_t bench_id, const aa::Telemetry& t) {
   std::lock_guard lock(mutex_);
   Pending& p = pending_[bench_id];
+  // One frame holds contiguous ticks only: after a jump of the bench clock (a simulated bench
+  // restarted for a seeded experiment) or lost ticks, the older pending ticks are dropped.
+  if (!p.telemetry.r.empty()) {
+    const double expected =
+        p.telemetry.t0_s + p.telemetry.dt_s * static_cast<double>(p.telemetry.r.size());
+    if (t.dt_s != p.telemetry.dt_s || std::abs(t.t0_s - expected) > 0.25 * t.dt_s) {
+      p.dropped += static_cast<std::int64_t>(p.telemetry.r.size());
+      p.telemetry.r.clear();
+      p.telemetry.u.clear();
+      p.telemetry.y.clear();
+    }
+  }
   if (p.telemetry.r.empty()) {
     p.telemetry.t0_s = t.t0_s;
     p.telemetry.dt_s = t.dt_s;

@@ -333,6 +333,8 @@ TEST_F(AgentTest, DeployIsValidatedOnTheModelsAndRefusalsNeverReachTheAgent) {
     const json live = c.get("/api/v1/benches/" + std::to_string(b.id)).json()["live"];
     return live["status"].is_object() && live["status"]["controller_version"] == deployment;
   }));
+  // A clean stop with an agent connected (its session must not outlive the server's I/O).
+  EXPECT_EQ(server_->terminate(), 0);
 }
 
 // The udp driver against the reference target gives the same experiment as the sim driver with
