@@ -213,16 +213,10 @@ void ServerLink::pump() {
     if (auto* t = std::get_if<aa::Telemetry>(&m)) {
       // One live frame per flush, of the latest contiguous ticks (a restarted bench clock starts
       // a new one); dropped while the link is down.
-      const bool contiguous =
-          live &&
-          std::abs(t->t0_s - (live->t0_s + live->dt_s * static_cast<double>(live->r.size()))) <
-              0.25 * live->dt_s;
-      if (!contiguous) {
-        live = std::move(*t);
+      if (live && aa::continues(*live, *t)) {
+        aa::append(*live, *t);
       } else {
-        live->r.insert(live->r.end(), t->r.begin(), t->r.end());
-        live->u.insert(live->u.end(), t->u.begin(), t->u.end());
-        live->y.insert(live->y.end(), t->y.begin(), t->y.end());
+        live = std::move(*t);
       }
       continue;
     }
@@ -230,14 +224,7 @@ void ServerLink::pump() {
   }
   if (!welcomed_) return;
   if (live) {
-    constexpr std::size_t kMaxLive = 400;
-    if (live->r.size() > kMaxLive) {
-      const auto drop = static_cast<std::ptrdiff_t>(live->r.size() - kMaxLive);
-      live->t0_s += live->dt_s * static_cast<double>(drop);
-      live->r.erase(live->r.begin(), live->r.begin() + drop);
-      live->u.erase(live->u.begin(), live->u.begin() + drop);
-      live->y.erase(live->y.begin(), live->y.begin() + drop);
-    }
+    aa::keep_last(*live, 400);
     send(aa::encode(aa::AgentMessage{std::move(*live)}));
   }
   // Keep the write queue short so that acknowledgements, not the socket buffer, pace resending.

@@ -228,10 +228,7 @@ json to_json(const ControllerAck& m) {
           {"reason", m.reason}};
 }
 json to_json(const Telemetry& m) {
-  json y = json::array();
-  for (double v : m.y) y.push_back(std::isfinite(v) ? json(v) : json(nullptr));
-  return {{"type", "telemetry"}, {"t0_s", m.t0_s}, {"dt_s", m.dt_s}, {"r", m.r}, {"u", m.u},
-          {"y", std::move(y)}};
+  return telemetry_to_json(m);
 }
 json to_json(const Error& m) {
   json j = {{"type", "error"}, {"code", m.code}, {"message", m.message}};
@@ -621,6 +618,41 @@ sim::ExperimentPlan plan_from_json(const json& j, const std::string& field) {
     throw JsonError(field + ": " + e.what());
   }
   return plan;
+}
+
+// ---- live frames ----------------------------------------------------------------------------
+
+json telemetry_to_json(const Telemetry& m) {
+  json y = json::array();
+  for (double v : m.y) y.push_back(std::isfinite(v) ? json(v) : json(nullptr));
+  return {{"type", "telemetry"}, {"t0_s", m.t0_s}, {"dt_s", m.dt_s}, {"r", m.r}, {"u", m.u},
+          {"y", std::move(y)}};
+}
+
+bool continues(const Telemetry& frame, const Telemetry& next) {
+  if (frame.r.empty() || next.dt_s != frame.dt_s) return false;
+  const double end = frame.t0_s + frame.dt_s * static_cast<double>(frame.r.size());
+  return std::abs(next.t0_s - end) < 0.25 * frame.dt_s;
+}
+
+void append(Telemetry& frame, const Telemetry& next) {
+  if (frame.r.empty()) {
+    frame.t0_s = next.t0_s;
+    frame.dt_s = next.dt_s;
+  }
+  frame.r.insert(frame.r.end(), next.r.begin(), next.r.end());
+  frame.u.insert(frame.u.end(), next.u.begin(), next.u.end());
+  frame.y.insert(frame.y.end(), next.y.begin(), next.y.end());
+}
+
+std::int64_t keep_last(Telemetry& frame, std::size_t n) {
+  if (frame.r.size() <= n) return 0;
+  const auto drop = static_cast<std::ptrdiff_t>(frame.r.size() - n);
+  frame.t0_s += frame.dt_s * static_cast<double>(drop);
+  frame.r.erase(frame.r.begin(), frame.r.begin() + drop);
+  frame.u.erase(frame.u.begin(), frame.u.begin() + drop);
+  frame.y.erase(frame.y.begin(), frame.y.begin() + drop);
+  return drop;
 }
 
 // ---- checksum -------------------------------------------------------------------------------

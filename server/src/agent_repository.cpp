@@ -24,23 +24,10 @@ class SqliteAgentRepository final : public AgentRepository {
   explicit SqliteAgentRepository(Store& store) : store_(store) {}
 
   std::optional<BenchIdentity> bench_by_token_hash(const std::string& hash) override {
-    return store_.with_db([&](Database& db) -> std::optional<BenchIdentity> {
-      auto s =
-          db.prepare("SELECT id, name, driver, last_seq FROM benches WHERE agent_token_hash = ?");
-      s->bind(1, hash);
-      if (!s->step()) return std::nullopt;
-      return BenchIdentity{s->int64(0), s->text(1), s->text(2), s->int64(3)};
-    });
+    return bench_where("agent_token_hash = ?", hash);
   }
 
-  std::optional<BenchIdentity> bench(std::int64_t id) override {
-    return store_.with_db([&](Database& db) -> std::optional<BenchIdentity> {
-      auto s = db.prepare("SELECT id, name, driver, last_seq FROM benches WHERE id = ?");
-      s->bind(1, id);
-      if (!s->step()) return std::nullopt;
-      return BenchIdentity{s->int64(0), s->text(1), s->text(2), s->int64(3)};
-    });
-  }
+  std::optional<BenchIdentity> bench(std::int64_t id) override { return bench_where("id = ?", id); }
 
   std::int64_t last_seq(std::int64_t bench_id) override {
     return store_.with_db([&](Database& db) {
@@ -267,6 +254,17 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
  private:
+  template <class Key>
+  std::optional<BenchIdentity> bench_where(const char* condition, const Key& key) {
+    return store_.with_db([&](Database& db) -> std::optional<BenchIdentity> {
+      auto s = db.prepare(sql_select("id, name, driver, last_seq",
+                                     std::string(" FROM benches WHERE ") + condition));
+      s->bind(1, key);
+      if (!s->step()) return std::nullopt;
+      return BenchIdentity{s->int64(0), s->text(1), s->text(2), s->int64(3)};
+    });
+  }
+
   static constexpr const char* kDeploymentColumns =
       "id, controller_id, bench_id, status, validation, created_at, updated_at";
 

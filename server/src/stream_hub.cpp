@@ -1,7 +1,5 @@
 #include "stream_hub.hpp"
 
-#include <cmath>
-
 #include "auth.hpp"
 
 namespace vvt::server {
@@ -13,31 +11,12 @@ void StreamSubscriber::offer(std::int64_t bench_id, const aa::Telemetry& t) {
   Pending& p = pending_[bench_id];
   // One frame holds contiguous ticks only: after a jump of the bench clock (a simulated bench
   // restarted for a seeded experiment) or lost ticks, the older pending ticks are dropped.
-  if (!p.telemetry.r.empty()) {
-    const double expected =
-        p.telemetry.t0_s + p.telemetry.dt_s * static_cast<double>(p.telemetry.r.size());
-    if (t.dt_s != p.telemetry.dt_s || std::abs(t.t0_s - expected) > 0.25 * t.dt_s) {
-      p.dropped += static_cast<std::int64_t>(p.telemetry.r.size());
-      p.telemetry.r.clear();
-      p.telemetry.u.clear();
-      p.telemetry.y.clear();
-    }
+  if (!p.telemetry.r.empty() && !aa::continues(p.telemetry, t)) {
+    p.dropped += static_cast<std::int64_t>(p.telemetry.r.size());
+    p.telemetry = aa::Telemetry{};
   }
-  if (p.telemetry.r.empty()) {
-    p.telemetry.t0_s = t.t0_s;
-    p.telemetry.dt_s = t.dt_s;
-  }
-  p.telemetry.r.insert(p.telemetry.r.end(), t.r.begin(), t.r.end());
-  p.telemetry.u.insert(p.telemetry.u.end(), t.u.begin(), t.u.end());
-  p.telemetry.y.insert(p.telemetry.y.end(), t.y.begin(), t.y.end());
-  if (p.telemetry.r.size() > kMaxTicks) {
-    const auto drop = static_cast<std::ptrdiff_t>(p.telemetry.r.size() - kMaxTicks);
-    p.telemetry.t0_s += p.telemetry.dt_s * static_cast<double>(drop);
-    p.telemetry.r.erase(p.telemetry.r.begin(), p.telemetry.r.begin() + drop);
-    p.telemetry.u.erase(p.telemetry.u.begin(), p.telemetry.u.begin() + drop);
-    p.telemetry.y.erase(p.telemetry.y.begin(), p.telemetry.y.begin() + drop);
-    p.dropped += drop;
-  }
+  aa::append(p.telemetry, t);
+  p.dropped += aa::keep_last(p.telemetry, kMaxTicks);
 }
 
 std::map<std::int64_t, StreamSubscriber::Pending> StreamSubscriber::take() {

@@ -118,17 +118,10 @@ void StreamSession::on_timer() {
   // A write still in progress: keep collecting (the buffer coalesces), send next time.
   if (!writing_) {
     for (auto& [bench, p] : subscriber_->take()) {
-      json y = json::array();
-      for (double v : p.telemetry.y) y.push_back(std::isfinite(v) ? json(v) : json(nullptr));
-      send(json{{"type", "telemetry"},
-                {"bench_id", bench},
-                {"t0_s", p.telemetry.t0_s},
-                {"dt_s", p.telemetry.dt_s},
-                {"r", p.telemetry.r},
-                {"u", p.telemetry.u},
-                {"y", std::move(y)},
-                {"dropped", p.dropped}}
-               .dump());
+      json frame = api::agent::telemetry_to_json(p.telemetry);
+      frame["bench_id"] = bench;
+      frame["dropped"] = p.dropped;
+      send(frame.dump());
     }
     if (++ticks_ % 10 == 0) {
       for (auto bench : benches_) {

@@ -135,6 +135,17 @@ struct Telemetry {
   std::vector<double> r, u, y;
 };
 
+// Live frames hold contiguous ticks only; the agent and the stream fan-out both merge and trim
+// them with these.
+// True if `next` starts where `frame` ends (same period, within a quarter tick).
+bool continues(const Telemetry& frame, const Telemetry& next);
+// Appends next's ticks (an empty frame takes next's clock).
+void append(Telemetry& frame, const Telemetry& next);
+// Drops the oldest ticks beyond `n`; returns how many were dropped.
+std::int64_t keep_last(Telemetry& frame, std::size_t n);
+// The telemetry message as JSON (null for a non-finite measurement).
+nlohmann::json telemetry_to_json(const Telemetry& m);
+
 struct ControllerAck {
   std::int64_t deployment_id = 0;
   std::int64_t version = 0;
