@@ -118,6 +118,13 @@ paths:
         '204': {description: Removed}
         '409': {$ref: '#/components/responses/Problem'}
 
+  /api/v1/benches/{id}/token:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: Issue a new agent token for the bench (shown once); the old one stops authenticating; admin
+      responses:
+        '200': {description: The bench with its new agent_token, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
   /api/v1/benches/{id}/experiments:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
@@ -220,6 +227,82 @@ paths:
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
         '422': {description: Refused by validation; names the failing model and margin, content: {application/problem+json: {schema: {type: object}}}}
+  /api/v1/controllers/{id}/validate:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    post:
+      summary: The pre-deploy checks as a dry run, on every model of the family (or the controller's own model's family); nothing is deployed; viewer
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              properties:
+                family_id: {type: integer}
+      responses:
+        '200': {description: 'The validation report: passed, failure, minima, models [{id, name, rpm, ratio, stable, spectral_radius, gain_margin_db, phase_margin_deg, passed, reason}]', content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/campaigns:
+    get:
+      summary: Campaigns (api/campaign.md), newest first
+      parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      responses:
+        '200': {$ref: '#/components/responses/List'}
+    post:
+      summary: Create a campaign; operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [name]
+              properties:
+                name: {type: string, maxLength: 200}
+                config: {type: object, description: kept as given (at most 16 KiB)}
+      responses:
+        '201': {description: The campaign, headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/campaigns/{id}:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: One campaign with its recorded steps
+      responses:
+        '200': {description: The campaign, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
+  /api/v1/campaigns/{id}/steps/{key}:
+    parameters:
+      - {$ref: '#/components/parameters/id'}
+      - {name: key, in: path, required: true, schema: {type: string, pattern: '^[a-z0-9_.:-]{1,64}$'}}
+    put:
+      summary: Record a step of the campaign (started, done or failed, with its result ids); operator
+      requestBody:
+        required: true
+        content:
+          application/json:
+            schema:
+              type: object
+              additionalProperties: false
+              required: [status]
+              properties:
+                status: {type: string, enum: [started, done, failed]}
+                result: {type: object, description: at most 64 KiB}
+      responses:
+        '200': {description: The recorded step, content: {application/json: {schema: {type: object}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+  /api/v1/campaigns/{id}/report:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      summary: The report the last compare job built (api/campaign.md); 404 until one has
+      responses:
+        '200': {description: The report, content: {application/json: {schema: {type: object}}}}
+        '404': {$ref: '#/components/responses/Problem'}
 
   /api/v1/experiments:
     get:
@@ -486,11 +569,11 @@ paths:
         - {$ref: '#/components/parameters/limit'}
         - {$ref: '#/components/parameters/offset'}
         - {name: status, in: query, schema: {type: string, enum: [queued, running, succeeded, failed, cancelled]}}
-        - {name: kind, in: query, schema: {type: string, enum: [identify, design, analyze]}}
+        - {name: kind, in: query, schema: {type: string, enum: [identify, design, analyze, compare]}}
       responses:
         '200': {$ref: '#/components/responses/List'}
     post:
-      summary: Submit a job (identify, design or analyze); it runs on a worker
+      summary: Submit a job (identify, design, analyze or compare); it runs on a worker
       requestBody:
         required: true
         content:
@@ -700,8 +783,12 @@ components:
         analysis.sampled.multirate {ratio, period_s, spectral_radius, stable} the bench loop with
         the measurement held for ratio ticks (stable iff the spectral radius of its transition
         over one measurement period is below 1).
+        compare: campaign_id; params settling_band_deg (default 1), effort_window_s (default 3).
+        Builds the campaign's report (api/campaign.md) from its recorded steps and stores it;
+        result {"campaign_id", "rows", "report": its URL}.
       properties:
-        kind: {type: string, enum: [identify, design, analyze]}
+        kind: {type: string, enum: [identify, design, analyze, compare]}
+        campaign_id: {type: integer, minimum: 1}
         experiment_id: {type: integer, minimum: 1}
         model_id: {type: integer, minimum: 1}
         controller_id: {type: integer, minimum: 1}

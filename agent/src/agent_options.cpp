@@ -4,6 +4,8 @@
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 namespace vvt::agent {
@@ -11,9 +13,9 @@ namespace vvt::agent {
 namespace {
 
 const std::vector<std::string> kValueFlags = {
-    "server",       "token",      "bench",          "driver", "rpm",
-    "oil-psi",      "oil-temp",   "seed",           "u0",     "accelerated",
-    "inject-fault", "udp-target", "udp-timeout-ms", "spool",  "spool-after"};
+    "server",         "token", "bench",       "driver",      "rpm",          "oil-psi",
+    "oil-temp",       "seed",  "u0",          "accelerated", "inject-fault", "udp-target",
+    "udp-timeout-ms", "spool", "spool-after", "token-file"};
 
 std::string env_name(const std::string& flag) {
   std::string name = "VVT_AGENT_";
@@ -36,7 +38,7 @@ double number(const std::map<std::string, std::string>& values, const std::strin
 }  // namespace
 
 std::string agent_usage() {
-  return "usage: vvt-agent --server ws://HOST:PORT --token T --bench NAME\n"
+  return "usage: vvt-agent --server ws://HOST:PORT (--token T | --token-file F) --bench NAME\n"
          "                 [--driver sim | --driver udp --udp-target HOST:PORT]\n"
          "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
          "                 [--realtime | --accelerated X] [--fleet-file FILE]\n"
@@ -91,7 +93,18 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
   }
   o.host = authority.substr(0, colon);
   o.port = authority.substr(colon + 1);
-  if (!values.count("token") || values["token"].empty()) throw UsageError("--token is required");
+  if (values.count("token-file")) {
+    // A secret mounted as a file keeps the token off `ps` and out of the environment.
+    std::ifstream in(values["token-file"], std::ios::binary);
+    if (!in) throw UsageError("--token-file: cannot read '" + values["token-file"] + "'");
+    std::string token((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    while (!token.empty() && std::isspace(static_cast<unsigned char>(token.back())))
+      token.pop_back();
+    values["token"] = token;
+  }
+  if (!values.count("token") || values["token"].empty()) {
+    throw UsageError("--token (or --token-file) is required");
+  }
   o.token = values["token"];
   if (!values.count("bench") || values["bench"].empty()) throw UsageError("--bench is required");
   o.bench = values["bench"];

@@ -10,10 +10,6 @@ namespace {
 
 using nlohmann::json;
 
-json number_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
-
 json design_to_json(const control::DesignInfo& d) {
   json j;
   j["variant"] = d.variant;
@@ -153,23 +149,23 @@ json loop_analysis_to_json(const control::LoopAnalysis& a) {
   for (const auto& p : a.closed_loop_poles) poles.push_back(json::array({p.real(), p.imag()}));
   return {{"stable", a.stable},
           {"closed_loop_poles", std::move(poles)},
-          {"gain_margin", number_or_null(a.gain_margin)},
-          {"gain_margin_db", number_or_null(a.gain_margin_db)},
-          {"phase_crossover_rad_s", number_or_null(a.phase_crossover_rad_s)},
+          {"gain_margin", finite_or_null(a.gain_margin)},
+          {"gain_margin_db", finite_or_null(a.gain_margin_db)},
+          {"phase_crossover_rad_s", finite_or_null(a.phase_crossover_rad_s)},
           {"lower_gain_margin", a.lower_gain_margin},
-          {"phase_margin_deg", number_or_null(a.phase_margin_deg)},
-          {"gain_crossover_rad_s", number_or_null(a.gain_crossover_rad_s)},
-          {"delay_margin_s", number_or_null(a.delay_margin_s)}};
+          {"phase_margin_deg", finite_or_null(a.phase_margin_deg)},
+          {"gain_crossover_rad_s", finite_or_null(a.gain_crossover_rad_s)},
+          {"delay_margin_s", finite_or_null(a.delay_margin_s)}};
 }
 
 json step_metrics_to_json(const control::StepMetrics& m) {
   return {
       {"overshoot_deg", m.overshoot_deg},
       {"overshoot_percent", m.overshoot_percent},
-      {"rise_time_10_90_s", number_or_null(m.rise_time_s)},
-      {"t10_s", number_or_null(m.t10)},
-      {"t90_s", number_or_null(m.t90)},
-      {"settling_time_s", number_or_null(m.settling_time_s)},
+      {"rise_time_10_90_s", finite_or_null(m.rise_time_s)},
+      {"t10_s", finite_or_null(m.t10)},
+      {"t90_s", finite_or_null(m.t90)},
+      {"settling_time_s", finite_or_null(m.settling_time_s)},
       {"settled", m.settled},
       {"settling_band_deg", m.band_deg},
       {"final_value_deg", m.final_value_deg},

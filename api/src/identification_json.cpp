@@ -7,12 +7,7 @@
 
 namespace vvt::api {
 
-namespace {
-// JSON has no infinity: an unbounded gap ratio (exact rank) is written as null.
-nlohmann::json finite_or_null(double v) {
-  return std::isfinite(v) ? nlohmann::json(v) : nullptr;
-}
-}  // namespace
+// JSON has no infinity: an unbounded gap ratio (exact rank) is written as null (finite_or_null).
 
 nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
   nlohmann::json j = model_to_json(r.open_loop);

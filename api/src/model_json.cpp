@@ -69,6 +69,10 @@ Eigen::MatrixXd matrix_from_json(const json& j, const std::string& field) {
   return m;
 }
 
+json finite_or_null(double x) {
+  return std::isfinite(x) ? json(x) : json(nullptr);
+}
+
 json vector_to_json(const Eigen::VectorXd& v) {
   json out = json::array();
   for (Eigen::Index i = 0; i < v.size(); ++i) out.push_back(v(i));

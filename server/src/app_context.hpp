@@ -6,6 +6,7 @@
 #include "agent_hub.hpp"
 #include "agent_repository.hpp"
 #include "auth.hpp"
+#include "campaign_repository.hpp"
 #include "config.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
@@ -24,6 +25,7 @@ struct AppContext {
   AgentHub& hub;
   StreamHub& streams;
   AgentRepository& agents;
+  CampaignRepository& campaigns;
 };
 
 // Route registration, one function per resource (routes_<resource>.cpp).
@@ -37,5 +39,6 @@ void add_job_routes(Router& router, AppContext& app);
 void add_token_routes(Router& router, AppContext& app);
 void add_agent_routes(Router& router,
                       AppContext& app);  // bench commands, deployments, the agent socket
+void add_campaign_routes(Router& router, AppContext& app);
 
 }  // namespace vvt::server

@@ -16,11 +16,12 @@ Application::Application(const ServerConfig& config)
     : config_(config),
       store_(config.db),
       agents_(make_sqlite_agent_repository(store_)),
+      campaigns_(make_sqlite_campaign_repository(store_)),
       auth_(store_, config.admin_token),
       jobs_(store_, metrics_, config.workers, config.test_hold_ms),
       static_files_(config.web_root) {
-  context_ = std::unique_ptr<AppContext>(
-      new AppContext{config_, store_, auth_, metrics_, jobs_, hub_, streams_, *agents_});
+  context_ = std::unique_ptr<AppContext>(new AppContext{config_, store_, auth_, metrics_, jobs_,
+                                                        hub_, streams_, *agents_, *campaigns_});
   add_system_routes(router_, *context_);
   add_token_routes(router_, *context_);
   add_bench_routes(router_, *context_);
@@ -30,7 +31,10 @@ Application::Application(const ServerConfig& config)
   add_controller_routes(router_, *context_);
   add_job_routes(router_, *context_);
   add_agent_routes(router_, *context_);
-  register_job_executors(jobs_);
+  add_campaign_routes(router_, *context_);
+  register_job_executors(
+      jobs_, *campaigns_,
+      DeployMinima{config_.deploy_min_gain_margin_db, config_.deploy_min_phase_margin_deg});
   jobs_.recover();
 }
 

@@ -13,6 +13,7 @@
 #include "agent_repository.hpp"
 #include "agent_session.hpp"
 #include "auth.hpp"
+#include "campaign_repository.hpp"
 #include "config.hpp"
 #include "http_message.hpp"
 #include "job_runner.hpp"
@@ -84,6 +85,7 @@ class Application {
   AgentHub hub_;
   StreamHub streams_;
   std::unique_ptr<AgentRepository> agents_;
+  std::unique_ptr<CampaignRepository> campaigns_;
   StorageWriter writer_;  // after the store: stopped (its queue run) before the store closes
   Auth auth_;
   Metrics metrics_;

@@ -1,6 +1,8 @@
 #include "config.hpp"
 
 #include <charconv>
+#include <fstream>
+#include <iterator>
 #include <map>
 
 namespace vvt::server {
@@ -16,6 +18,17 @@ std::int64_t parse_int(const std::string& text, const std::string& what, std::in
                       std::to_string(hi) + "]");
   }
   return v;
+}
+
+std::string read_secret_file(const std::string& path, const std::string& what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(what + ": cannot read '" + path + "'");
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  while (!text.empty() && (text.back() == '\n' || text.back() == '\r' || text.back() == ' ')) {
+    text.pop_back();
+  }
+  if (text.empty()) throw ConfigError(what + ": '" + path + "' is empty");
+  return text;
 }
 
 void apply(ServerConfig& c, const std::string& key, const std::string& value,
@@ -39,6 +52,9 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
       throw ConfigError(what + ": the admin token must have at least 16 characters");
     }
     c.admin_token = value;
+  } else if (key == "admin-token-file") {
+    // A secret mounted as a file (compose, systemd credentials) keeps the token off `ps`.
+    apply(c, "admin-token", read_secret_file(value, what), what);
   } else if (key == "max-body-mb") {
     c.max_body_bytes = parse_int(value, what, 1, 4096) << 20;
   } else if (key == "max-connections") {
@@ -67,6 +83,7 @@ ServerConfig parse_config(const std::vector<std::string>& args,
       {"VVT_WORKERS", "workers"},
       {"VVT_IO_THREADS", "io-threads"},
       {"VVT_ADMIN_TOKEN", "admin-token"},
+      {"VVT_ADMIN_TOKEN_FILE", "admin-token-file"},
       {"VVT_MAX_BODY_MB", "max-body-mb"},
       {"VVT_MAX_CONNECTIONS", "max-connections"},
       {"VVT_MAX_CONNECTIONS_PER_CLIENT", "max-connections-per-client"},
@@ -98,11 +115,13 @@ ServerConfig parse_config(const std::vector<std::string>& args,
 
 std::string config_usage() {
   return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE] [--web-root DIR] [--workers N]\n"
-         "                  [--io-threads N] [--admin-token T] [--max-body-mb M]\n"
+         "                  [--io-threads N] [--admin-token T | --admin-token-file F]\n"
+         "                  [--max-body-mb M]\n"
          "                  [--max-connections N] [--max-connections-per-client N]\n"
          "                  [--deploy-min-gain-margin-db 6] [--deploy-min-phase-margin-deg 30]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
-         "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB, VVT_MAX_CONNECTIONS,\n"
+         "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_ADMIN_TOKEN_FILE, VVT_MAX_BODY_MB, "
+         "VVT_MAX_CONNECTIONS,\n"
          "VVT_MAX_CONNECTIONS_PER_CLIENT (flags win).\n";
 }
 

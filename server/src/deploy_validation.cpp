@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "problem.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/loop_analysis.hpp"
 #include "vvt/error.hpp"
@@ -12,10 +13,6 @@ namespace vvt::server {
 using nlohmann::json;
 
 namespace {
-
-json finite_or_null(double x) {
-  return std::isfinite(x) ? json(x) : json(nullptr);
-}
 
 // The plant at the controller's period: a discrete model at that period as it is, otherwise the
 // continuous model (the body's own, or its "continuous" part) discretised with a zero-order hold.
@@ -55,8 +52,8 @@ DeployValidation validate_for_bench(const control::Controller& controller,
       item["ratio"] = ratio;
       item["stable"] = multirate.stable;
       item["spectral_radius"] = multirate.spectral_radius;
-      item["gain_margin_db"] = finite_or_null(loop.gain_margin_db);
-      item["phase_margin_deg"] = finite_or_null(loop.phase_margin_deg);
+      item["gain_margin_db"] = api::finite_or_null(loop.gain_margin_db);
+      item["phase_margin_deg"] = api::finite_or_null(loop.phase_margin_deg);
       if (!multirate.stable) {
         reason = "the sampled bench loop is unstable (spectral radius " +
                  std::to_string(multirate.spectral_radius) + " at ratio " + std::to_string(ratio) +
@@ -86,6 +83,33 @@ DeployValidation validate_for_bench(const control::Controller& controller,
        {{"gain_margin_db", minima.gain_margin_db}, {"phase_margin_deg", minima.phase_margin_deg}}},
       {"models", std::move(items)},
       {"passed", out.passed}};
+  return out;
+}
+
+std::vector<ValidationModel> load_validation_models(Database& db, std::int64_t controller_id,
+                                                    std::optional<std::int64_t> family_id) {
+  std::optional<std::int64_t> model_id;
+  {
+    auto c = db.prepare("SELECT model_id FROM controllers WHERE id = ?");
+    c->bind(1, controller_id);
+    if (!c->step())
+      throw not_found("controller " + std::to_string(controller_id) + " does not exist");
+    model_id = c->optional_int64(0);
+  }
+  if (!family_id && model_id) {
+    auto m = db.prepare("SELECT family_id FROM models WHERE id = ?");
+    m->bind(1, *model_id);
+    if (m->step()) family_id = m->optional_int64(0);
+  }
+  std::vector<ValidationModel> out;
+  auto rows = db.prepare(
+      "SELECT id, name, rpm, body FROM models WHERE (?1 IS NOT NULL AND family_id = ?1) OR "
+      "(?1 IS NULL AND id = ?2) ORDER BY rpm, id");
+  rows->bind(1, family_id).bind(2, model_id);
+  while (rows->step()) {
+    out.push_back(
+        {rows->int64(0), rows->text(1), rows->optional_real(2), json::parse(rows->text(3))});
+  }
   return out;
 }
 

@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "database.hpp"
 #include "vvt/control/controller.hpp"
 
 namespace vvt::server {
@@ -33,6 +34,11 @@ struct DeployValidation {
   nlohmann::json report;  // {"minima", "models": [{id, name, rpm, ratio, stable, spectral_radius,
                           //   gain_margin_db, phase_margin_deg, passed, reason}]}
 };
+
+// The models a controller is validated on: the given family's, else its own model's family, else
+// its own model alone (ordered by rpm). 404 Problem if the controller does not exist.
+std::vector<ValidationModel> load_validation_models(Database& db, std::int64_t controller_id,
+                                                    std::optional<std::int64_t> family_id);
 
 DeployValidation validate_for_bench(const control::Controller& controller,
                                     const std::vector<ValidationModel>& models,

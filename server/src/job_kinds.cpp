@@ -1,5 +1,6 @@
 #include "job_kinds.hpp"
 
+#include "comparison_report.hpp"
 #include "experiment_records.hpp"
 #include "job_params.hpp"
 #include "json_input.hpp"
@@ -11,13 +12,15 @@ namespace vvt::server {
 using nlohmann::json;
 
 bool is_job_kind(const std::string& kind) {
-  return kind == "identify" || kind == "design" || kind == "analyze";
+  return kind == "identify" || kind == "design" || kind == "analyze" || kind == "compare";
 }
 
 json normalize_job_request(const json& body) {
   ObjectReader in(body, "");
   const std::string kind = in.required_string("kind", 20);
-  if (!is_job_kind(kind)) throw unprocessable("kind must be identify, design or analyze", "kind");
+  if (!is_job_kind(kind)) {
+    throw unprocessable("kind must be identify, design, analyze or compare", "kind");
+  }
   json request = {{"kind", kind}};
   if (kind == "identify") {
     request["experiment_id"] = in.required_id("experiment_id");
@@ -26,9 +29,11 @@ json normalize_job_request(const json& body) {
   } else if (kind == "design") {
     request["model_id"] = in.required_id("model_id");
     if (auto name = in.optional_string("name", 200)) request["name"] = *name;
-  } else {
+  } else if (kind == "analyze") {
     request["model_id"] = in.required_id("model_id");
     request["controller_id"] = in.required_id("controller_id");
+  } else {
+    request["campaign_id"] = in.required_id("campaign_id");
   }
   const json* params = in.optional_object("params");
   request["params"] = params ? *params : json::object();
@@ -50,12 +55,17 @@ void check_job_references(Database& db, const json& request) {
   require("families", "family_id", "family");
   require("models", "model_id", "model");
   require("controllers", "controller_id", "controller");
+  require("campaigns", "campaign_id", "campaign");
 }
 
-void register_job_executors(JobRunner& runner) {
+void register_job_executors(JobRunner& runner, CampaignRepository& campaigns,
+                            const DeployMinima& minima) {
   runner.set_executor("identify", run_identify_job);
   runner.set_executor("design", run_design_job);
   runner.set_executor("analyze", run_analyze_job);
+  runner.set_executor("compare", [&campaigns, minima](Store& store, const JobInput& job) {
+    return run_compare_job(store, campaigns, minima, job);
+  });
 }
 
 }  // namespace vvt::server

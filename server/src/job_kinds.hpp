@@ -1,13 +1,16 @@
 #pragma once
 // The job kinds: identify (experiment -> model), design (model -> controller), analyze (model +
-// controller -> loop metrics). Submissions are checked here before they are queued, with the same
-// option mapping the executors use, so a job that is accepted has valid options.
+// controller -> loop metrics), compare (campaign -> its report). Submissions are checked here
+// before they are queued, with the same option mapping the executors use, so a job that is accepted
+// has valid options.
 
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "campaign_repository.hpp"
 #include "database.hpp"
+#include "deploy_validation.hpp"
 #include "job_runner.hpp"
 
 namespace vvt::server {
@@ -20,6 +23,7 @@ nlohmann::json normalize_job_request(const nlohmann::json& body);
 // 422 naming the field if a referenced experiment, model, controller or family does not exist.
 void check_job_references(Database& db, const nlohmann::json& request);
 
-void register_job_executors(JobRunner& runner);
+void register_job_executors(JobRunner& runner, CampaignRepository& campaigns,
+                            const DeployMinima& minima);
 
 }  // namespace vvt::server

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "comparison_report.hpp"
 #include "controller_records.hpp"
 #include "experiment_records.hpp"
 #include "json_input.hpp"
@@ -215,6 +216,8 @@ void check_job_params(const std::string& kind, const json& params) {
     (void)design_params(params);
   } else if (kind == "analyze") {
     (void)analyze_params(params);
+  } else if (kind == "compare") {
+    (void)compare_options(params);
   }
 }
 

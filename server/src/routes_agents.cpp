@@ -28,14 +28,20 @@ Problem not_connected(std::int64_t bench_id) {
                  "bench " + std::to_string(bench_id) + " has no agent connected", "bench_id");
 }
 
-// The controller a step test runs when its plan names none: the bench's active deployment.
-json step_controller(AppContext& app, std::int64_t bench_id, const json& plan) {
+// The controller a step test runs when its plan names none: the bench's active deployment. The
+// lineage ({"controller_id", "deployment_id"}) is kept with the experiment.
+struct StepController {
+  json body;
+  json lineage;
+};
+StepController step_controller(AppContext& app, std::int64_t bench_id, const json& plan) {
   if (plan.contains("controller_id")) {
     if (!plan["controller_id"].is_number_integer()) {
       throw unprocessable("plan.controller_id must be an integer", "plan.controller_id");
     }
     const auto id = plan["controller_id"].get<std::int64_t>();
-    return app.store.with_db([&](Database& db) { return select_controller_body(db, id); });
+    return {app.store.with_db([&](Database& db) { return select_controller_body(db, id); }),
+            {{"controller_id", id}, {"deployment_id", nullptr}}};
   }
   const auto active = app.agents.active_deployment(bench_id);
   if (!active) {
@@ -45,36 +51,19 @@ json step_controller(AppContext& app, std::int64_t bench_id, const json& plan) {
   }
   const auto d = app.agents.deployment(*active);
   const auto controller_id = (*d)["controller_id"].get<std::int64_t>();
-  return app.store.with_db([&](Database& db) { return select_controller_body(db, controller_id); });
+  return {
+      app.store.with_db([&](Database& db) { return select_controller_body(db, controller_id); }),
+      {{"controller_id", controller_id}, {"deployment_id", *active}}};
 }
 
 std::vector<ValidationModel> validation_models(AppContext& app, std::int64_t controller_id,
                                                std::optional<std::int64_t> family_id) {
-  return app.store.with_db([&](Database& db) {
-    std::optional<std::int64_t> model_id;
-    {
-      auto c = db.prepare("SELECT model_id FROM controllers WHERE id = ?");
-      c->bind(1, controller_id);
-      if (!c->step())
-        throw not_found("controller " + std::to_string(controller_id) + " does not exist");
-      model_id = c->optional_int64(0);
-    }
-    if (!family_id && model_id) {
-      auto m = db.prepare("SELECT family_id FROM models WHERE id = ?");
-      m->bind(1, *model_id);
-      if (m->step()) family_id = m->optional_int64(0);
-    }
-    std::vector<ValidationModel> out;
-    auto rows = db.prepare(
-        "SELECT id, name, rpm, body FROM models WHERE (?1 IS NOT NULL AND family_id = ?1) OR "
-        "(?1 IS NULL AND id = ?2) ORDER BY rpm, id");
-    rows->bind(1, family_id).bind(2, model_id);
-    while (rows->step()) {
-      out.push_back(
-          {rows->int64(0), rows->text(1), rows->optional_real(2), json::parse(rows->text(3))});
-    }
-    return out;
-  });
+  return app.store.with_db(
+      [&](Database& db) { return load_validation_models(db, controller_id, family_id); });
+}
+
+DeployMinima deploy_minima(const AppContext& app) {
+  return {app.config.deploy_min_gain_margin_db, app.config.deploy_min_phase_margin_deg};
 }
 
 }  // namespace
@@ -104,9 +93,12 @@ void add_agent_routes(Router& router, AppContext& app) {
         const auto seed = in.optional_integer("seed").value_or(1);
         in.done();
         if (seed < 0) throw unprocessable("seed must not be negative", "seed");
+        json lineage;
         if (plan_json.value("kind", "") == "step_test" && !plan_json.contains("controller")) {
-          plan_json["controller"] = step_controller(app, bench_id, plan_json);
+          StepController c = step_controller(app, bench_id, plan_json);
+          plan_json["controller"] = std::move(c.body);
           plan_json.erase("controller_id");
+          lineage = std::move(c.lineage);
         }
         sim::ExperimentPlan plan;
         try {
@@ -123,6 +115,7 @@ void add_agent_routes(Router& router, AppContext& app) {
         if (const auto* p = std::get_if<sim::PrbsIdPlan>(&plan.kind)) e.kp = p->kp;
         e.operating_point = app.hub.operating_point(bench_id).value_or(sim::OperatingPoint{});
         e.config = {{"plan", aa::plan_to_json(plan)}, {"seed", seed}};
+        if (!lineage.is_null()) e.config["lineage"] = lineage;
         // The same metadata a CSV import of this experiment would carry (jobs read it).
         api::ExperimentMetadata meta;
         meta.input_period_s = e.input_period_s;
@@ -191,6 +184,34 @@ void add_agent_routes(Router& router, AppContext& app) {
                                         result["total"].get<std::int64_t>(), page, ctx.request));
   });
 
+  // The pre-deploy checks as a dry run (the campaign validates every design on the family).
+  router.add_offloaded(
+      "POST", "/api/v1/controllers/{id}/validate", Role::viewer, [&app](RouteContext& ctx) {
+        check_query(ctx.request, {});
+        const auto controller_id = path_id(ctx);
+        const json body = parse_json_object_body(ctx.request);
+        ObjectReader in(body, "");
+        const auto family_id = in.optional_id("family_id");
+        in.done();
+        if (family_id) {
+          app.store.with_db([&](Database& db) { require_family(db, *family_id, "family_id"); });
+        }
+        const control::Controller controller = api::controller_from_json(app.store.with_db(
+            [&](Database& db) { return select_controller_body(db, controller_id); }));
+        const auto models = validation_models(app, controller_id, family_id);
+        if (models.empty()) {
+          throw unprocessable("controller " + std::to_string(controller_id) +
+                                  " has no model and no family_id was given",
+                              "family_id");
+        }
+        const DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
+        json out = v.report;
+        out["controller_id"] = controller_id;
+        out["passed"] = v.passed;
+        out["failure"] = v.failure;
+        return json_response(200, out);
+      });
+
   // Validation runs numerics: off the I/O threads.
   router.add_offloaded(
       "POST", "/api/v1/controllers/{id}/deploy", Role::operator_, [&app](RouteContext& ctx) {
@@ -208,9 +229,7 @@ void add_agent_routes(Router& router, AppContext& app) {
             [&](Database& db) { return select_controller_body(db, controller_id); });
         const control::Controller controller = api::controller_from_json(controller_body);
         const auto models = validation_models(app, controller_id, family_id);
-        const DeployMinima minima{app.config.deploy_min_gain_margin_db,
-                                  app.config.deploy_min_phase_margin_deg};
-        const DeployValidation v = validate_for_bench(controller, models, minima);
+        const DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
         if (!v.passed) {
           Problem p(
               422, "deploy-refused", "Controller refused",

@@ -116,6 +116,28 @@ void add_bench_routes(Router& router, AppContext& app) {
     });
   });
 
+  // A new agent token (the old one stops working at once; a connected agent keeps its session
+  // until it reconnects). For a lost token, or a deployment that provisions benches again.
+  router.add("POST", "/api/v1/benches/{id}/token", Role::admin, [&app](RouteContext& ctx) {
+    check_query(ctx.request, {});
+    const auto id = path_id(ctx);
+    const std::string agent_token = generate_token_secret();
+    return app.store.with_db([&](Database& db) {
+      Transaction tx(db);
+      db.prepare("UPDATE benches SET agent_token_hash = ? WHERE id = ?")
+          ->bind(1, sha256_hex(agent_token))
+          .bind(2, id)
+          .run();
+      auto s = db.prepare(sql_select(kBenchColumns, " FROM benches WHERE id = ?"));
+      s->bind(1, id);
+      if (!s->step()) throw not_found("bench " + std::to_string(id) + " does not exist");
+      tx.commit();
+      json out = bench_json(*s);
+      out["agent_token"] = agent_token;
+      return json_response(200, out);
+    });
+  });
+
   router.add("DELETE", "/api/v1/benches/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);

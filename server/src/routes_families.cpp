@@ -13,6 +13,7 @@
 #include "vvt/api/model_json.hpp"
 #include "vvt/error.hpp"
 #include "vvt/lti/analysis.hpp"
+#include "vvt/lti/bode.hpp"
 
 namespace vvt::server {
 
@@ -250,20 +251,9 @@ void add_family_routes(Router& router, AppContext& app) {
                 "f_hi_hz is above the Nyquist frequency of model " + std::to_string(model_id),
                 "f_hi_hz");
           }
-          json magnitude = json::array(), phase = json::array();
-          double previous = 0.0, offset = 0.0;
-          for (size_t i = 0; i < omega.size(); ++i) {
-            const auto g = lti::frequency_response_siso(sys, omega[i]);
-            double p = std::arg(g) * 180.0 / std::numbers::pi;
-            // Unwrap so that the phase curve is continuous.
-            if (i > 0) {
-              while (p + offset - previous > 180.0) offset -= 360.0;
-              while (p + offset - previous < -180.0) offset += 360.0;
-            }
-            previous = p + offset;
-            magnitude.push_back(20.0 * std::log10(std::max(std::abs(g), 1e-300)));
-            phase.push_back(previous);
-          }
+          const lti::Bode b = lti::bode_siso(sys, omega);
+          const json magnitude = std::vector<double>(b.magnitude_db.begin(), b.magnitude_db.end());
+          const json phase = std::vector<double>(b.phase_deg.begin(), b.phase_deg.end());
           curves.push_back(
               {{"model_id", model_id}, {"magnitude_db", magnitude}, {"phase_deg", phase}});
         }

@@ -106,7 +106,7 @@ void add_job_routes(Router& router, AppContext& app) {
     if (auto it = ctx.request.query.find("kind"); it != ctx.request.query.end()) {
       kind = it->second;
       if (!is_job_kind(*kind))
-        throw bad_request("kind must be identify, design or analyze", "kind");
+        throw bad_request("kind must be identify, design, analyze or compare", "kind");
     }
     return app.store.with_db([&](Database& db) {
       const std::string where = " WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR kind = ?2)";

@@ -1,5 +1,9 @@
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -25,6 +29,27 @@ TEST(Config, FlagsOverrideEnvironmentOverrideDefaults) {
   EXPECT_EQ(c.max_body_bytes, 2LL << 20);
   EXPECT_EQ(c.admin_token, "0123456789abcdef");
   EXPECT_EQ(c.bind, "127.0.0.1");
+}
+
+TEST(Config, AdminTokenFromAFileKeepsItOffTheCommandLine) {
+  g_env.clear();
+  const auto path =
+      std::filesystem::temp_directory_path() / ("vvt-token-" + std::to_string(::getpid()) + ".txt");
+  std::ofstream(path) << "fedcba9876543210fedcba\n";  // a trailing newline, as `echo` writes
+  EXPECT_EQ(parse_config({"--admin-token-file", path.string()}, fake_getenv).admin_token,
+            "fedcba9876543210fedcba");
+  g_env = {{"VVT_ADMIN_TOKEN_FILE", path.string()}};
+  EXPECT_EQ(parse_config({}, fake_getenv).admin_token, "fedcba9876543210fedcba");
+  std::ofstream(path) << "short\n";
+  EXPECT_THROW(parse_config({}, fake_getenv), ConfigError);  // the length rule still holds
+  std::filesystem::remove(path);
+  try {
+    parse_config({}, fake_getenv);
+    FAIL();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot read"), std::string::npos) << e.what();
+  }
+  g_env.clear();
 }
 
 TEST(Config, RejectsBadValuesNamingThem) {

@@ -29,8 +29,10 @@ TEST_F(ServerTest, EveryRouteNeedsARoleExceptTheAllowList) {
     }
     EXPECT_NE(route.required_role, Role::none) << route.method << " " << route.pattern;
     EXPECT_TRUE(route.websocket.empty()) << route.pattern;
-    // A stream ticket is a way to read, so a viewer may fetch one.
-    if (route.method != "GET" && route.pattern != "/api/v1/stream/tickets") {
+    // A stream ticket is a way to read, so a viewer may fetch one; a dry-run validation writes
+    // nothing.
+    if (route.method != "GET" && route.pattern != "/api/v1/stream/tickets" &&
+        route.pattern != "/api/v1/controllers/{id}/validate") {
       EXPECT_GE(route.required_role, Role::operator_) << route.method << " " << route.pattern;
     }
   }

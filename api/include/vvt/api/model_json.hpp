@@ -25,6 +25,8 @@ class JsonError : public std::runtime_error {
 nlohmann::json matrix_to_json(const Eigen::MatrixXd& m);
 Eigen::MatrixXd matrix_from_json(const nlohmann::json& j, const std::string& field);
 nlohmann::json vector_to_json(const Eigen::VectorXd& v);
+// A finite number as itself, NaN or an infinity as null (JSON has no non-finite numbers).
+nlohmann::json finite_or_null(double x);
 Eigen::VectorXd vector_from_json(const nlohmann::json& j, const std::string& field);
 // Reads a finite number at j[key]; JsonError naming field + key if missing or not a finite number.
 double number_from_json(const nlohmann::json& j, const std::string& key, const std::string& field);
