@@ -13,6 +13,7 @@ int identify_command(Args args);
 int design_command(Args args);
 int analyze_command(Args args);
 int simulate_command(Args args);
+int report_command(Args args);
 
 // Online verbs (REST calls to vvt-server; --server URL --token T), in resources_command.cpp and
 // jobs_command.cpp.
@@ -24,5 +25,6 @@ int families_command(Args args);
 int controllers_command(Args args);
 int jobs_command(Args args);
 int tokens_command(Args args);
+int campaign_command(Args args);  // campaign_command.cpp
 
 }  // namespace vvtctl

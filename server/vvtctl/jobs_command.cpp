@@ -14,8 +14,9 @@ using nlohmann::json;
 namespace {
 
 const std::string kUsage =
-    "jobs list [--status S] [--kind K] | get ID | submit --kind identify|design|analyze "
-    "[--experiment E] [--model M] [--controller C] [--family F] [--name N] [--params JSON] "
+    "jobs list [--status S] [--kind K] | get ID | submit --kind identify|design|analyze|compare "
+    "[--experiment E] [--model M] [--controller C] [--family F] [--campaign C] [--name N] "
+    "[--params JSON] "
     "[--wait] | wait ID [--timeout S] | cancel ID | rerun ID";
 
 // Polls until the job has finished; prints the final job JSON. Exit 0 only if it succeeded.
@@ -48,10 +49,11 @@ int wait_for(vvt::client::HttpClient& client, const std::string& id, double time
 }  // namespace
 
 int jobs_command(Args raw) {
-  ParsedArguments args(raw,
-                       online_options({"limit", "offset", "status", "kind", "experiment", "model",
-                                       "controller", "family", "name", "params", "timeout"}),
-                       {"wait"});
+  ParsedArguments args(
+      raw,
+      online_options({"limit", "offset", "status", "kind", "experiment", "model", "controller",
+                      "family", "campaign", "name", "params", "timeout"}),
+      {"wait"});
   auto client = connect(args);
   const std::string action = action_of(args, kUsage);
   const double timeout = args.number("timeout").value_or(600.0);
@@ -79,6 +81,7 @@ int jobs_command(Args raw) {
       if (auto v = args.integer("model")) body["model_id"] = *v;
       if (auto v = args.integer("controller")) body["controller_id"] = *v;
       if (auto v = args.integer("family")) body["family_id"] = *v;
+      if (auto v = args.integer("campaign")) body["campaign_id"] = *v;
       if (auto v = args.value("name")) body["name"] = *v;
       if (auto v = args.value("params")) {
         body["params"] = json::parse(*v, nullptr, false);

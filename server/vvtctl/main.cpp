@@ -23,6 +23,7 @@ constexpr Verb kVerbs[] = {
     {"analyze", vvtctl::analyze_command,
      "analyze --model M.json --controller C.json: loop analysis"},
     {"simulate", vvtctl::simulate_command, "simulate --plan P: run the simulated phaser bench"},
+    {"report", vvtctl::report_command, "report render REPORT.json --out DIR | table REPORT.json"},
     {"health", vvtctl::health_command, "health: server status (online: --server URL --token T)"},
     {"benches", vvtctl::benches_command,
      "benches list|get|create|delete|stop|faults|operating-point"},
@@ -34,6 +35,8 @@ constexpr Verb kVerbs[] = {
      "controllers list|get|create B.json|delete|deploy"},
     {"jobs", vvtctl::jobs_command, "jobs list|get|submit|wait|cancel|rerun"},
     {"tokens", vvtctl::tokens_command, "tokens list|get|create|revoke (admin)"},
+    {"campaign", vvtctl::campaign_command,
+     "campaign [--points all|RPM:PSI,...] [--report DIR] | --resume ID: the paper's study"},
 };
 
 void print_usage(std::ostream& out) {
