@@ -9,7 +9,7 @@ import { chromium } from 'playwright-core';
 import AxeBuilder from '@axe-core/playwright';
 import { existsSync } from 'node:fs';
 import { loadavg, cpus } from 'node:os';
-import { spawn } from 'node:child_process';
+import { spawn, spawnSync } from 'node:child_process';
 import { startServer, client } from './server.mjs';
 
 const root = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
@@ -52,6 +52,8 @@ before(async () => {
   const sampled = { step: 20, sampled: true, ratio: 4, quant: 1, u0: 2.5 };
   for (const c of [seed.pi, seed.occ]) await admin.job({ kind: 'analyze', model_id: seed.model, controller_id: c, params: sampled });
   seed.job = (await admin.get('jobs?limit=1')).items[0].id;
+  // A server with campaigns (api/campaign.md) has the Comparison view's list to show.
+  seed.campaigns = (await admin.call('GET', 'campaigns?limit=1')).status === 200;
   browser = await chromium.launch({ executablePath: process.env.CHROMIUM || '/usr/bin/chromium', args: ['--no-sandbox'], headless: true });
 });
 
@@ -156,6 +158,7 @@ function views() {
     ['identification', '#/identify'], ['model', `#/models/${seed.model}`],
     ['families', '#/families'], ['family', `#/families/${seed.family}`],
     ['design', '#/design'], ['controller', `#/controllers/${seed.occ}`],
+    ...(seed.campaigns ? [['campaigns', '#/campaigns']] : []),
     ['comparison', '#/compare'], ['jobs', '#/jobs'], ['job', `#/jobs/${seed.job}`], ['tokens', '#/tokens'],
   ];
 }
@@ -395,6 +398,336 @@ test('comparison: Table 3 from the stored analyses, CSV and PNG export', async (
   await page.context().close();
 });
 
+// The campaign report of api/campaign.md as the view reads it: what a value is shown as ("—" for
+// null), and the lineage every Table 3 cell carries.
+const SIDES = ['advance', 'retard'];
+const METRICS = ['overshoot_deg', 'settling_s', 'rise_s', 'effort_vs'];
+const labelsOf = (rows) => [...new Set(rows.flatMap((r) => Object.keys(r).filter((k) => r[k] && typeof r[k] === 'object' && 'experiment_id' in r[k])))]
+  .sort((a, b) => ['pi', 'occ'].indexOf(a) - ['pi', 'occ'].indexOf(b));
+const plotId = (x) => String(x).replace(/[^0-9a-z]/gi, '_');
+
+// Table 3 as shown against the report: every cell, its link to the experiment and its lineage.
+async function assertTable3(page, report) {
+  const rows = report.table3.rows;
+  const labels = labelsOf(rows);
+  assert.deepEqual(labels.slice(0, 2), ['pi', 'occ'], 'PI and OCC columns');
+  const shown = await page.$$eval('#campaign-table3 tbody tr.op', (trs) => trs.map((tr) => ({
+    rpm: Number(tr.dataset.rpm), psi: Number(tr.dataset.psi),
+    cells: [...tr.querySelectorAll('td[data-metric]')].map((td) => ({ side: td.dataset.side, metric: td.dataset.metric, label: td.dataset.label,
+      text: td.textContent.trim(), value: td.querySelector('.num')?.dataset.value, href: td.querySelector('a')?.getAttribute('href'), title: td.querySelector('a')?.title })),
+    lineage: [...tr.nextElementSibling.querySelectorAll('a')].map((a) => a.getAttribute('href')),
+  })));
+  assert.equal(shown.length, rows.length, 'one table row per operating point');
+  rows.forEach((row, i) => {
+    const r = shown[i];
+    assert.deepEqual([r.rpm, r.psi], [row.rpm, row.oil_psi], `row ${i} operating point`);
+    assert.equal(r.cells.length, SIDES.length * METRICS.length * labels.length, `row ${i} cells`);
+    for (const c of r.cells) {
+      const side = row[c.label];
+      const want = side?.[c.side]?.[c.metric] ?? null;
+      const what = `${row.rpm} rpm ${row.oil_psi} psi ${c.side} ${c.metric} ${c.label}`;
+      if (want === null) assert.equal(c.text, '—', `${what}: null is shown as —`);
+      else close(c.text, want, what);
+      assert.equal(c.href, `#/experiments/${side.experiment_id}`, `${what} links to its experiment`);
+      for (const [k, v] of [['experiment', side.experiment_id], ['deployment', side.deployment_id], ['controller', side.controller_id]]) {
+        if (v != null) assert.match(c.title, new RegExp(`${k} ${v}\\b`), `${what}: lineage ${k}`);
+      }
+    }
+    for (const l of labels) {
+      if (!row[l]) continue;
+      assert.ok(r.lineage.includes(`#/experiments/${row[l].experiment_id}`), `row ${i} ${l}: experiment lineage link`);
+      if (row[l].controller_id != null) assert.ok(r.lineage.includes(`#/controllers/${row[l].controller_id}`), `row ${i} ${l}: controller lineage link`);
+    }
+  });
+}
+
+// Every chart of the report drew, with its number of series.
+async function assertReportCharts(page, report) {
+  const fig = (id) => page.$eval(`#${id}`, (f) => {
+    const c = f.querySelector('canvas');
+    return { series: f.uplot.series.length - 1, points: f.uplot.data[0].length, w: c.width, h: c.height,
+      widths: f.uplot.series.slice(1).map((s) => s.width), labels: f.uplot.series.slice(1).map((s) => s.label) };
+  });
+  const groups = new Map();
+  for (const s of report.steps) groups.set(`${s.rpm}:${s.oil_psi}`, [...(groups.get(`${s.rpm}:${s.oil_psi}`) || []), s]);
+  assert.ok(groups.size >= 1, 'the report has step overlays');
+  for (const runs of groups.values()) {
+    const pid = `${plotId(runs[0].rpm)}-${plotId(runs[0].oil_psi)}`;
+    const step = await fig(`plot-step-${pid}`);
+    assert.ok(step.w > 0 && step.h > 0, `step overlay ${pid} canvas ${step.w}x${step.h}`);
+    assert.equal(step.series, 1 + runs.length, `step overlay ${pid}: r and y of each controller (${step.labels})`);
+    assert.ok(step.points >= Math.max(...runs.map((x) => x.measurements.t_s.length)), `step overlay ${pid}: every measurement`);
+    const effort = await fig(`plot-effort-${pid}`);
+    assert.ok(effort.w > 0 && effort.h > 0, `effort ${pid} canvas`);
+    assert.equal(effort.series, runs.length, `effort ${pid}: u of each controller`);
+    assert.deepEqual(effort.labels.map((l) => l.replace(/^u /, '').toLowerCase()), runs.map((x) => x.label).sort((a, b) => ['pi', 'occ'].indexOf(a) - ['pi', 'occ'].indexOf(b)));
+  }
+  const withBode = report.family.models.filter((m) => m.bode);
+  for (const id of ['plot-family-mag', 'plot-family-phase']) {
+    const b = await fig(id);
+    assert.ok(b.w > 0 && b.h > 0, `${id} canvas`);
+    assert.equal(b.series, withBode.length, `${id}: one series per family model`);
+    withBode.forEach((m, i) => assert.equal(b.widths[i] > 2, m.nominal, `${id}: the nominal model is highlighted (${b.labels[i]})`));
+  }
+  for (const d of report.designs.filter((x) => x.iterations?.length)) {
+    const n = Math.max(...d.iterations.map((it) => it.y.length));
+    const ybar = [].concat(d.params?.ybar ?? []).filter((x, i) => typeof x === 'number' && i < n).length;
+    const it = await fig(`plot-iter-${plotId(d.label)}`);
+    assert.equal(it.points, d.iterations.length, `${d.label}: one point per iteration`);
+    assert.equal(it.series, n + ybar, `${d.label}: each diagonal of Y (and Ȳ)`);
+  }
+}
+
+async function axeCheck(page, what) {
+  const result = await new AxeBuilder({ page }).setLegacyMode(true).options({ resultTypes: ['violations'] }).analyze();
+  const bad = result.violations.filter((v) => ['serious', 'critical'].includes(v.impact));
+  assert.deepEqual(bad.map((v) => `${v.id}: ${v.help} — ${v.nodes.map((n) => n.target.join(' ')).slice(0, 3).join(', ')}`), [], `axe on ${what}`);
+  return result.violations.map((v) => `${v.impact} ${v.id} (${v.nodes.length})`);
+}
+
+// The campaign resource the server would give for the example report (every step done).
+function fixtureCampaign(report, id = report.campaign.id) {
+  const steps = {};
+  const put = (k, result) => { steps[k] = { status: 'done', result, updated_at: report.generated_at }; };
+  put('family', { family_id: report.family.id });
+  for (const m of report.mode_removal) put(`identify:${m.rpm}:${m.oil_psi}`, { experiment_id: m.experiment_id, model4_id: m.model_id });
+  put('nominal', { model_id: report.family.nominal_model_id });
+  for (const d of report.designs) put(`design:${d.label}`, { controller_id: d.controller_id, job_id: d.job_id });
+  for (const d of report.designs) put(`validate:${d.label}`, { ok: d.validation.ok });
+  for (const row of report.table3.rows) for (const l of ['pi', 'occ']) {
+    put(`step:${row.rpm}:${row.oil_psi}:${l}`, { bench_id: row.bench_id, deployment_id: row[l].deployment_id, controller_id: row[l].controller_id, experiment_id: row[l].experiment_id });
+  }
+  put('compare', { job_id: report.job_id });
+  return { id, name: report.campaign.name, config: { points: report.table3.rows.map((r) => [r.rpm, r.oil_psi]), hold_s: 4 }, steps, has_report: true, report_job_id: report.job_id,
+    created_at: report.campaign.created_at, updated_at: report.generated_at };
+}
+
+// Serves the example report (tests/data/campaign-report-example.json) for campaign 3, and a
+// campaign 4 that runs (one step started, no report) until finish() is called, then has it too.
+async function routeFixture(page) {
+  const report = JSON.parse(readFileSync(join(root, 'tests/data/campaign-report-example.json'), 'utf8'));
+  const done = fixtureCampaign(report);
+  const later = { ...fixtureCampaign(report, 4), name: 'running campaign' };
+  const report4 = { ...report, campaign: { ...report.campaign, id: 4, name: later.name } };
+  let built = false;
+  const running = () => {
+    const steps = Object.fromEntries(Object.entries(later.steps).filter(([k]) => k !== 'compare'));
+    steps['step:1500:60:occ'] = { ...steps['step:1500:60:occ'], status: 'started' };
+    return { ...later, steps, has_report: false, report_job_id: null };
+  };
+  await page.route(/\/api\/v1\/campaigns(\/|\?|$)/, (route) => {
+    const u = new URL(route.request().url());
+    const m = u.pathname.match(/^\/api\/v1\/campaigns(?:\/(\d+)(\/report)?)?$/);
+    let body = null;
+    if (m && !m[1]) body = { items: [later, done].map(({ steps, config, ...rest }) => rest), total: 2, limit: 100, offset: 0, next: null };
+    else if (m?.[1] === '3') body = m[2] ? report : done;
+    else if (m?.[1] === '4') body = m[2] ? report4 : (built ? later : running());
+    if (!body) return route.fulfill({ status: 404, contentType: 'application/problem+json', body: '{"title":"Not Found"}' });
+    return route.fulfill({ status: 200, contentType: 'application/json', body: JSON.stringify(body) });
+  });
+  return { report, finish: () => { built = true; } };
+}
+
+test('comparison view on the example report (routed fixture): Table 3, lineage, plots, designs, refresh while running, roles, axe, 1280 and 768 px', async () => {
+  const page = await openPage();
+  const fixture = await routeFixture(page);
+  const { report } = fixture;
+  await signIn(page, 'viewer', '#/campaigns');
+  await settled(page, /^#\/campaigns$/);
+  assert.equal(await page.$eval('nav#nav a[aria-current=page]', (a) => a.textContent), 'Comparison');
+  const listed = await page.$$eval('#campaigns tbody tr[data-id]', (r) => r.map((x) => ({ ...x.dataset })));
+  assert.deepEqual(listed.map((x) => x.id), ['4', '3']);
+  const c3 = fixtureCampaign(report);
+  assert.equal(Number(listed[1].done), Object.keys(c3.steps).length);
+  assert.equal(listed[1].report, '1');
+  assert.equal(listed[0].report, '0');
+  assert.ok(await page.$('#link-analyze-compare[href="#/compare"]'), 'the simulated comparison is linked');
+
+  await page.click('#campaigns tr[data-id="3"] a >> nth=1');
+  await settled(page, /^#\/campaigns\/3$/);
+  // Names and reasons from the API are text, never markup.
+  assert.equal(await page.textContent('h1'), `Campaign 3: ${report.campaign.name}`);
+  assert.equal(await page.$$eval('main b', (b) => b.length), 0, 'no markup from the report');
+  assert.doesNotMatch(await page.innerText('main'), /^(null|undefined)$|\[object /m, 'a stray null, undefined or object is shown');
+  assert.equal(await page.$eval('#campaign-progress', (e) => e.dataset.finished), '1');
+  await assertTable3(page, report);
+  // The PI retard at 1500 rpm never settled: "—", marked.
+  assert.equal(await page.textContent('#campaign-table3 tr[data-rpm="1500"] td[data-side=retard][data-metric=settling_s][data-label=pi]'), '—');
+  assert.ok(await page.$('#campaign-table3 tr[data-rpm="1500"] td.unsettled[data-side=retard][data-label=pi]'));
+  await assertReportCharts(page, report);
+  // Designs: verdict, validation per family model with the server's reason, shown as text.
+  for (const d of report.designs) {
+    const card = `#design-${plotId(d.label)}`;
+    assert.equal(await page.$eval(`${card} .validation-verdict`, (e) => e.dataset.ok), d.validation.ok ? '1' : '0', `${d.label} validation`);
+    assert.equal(await page.$eval(`${card} a[data-lineage=controller]`, (a) => a.getAttribute('href')), `#/controllers/${d.controller_id}`);
+    for (const m of d.validation.models) {
+      const tr = `${card} table.validation tr[data-model="${m.model_id}"]`;
+      close(await page.textContent(`${tr} [data-metric=gain_margin_db]`), m.gain_margin_db, `${d.label} GM on ${m.model_id}`);
+      close(await page.textContent(`${tr} [data-metric=phase_margin_deg]`), m.phase_margin_deg, `${d.label} PM on ${m.model_id}`);
+      close(await page.textContent(`${tr} [data-metric=spectral_radius]`), m.spectral_radius, `${d.label} spectral radius on ${m.model_id}`);
+      assert.equal(await page.textContent(`${tr} td.reason`), m.reason);
+    }
+  }
+  // CSV: the report's numbers, empty where null.
+  const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-campaign-csv')]);
+  const lines = readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  assert.equal(lines.length, 1 + report.table3.rows.length);
+  const head = lines[0].split(',');
+  const row1500 = lines[2].split(',');
+  assert.equal(row1500[head.indexOf('retard_settling_s_pi')], '');
+  assert.equal(Number(row1500[head.indexOf('advance_overshoot_deg_occ')]), report.table3.rows[1].occ.advance.overshoot_deg);
+  assert.equal(await page.$$eval('[data-write]', (e) => e.length), 0, 'a viewer sees no Rebuild button');
+  metrics.axe_campaign_fixture = await axeCheck(page, 'the campaign (fixture)');
+  await page.screenshot({ path: join(artifacts, 'campaign-fixture.png'), fullPage: true });
+
+  // A running campaign: its steps are read again every 2 s, and the report shows up when built.
+  await show(page, '#/campaigns/4');
+  assert.equal(await page.$eval('#campaign-progress', (e) => e.dataset.finished), '0');
+  assert.equal(await page.$eval('#campaign-progress', (e) => e.dataset.started), '1');
+  assert.ok(await page.$('#no-report'));
+  await new Promise((r) => setTimeout(r, 2500));
+  assert.ok(await page.$('#no-report'), 'still running after a refresh');
+  fixture.finish();
+  await page.waitForSelector('#campaign-progress[data-finished="1"] ~ #campaign-report #campaign-table3', { timeout: 10000 });
+  await page.waitForFunction(() => [...document.querySelectorAll('figure.chart')].every((f) => f.querySelector('canvas')));
+  await assertTable3(page, report);
+  assert.deepEqual(page.problems, []);
+
+  // An operator gets the Rebuild button; at 768 px the page does not scroll sideways.
+  const op = await openPage({ width: 768, height: 1024 });
+  await routeFixture(op);
+  await signIn(op, 'operator', '#/campaigns/3');
+  await settled(op, /^#\/campaigns\/3$/);
+  assert.equal(await op.textContent('#rebuild-report'), 'Rebuild report');
+  const [sw, w] = await op.evaluate(() => [document.documentElement.scrollWidth, window.innerWidth]);
+  assert.ok(sw <= w, `the campaign is ${sw} px wide in a ${w} px window`);
+  await op.screenshot({ path: join(artifacts, 'campaign-fixture-768.png'), fullPage: true });
+  assert.deepEqual(op.problems, []);
+  await op.context().close();
+  await page.context().close();
+});
+
+// vvtctl with the campaign verb (the server's campaigns and the CLI that drives them).
+function ctlHasCampaign() {
+  if (!existsSync(ctlBin)) return false;
+  const r = spawnSync(ctlBin, ['campaign', '--help'], { encoding: 'utf8', timeout: 10000 });
+  return !/unknown verb/.test(`${r.stdout}${r.stderr}`) && r.error === undefined;
+}
+
+test('comparison view of a real campaign (3 vvt-agents accelerated 20, vvtctl campaign): progress while it runs, Table 3 equal to the report, lineage, plots, rebuild, viewer, axe, 768 px', async (t) => {
+  if (!seed.campaigns || !ctlHasCampaign()) {
+    t.skip(!seed.campaigns ? 'the server has no /api/v1/campaigns' : `no campaign verb in ${ctlBin} (VVT_CTL_BIN)`);
+    return;
+  }
+  assert.ok(agentBin, `no vvt-agent binary at ${agentPath} (VVT_AGENT_BIN)`);
+  await Promise.all([1, 2, 3].map((i) => startAgent(t, `campaign bench ${i}`, 20)));
+  const last = (await admin.get('campaigns?limit=1')).items[0]?.id ?? 0;
+  const ctl = spawn(ctlBin, ['campaign', '--points', '1500:60', '--hold', '2'], {
+    env: { ...process.env, VVT_SERVER: server.url, VVT_TOKEN: tokens.operator }, stdio: ['ignore', 'pipe', 'pipe'] });
+  let ctlOut = '';
+  ctl.stdout.on('data', (d) => { ctlOut = (ctlOut + d).slice(-4000); });
+  ctl.stderr.on('data', (d) => { ctlOut = (ctlOut + d).slice(-4000); });
+  const exited = new Promise((r) => ctl.on('exit', (code, signal) => r(code ?? signal)));
+  t.after(() => { if (ctl.exitCode === null) ctl.kill('SIGTERM'); });
+  let id = null;
+  for (let i = 0; i < 300 && !id; i++) {
+    const c = (await admin.get('campaigns?limit=1')).items[0];
+    if (c && c.id > last) id = c.id;
+    else {
+      assert.equal(ctl.exitCode, null, `vvtctl campaign exited before creating its campaign: ${ctlOut}`);
+      await new Promise((r) => setTimeout(r, 100));
+    }
+  }
+  assert.ok(id, `no campaign created: ${ctlOut}`);
+  const t0 = Date.now();
+
+  // The page follows the campaign while it runs: its steps are read again until the report is there.
+  const page = await openPage();
+  await signIn(page, 'operator', `#/campaigns/${id}`);
+  await settled(page, new RegExp(`^#/campaigns/${id}$`));
+  const first = await page.$eval('#campaign-progress', (e) => ({ ...e.dataset }));
+  assert.equal(first.finished, '0', 'the campaign was still running when the page opened');
+  await page.waitForSelector('#campaign-progress[data-finished="1"] ~ #campaign-report #campaign-table3', { timeout: 200000 }).catch((e) => {
+    throw new Error(`the campaign did not finish in the page: ${ctlOut}`, { cause: e });
+  });
+  await page.waitForFunction(() => [...document.querySelectorAll('figure.chart')].every((f) => f.querySelector('canvas')));
+  assert.equal(await exited, 0, `vvtctl campaign: ${ctlOut}`);
+  const campaign = await admin.get(`campaigns/${id}`);
+  const report = await admin.get(`campaigns/${id}/report`);
+  const steps = Object.values(campaign.steps);
+  const last_ = await page.$eval('#campaign-progress', (e) => ({ ...e.dataset }));
+  assert.equal(Number(last_.done), steps.filter((s) => s.status === 'done').length);
+  assert.equal(Number(last_.total), steps.length);
+  assert.ok(Number(first.done) < Number(last_.done), `steps done ${first.done} -> ${last_.done} in the page`);
+  metrics.campaign = { id, seconds: (Date.now() - t0) / 1000, steps: steps.length, rows: report.table3.rows.length, overlays: report.steps.length,
+    agents: 'vvt-agent --driver sim --accelerated 20 (3)', command: 'vvtctl campaign --points 1500:60 --hold 2' };
+
+  // Table 3: one row (1500 rpm, 60 psi), every number the report's, every cell its experiment.
+  assert.equal(report.table3.rows.length, 1);
+  await assertTable3(page, report);
+  await assertReportCharts(page, report);
+  const row = report.table3.rows[0];
+  for (const l of ['pi', 'occ']) {
+    const key = `step:${row.rpm}:${row.oil_psi}:${l}`;
+    const step = Object.entries(campaign.steps).find(([k]) => k === key || k === `step:${Number(row.rpm)}:${Number(row.oil_psi)}:${l}`)?.[1];
+    assert.ok(step, `the campaign recorded ${key}: ${Object.keys(campaign.steps)}`);
+    assert.equal(row[l].experiment_id, step.result.experiment_id, `${key}: the report's experiment is the recorded one`);
+  }
+  for (const d of report.designs) {
+    assert.equal(await page.$eval(`#design-${plotId(d.label)} a[data-lineage=controller]`, (a) => a.getAttribute('href')), `#/controllers/${d.controller_id}`);
+    assert.equal(await page.$eval(`#design-${plotId(d.label)} .validation-verdict`, (e) => e.dataset.ok), d.validation.ok ? '1' : '0', `${d.label} validation verdict`);
+  }
+  assert.doesNotMatch(await page.innerText('main'), /^(null|undefined)$|\[object /m, 'a stray null, undefined or object is shown');
+  metrics.axe_campaign = await axeCheck(page, 'the campaign');
+  await page.screenshot({ path: join(artifacts, 'campaign.png'), fullPage: true });
+  // A cell's link opens the experiment it came from, recorded on the bench of the row; back returns.
+  const cell = `#campaign-table3 tr.op td[data-side=advance][data-metric=overshoot_deg][data-label=pi] a`;
+  await page.click(cell);
+  await settled(page, new RegExp(`^#/experiments/${row.pi.experiment_id}$`));
+  assert.match(await page.textContent('h1'), new RegExp(`^Experiment ${row.pi.experiment_id}:`));
+  const exp = await admin.get(`experiments/${row.pi.experiment_id}`);
+  assert.equal(exp.bench_id, row.pi.bench_id ?? row.bench_id, 'the experiment ran on the row\'s bench');
+  await page.goBack();
+  await settled(page, new RegExp(`^#/campaigns/${id}$`));
+
+  // Rebuild the report (an operator): a compare job, followed, and the new report shown.
+  const before_ = campaign.report_job_id;
+  await page.click('#rebuild-report');
+  await page.waitForSelector('.job-panel[data-status]', { timeout: 60000 });
+  assert.equal(await page.$eval('.job-panel', (e) => e.dataset.status), 'succeeded');
+  const rebuilt = await admin.get(`campaigns/${id}`);
+  assert.notEqual(rebuilt.report_job_id, before_);
+  await page.waitForFunction((j) => document.querySelector('#campaign-has-report a')?.textContent === `job ${j}`, rebuilt.report_job_id);
+  const job = await admin.get(`jobs/${rebuilt.report_job_id}`);
+  assert.equal(job.kind, 'compare');
+  assert.equal(job.request.campaign_id, id);
+  await page.waitForSelector('#campaign-table3');
+  await assertTable3(page, await admin.get(`campaigns/${id}/report`));
+
+  // The list shows it with its steps and report.
+  await show(page, '#/campaigns');
+  const listed = await page.$eval(`#campaigns tr[data-id="${id}"]`, (e) => ({ ...e.dataset }));
+  assert.equal(listed.report, '1');
+  assert.equal(Number(listed.done), steps.filter((s) => s.status === 'done').length);
+  await page.screenshot({ path: join(artifacts, 'campaigns.png'), fullPage: true });
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+
+  // A viewer: the same page, no Rebuild button; at 768 px nothing scrolls sideways.
+  const viewer = await openPage({ width: 768, height: 1024 });
+  await signIn(viewer, 'viewer', `#/campaigns/${id}`);
+  await settled(viewer, new RegExp(`^#/campaigns/${id}$`));
+  assert.equal(await viewer.$('#rebuild-report'), null, 'a viewer sees no Rebuild button');
+  assert.equal(await viewer.$$eval('[data-write]', (e) => e.length), 0);
+  await assertTable3(viewer, await admin.get(`campaigns/${id}/report`));
+  const [sw, w] = await viewer.evaluate(() => [document.documentElement.scrollWidth, window.innerWidth]);
+  assert.ok(sw <= w, `the campaign is ${sw} px wide in a ${w} px window`);
+  await viewer.screenshot({ path: join(artifacts, 'campaign-768.png'), fullPage: true });
+  assert.equal((await client(server.url, tokens.viewer).call('POST', 'jobs', { kind: 'compare', campaign_id: id })).status, 403, 'a forged rebuild is refused');
+  assert.deepEqual(viewer.problems, []);
+  await viewer.context().close();
+});
+
 test('experiments: CSV import and export through the UI round-trip', async () => {
   const page = await openPage();
   await signIn(page, 'operator', '#/experiments');
@@ -412,15 +745,17 @@ test('experiments: CSV import and export through the UI round-trip', async () =>
   const exported = readFileSync(await dl.path(), 'utf8');
   const rest = await admin.call('GET', `experiments/${id}/samples.csv`);
   assert.equal(exported, rest.text);
-  // Filters: kind and rpm here, bench through the API.
+  // Filters: kind and rpm here, bench through the API. The expected rows come from the API, since
+  // earlier tests (the real campaign) leave experiments of their own.
+  const all = (await admin.get('experiments?limit=1000')).items;
   await show(page, '#/experiments?kind=prbs');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), 0);
+  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.kind === 'prbs').length);
   await show(page, '#/experiments?rpm=1500');
-  const at1500 = (await admin.get('experiments?limit=1000')).items.filter((x) => x.operating_point?.rpm === 1500).length;
+  const at1500 = all.filter((x) => x.operating_point?.rpm === 1500).length;
   assert.ok(at1500 >= 2);
   assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), at1500);
   await show(page, '#/experiments?rpm=900');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), 0);
+  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.operating_point?.rpm === 900).length);
   assert.deepEqual(page.problems, []);
   await page.context().close();
 });

@@ -2,12 +2,16 @@
 # Browser tests of the dashboard: playwright-core drives Debian's chromium (headless, --no-sandbox
 # as root) against a real vvt-server (VVT_SERVER_BIN, default the release build) on a free loopback
 # port with a temporary database, and real bench agents (VVT_AGENT_BIN, default the release
-# vvt-agent) for the live tests. Screenshots and metrics go to build/web-artifacts/.
+# vvt-agent) for the live tests and the campaign (with VVT_CTL_BIN, default the release
+# vvtctl). Screenshots and metrics go to build/web-artifacts/.
 # Usage: bash tests/web/run.sh   (after deploy/install-deps.sh and the release build)
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 export VVT_SERVER_BIN=${VVT_SERVER_BIN:-build/release/server/vvt-server}
 export VVT_AGENT_BIN=${VVT_AGENT_BIN:-build/release/agent/vvt-agent}
+# vvtctl: simulated data for the engine-cycle test, and `vvtctl campaign` for the Comparison view's
+# real campaign (both tests are skipped without it; the campaign test also without its verb).
+export VVT_CTL_BIN=${VVT_CTL_BIN:-build/release/server/vvtctl}
 [[ -x "$VVT_SERVER_BIN" ]] || { echo "tests/web: no server binary at $VVT_SERVER_BIN" >&2; exit 1; }
 [[ -x "$VVT_AGENT_BIN" ]] || { echo "tests/web: no bench agent at $VVT_AGENT_BIN (the live-bench tests need it)" >&2; exit 1; }
 command -v "${CHROMIUM:-/usr/bin/chromium}" >/dev/null || { echo "tests/web: chromium is not installed (deploy/install-deps.sh)" >&2; exit 1; }

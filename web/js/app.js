@@ -7,6 +7,7 @@ import * as identify from './views/identify.js';
 import * as families from './views/families.js';
 import * as design from './views/design.js';
 import * as compare from './views/compare.js';
+import * as campaigns from './views/campaigns.js';
 import * as jobs from './views/jobs.js';
 import * as tokens from './views/tokens.js';
 
@@ -16,7 +17,7 @@ const NAV = [
   ['#/identify', 'Identification', 'viewer'],
   ['#/families', 'Families', 'viewer'],
   ['#/design', 'Design', 'viewer'],
-  ['#/compare', 'Comparison', 'viewer'],
+  ['#/campaigns', 'Comparison', 'viewer'],
   ['#/jobs', 'Jobs', 'viewer'],
   ['#/tokens', 'Tokens', 'admin'],
 ];
@@ -34,7 +35,9 @@ const ROUTES = [
   [/^\/design$/, design.form, 'Design'],
   [/^\/controllers$/, design.form, 'Design'],
   [/^\/controllers\/(\d+)$/, design.controller, 'Controller'],
-  [/^\/compare$/, compare.view, 'Comparison'],
+  [/^\/campaigns$/, campaigns.list, 'Comparison'],
+  [/^\/campaigns\/(\d+)$/, campaigns.one, 'Campaign'],
+  [/^\/compare$/, compare.view, 'Simulated comparison'],
   [/^\/jobs$/, jobs.list, 'Jobs'],
   [/^\/jobs\/(\d+)$/, jobs.one, 'Job'],
   [/^\/tokens$/, tokens.list, 'Tokens'],
@@ -47,7 +50,8 @@ function renderNav(path) {
   const nav = document.getElementById('nav');
   nav.replaceChildren(...(auth.token ? NAV.filter(([, , need]) => auth.can(need)) : []).map(([href, label]) => {
     const active = path === href.slice(1) || path.startsWith(href.slice(1) + '/') ||
-      (href === '#/identify' && path.startsWith('/models')) || (href === '#/design' && path.startsWith('/controllers'));
+      (href === '#/identify' && path.startsWith('/models')) || (href === '#/design' && path.startsWith('/controllers')) ||
+      (href === '#/campaigns' && path === '/compare');
     return h('a', { href, 'aria-current': active ? 'page' : null }, label);
   }));
   const who = document.getElementById('who');

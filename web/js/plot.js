@@ -3,6 +3,9 @@
 import uPlot from '../vendor/uPlot.esm.js';
 import { h, download } from './dom.js';
 
+// Aligns series sampled on different x grids into one data table (missing points are gaps).
+export const join = (tables) => uPlot.join(tables);
+
 const COLORS = ['#1f5fbf', '#c0392b', '#1e8449', '#8e44ad', '#b9770e', '#117a8b', '#6c3483', '#566573'];
 
 function markerPlugin(markers) {
@@ -74,6 +77,8 @@ export function chart(ctx, opts) {
       u = new uPlot(uopts, opts.data, holder);
       fig.dataset.points = String(opts.data[0].length);
       fig.dataset.lastX = String(opts.data[0][opts.data[0].length - 1] ?? '');
+      fig.dataset.series = String(opts.series.length);
+      fig.uplot = u;
       // uPlot's legend is a layout table; mark it so.
       for (const t of holder.querySelectorAll('table')) t.setAttribute('role', 'presentation');
     }

@@ -1,5 +1,6 @@
-// Comparison: the paper's Table 3 (overshoot, settling, rise, control effort; PI against OCC) built
-// from stored analyze jobs, one row per controller and operating point; CSV and PNG export.
+// Simulated comparison: Table 3's metrics (overshoot, settling, rise, control effort; PI against
+// OCC) from the stored analyze jobs (the sampled bench loop on a model, no bench), one row per
+// controller and operating point; CSV and PNG export. The bench campaigns are in campaigns.js.
 import { h, num, opPoint, select, field, csvCell, download } from '../dom.js';
 import { get, all } from '../api.js';
 import { chart } from '../plot.js';
@@ -21,8 +22,9 @@ export async function view(root, ctx) {
   if (!ctx.alive()) return;
   const loopSel = select('loop', [['sampled', 'sampled bench loop'], ['linear', 'linear loop']], ctx.query.get('loop') || 'sampled');
   const out = h('div');
-  root.append(h('h1', {}, 'Comparison (Table 3)'),
-    h('p', {}, 'One row per stored analyze job: step metrics of each controller at the operating point of the model it was analysed on.'),
+  root.append(h('h1', {}, 'Simulated comparison (Table 3 metrics from analyze jobs)'),
+    h('p', {}, 'One row per stored analyze job: step metrics of each controller at the operating point of the model it was analysed on. ',
+      'The bench step tests, Table 3 in the paper’s layout and the step overlays are in the ', h('a', { href: '#/campaigns' }, 'campaigns'), '.'),
     h('form', { class: 'form filters', onsubmit: (e) => e.preventDefault() }, field('Metrics of', loopSel),
       h('button', { type: 'button', id: 'export-table-csv', onclick: () => exportCsv() }, 'Export CSV')),
     out);
@@ -52,7 +54,7 @@ export async function view(root, ctx) {
           data: [idx, shown.map((r) => r.mt.settling_time_s ?? null), shown.map((r) => r.mt.rise_time_10_90_s ?? null)] }),
         chart(ctx, { id: 'plot-compare-effort', title: 'Control effort ∫|u − u_ref| dt per table row', x: { label: 'row', integer: true, range: [0.5, shown.length + 0.5] }, y: { label: 'V s', zero: true },
           series: [{ label: '∫|u − u_ref| dt', bars: true, color: '#1e8449' }], data: [idx, shown.map((r) => r.mt.effort?.int_abs_u ?? null)] })) : null,
-      h('p', { class: 'muted' }, 'Step overlays (Fig. 17) need the step trajectories, which the analyze job does not return yet.'));
+      h('p', { class: 'muted' }, 'Step overlays (Fig. 17) and control effort (Fig. 18) from the bench: see a campaign’s report.'));
   }
   function exportCsv() {
     const head = ['controller_id', 'controller', 'kind', 'model_id', 'rpm', 'oil_psi', 'loop', 'step_deg', ...COLS.map(([k]) => k), 'int_abs_u', 'u_peak', 'job_id'];

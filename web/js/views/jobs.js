@@ -7,6 +7,8 @@ function resultLink(j) {
   if (r.model_id && j.kind === 'identify') return h('a', { href: `#/models/${r.model_id}` }, `model ${r.model_id}`);
   if (r.controller_id && j.kind === 'design') return h('a', { href: `#/controllers/${r.controller_id}` }, `controller ${r.controller_id}`);
   if (j.kind === 'analyze' && r.controller_id) return h('a', { href: `#/controllers/${r.controller_id}` }, `analysis of controller ${r.controller_id}`);
+  const campaign = r.campaign_id ?? j.request?.campaign_id;
+  if (j.kind === 'compare' && campaign) return h('a', { href: `#/campaigns/${campaign}` }, `report of campaign ${campaign}`);
   return '—';
 }
 
@@ -22,7 +24,7 @@ function actions(j, after) {
 
 export async function list(view, ctx) {
   const st = select('status', [['', 'any status'], ...['queued', 'running', 'succeeded', 'failed', 'cancelled'].map((s) => [s, s])], ctx.query.get('status'));
-  const kind = select('kind', [['', 'any kind'], ['identify', 'identify'], ['design', 'design'], ['analyze', 'analyze']], ctx.query.get('kind'));
+  const kind = select('kind', [['', 'any kind'], ['identify', 'identify'], ['design', 'design'], ['analyze', 'analyze'], ['compare', 'compare']], ctx.query.get('kind'));
   const out = h('div');
   view.append(h('h1', {}, 'Jobs'), h('form', { class: 'form filters', onsubmit: (e) => e.preventDefault() }, field('Status', st), field('Kind', kind)), out);
   let timer = null;
