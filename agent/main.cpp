@@ -12,6 +12,7 @@
 #include "agent_options.hpp"
 #include "bench_loop.hpp"
 #include "loop_thread.hpp"
+#include "replay_driver.hpp"
 #include "server_link.hpp"
 #include "sim_driver.hpp"
 #include "udp_driver.hpp"
@@ -28,6 +29,10 @@ struct RunningBench {
 };
 
 std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
+  if (options.driver == "replay") {
+    return std::make_unique<ReplayDriver>(options.replay_file, options.operating_point,
+                                          options.period_s, options.replay_loop);
+  }
   if (options.driver == "udp") {
     // Wait for the target's answer at most 80 % of the (accelerated) period.
     const auto timeout = std::chrono::microseconds(
@@ -68,9 +73,9 @@ RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options
     link_options.spool_dir = *options.spool_dir + "/" + options.bench;
     link_options.spool_after = options.spool_after;
   }
-  b.link = std::make_unique<ServerLink>(
-      io, link_options, *b.thread,
-      std::vector<std::string>{"prbs_id", "step_test", "open_loop", "set_operating_point"});
+  std::vector<std::string> capabilities = {"prbs_id", "step_test", "open_loop"};
+  if (b.driver->can_set_operating_point()) capabilities.emplace_back("set_operating_point");
+  b.link = std::make_unique<ServerLink>(io, link_options, *b.thread, std::move(capabilities));
   return b;
 }
 
@@ -139,8 +144,8 @@ int main(int argc, char** argv) {
       b.link->start();
     }
     std::cerr << "vvt-agent: " << running.size() << " bench(es), first '" << benches[0].bench
-              << "' (" << options.driver << ", " << benches[0].operating_point.rpm << " rpm, x"
-              << options.speed << ") -> ws://" << options.host << ":" << options.port
+              << "' (" << options.driver << ", " << running[0].driver->operating_point().rpm
+              << " rpm, x" << options.speed << ") -> ws://" << options.host << ":" << options.port
               << options.path << "\n";
     io.run();
     for (auto& b : running) b.thread->stop();

@@ -11,9 +11,9 @@ namespace vvt::agent {
 namespace {
 
 const std::vector<std::string> kValueFlags = {
-    "server",       "token",      "bench",          "driver", "rpm",
-    "oil-psi",      "oil-temp",   "seed",           "u0",     "accelerated",
-    "inject-fault", "udp-target", "udp-timeout-ms", "spool",  "spool-after"};
+    "server",         "token", "bench",       "driver",      "rpm",          "oil-psi",
+    "oil-temp",       "seed",  "u0",          "accelerated", "inject-fault", "udp-target",
+    "udp-timeout-ms", "spool", "spool-after", "replay"};
 
 std::string env_name(const std::string& flag) {
   std::string name = "VVT_AGENT_";
@@ -37,7 +37,8 @@ double number(const std::map<std::string, std::string>& values, const std::strin
 
 std::string agent_usage() {
   return "usage: vvt-agent --server ws://HOST:PORT --token T --bench NAME\n"
-         "                 [--driver sim | --driver udp --udp-target HOST:PORT]\n"
+         "                 [--driver sim | --driver udp --udp-target HOST:PORT\n"
+         "                  | --driver replay --replay FILE.csv [--replay-loop]]\n"
          "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
          "                 [--realtime | --accelerated X] [--fleet-file FILE]\n"
          "                 [--spool DIR [--spool-after N]]\n"
@@ -50,8 +51,13 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
   for (const auto& flag : kValueFlags) {
     if (const char* v = std::getenv(env_name(flag).c_str())) values[flag] = v;
   }
+  // VVT_REPLAY: the short name the replay file has on bench PCs (VVT_AGENT_REPLAY wins).
+  if (const char* v = std::getenv("VVT_REPLAY"); v && !values.count("replay")) values["replay"] = v;
   if (const char* v = std::getenv("VVT_AGENT_REALTIME")) realtime = std::string(v) == "1";
+  bool replay_loop = false;
+  if (const char* v = std::getenv("VVT_AGENT_REPLAY_LOOP")) replay_loop = std::string(v) == "1";
   bool accelerated_flag = false;
+  bool replay_on_command_line = false;
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
@@ -65,6 +71,10 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
       realtime = true;
       continue;
     }
+    if (flag == "replay-loop") {
+      replay_loop = replay_on_command_line = true;
+      continue;
+    }
     if (std::find(kValueFlags.begin(), kValueFlags.end(), flag) == kValueFlags.end()) {
       throw UsageError("unknown flag --" + flag);
     }
@@ -74,6 +84,7 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
     }
     values[flag] = *inline_value;
     if (flag == "accelerated") accelerated_flag = true;
+    if (flag == "replay") replay_on_command_line = true;
   }
 
   AgentOptions o;
@@ -96,9 +107,18 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
   if (!values.count("bench") || values["bench"].empty()) throw UsageError("--bench is required");
   o.bench = values["bench"];
   if (values.count("driver")) o.driver = values["driver"];
-  if (o.driver != "sim" && o.driver != "udp") {
-    throw UsageError("--driver must be sim or udp (replay is not built yet), got '" + o.driver +
-                     "'");
+  if (o.driver != "sim" && o.driver != "udp" && o.driver != "replay") {
+    throw UsageError("--driver must be sim, udp or replay, got '" + o.driver + "'");
+  }
+  if (o.driver == "replay") {
+    if (!values.count("replay") || values["replay"].empty()) {
+      throw UsageError("--driver replay needs --replay FILE.csv");
+    }
+    o.replay_file = values["replay"];
+    o.replay_loop = replay_loop;
+  } else if (replay_on_command_line) {
+    // (From the environment they are ignored: a bench PC's profile may set them for all drivers.)
+    throw UsageError("--replay and --replay-loop need --driver replay");
   }
   if (values.count("udp-target")) {
     const std::string& t = values["udp-target"];

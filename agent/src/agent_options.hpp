@@ -21,13 +21,14 @@ struct AgentOptions {
   std::string host, port, path;  // from --server ws://HOST:PORT[/PATH]
   std::string token;
   std::string bench;
-  std::string driver = "sim";          // sim | udp
+  std::string driver = "sim";          // sim | udp | replay
   std::string udp_host = "127.0.0.1";  // --udp-target HOST:PORT (the bench's I/O target)
   int udp_port = 9750;
-  std::optional<double> udp_timeout_ms;
+  std::optional<double> udp_timeout_ms;  // wait for the target's answer; default 80 % of a period
+  std::string replay_file;  // --replay FILE.csv (also VVT_REPLAY): the recording of --driver replay
+  bool replay_loop = false;              // --replay-loop: start the file again at its end
   std::optional<std::string> spool_dir;  // --spool DIR: unacknowledged messages beyond memory
-  std::size_t spool_after = 20000;  // --spool-after N messages in memory (~17 min of data)  // wait
-                                    // for the target's answer; default 80 % of a period
+  std::size_t spool_after = 20000;       // --spool-after N messages in memory (~17 min of data)
   sim::OperatingPoint operating_point;
   std::uint64_t seed = 1;
   double u0 = 2.5;

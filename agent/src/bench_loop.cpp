@@ -154,6 +154,9 @@ void BenchLoop::report_fallback(const sim::ControlLoop& loop, std::optional<long
 }
 
 void BenchLoop::tick() {
+  if (experiment_) {
+    if (auto why = driver_.exhausted()) finish_experiment("stopped", *why);
+  }
   double value = reference_;
   double command = 0.0;
   bool recording = false;

@@ -9,7 +9,8 @@
 // experiment does; a closed-loop experiment runs its own (the P gain of prbs_id, the step test's
 // controller). Every switch is bumpless. Each sim::ControlLoop guards its measurement and output
 // and falls back to the PI within the tick; the fallback is reported as a fault, and an
-// experiment whose controller fell back ends as failed.
+// experiment whose controller fell back ends as failed. A driver that runs out of data (a
+// replay at the end of its file) ends the running experiment as stopped.
 //
 // Outputs (batches, faults, experiment ends, controller acknowledgements) collect in outbox() for
 // the caller to take. Commands allocate (plans, controllers); tick() allocates only when a batch

@@ -1,9 +1,11 @@
 #pragma once
 // What the control loop needs from a bench: apply a command for one control period and hand back
-// the cam measurements that arrived meanwhile. Implementations: the simulated phaser (sim), later
-// a real-time I/O target over UDP and the replay of a recorded experiment.
+// the cam measurements that arrived meanwhile. Implementations: the simulated phaser (sim), a
+// real-time I/O target over UDP (udp) and the replay of a recorded experiment (replay).
 
 #include <cstdint>
+#include <optional>
+#include <string>
 #include <string_view>
 #include <vector>
 
@@ -30,6 +32,9 @@ class Driver {
   // Measurement range the guard accepts (deg): the travel plus a margin for wind-up.
   virtual double measurement_min_deg() const = 0;
   virtual double measurement_max_deg() const = 0;
+  // Why the bench has no more data to give (a replay at the end of its file), if it has none: the
+  // loop then ends a running experiment as stopped rather than record ticks without data.
+  virtual std::optional<std::string> exhausted() const { return std::nullopt; }
 };
 
 }  // namespace vvt::agent
