@@ -174,6 +174,7 @@ paths:
       responses:
         '101': {description: Switching protocols}
         '426': {$ref: '#/components/responses/Problem'}
+        '503': {description: 'Past --max-connections or --max-connections-per-client, with Retry-After (an open WebSocket keeps its place under the caps until it closes)'}
   /api/v1/stream:
     get:
       summary: Live telemetry WebSocket for browsers and scripts (?ticket=, see api/asyncapi.yaml)
@@ -182,6 +183,7 @@ paths:
       responses:
         '101': {description: Switching protocols}
         '426': {$ref: '#/components/responses/Problem'}
+        '503': {description: 'Past the connection caps, with Retry-After (as for the agents WebSocket)'}
   /api/v1/stream/tickets:
     post:
       summary: A single-use ticket for the stream WebSocket, valid 30 s; viewer

@@ -16,8 +16,12 @@ namespace websocket = beast::websocket;
 namespace aa = api::agent;
 using aa::CloseCode;
 
-AgentSession::AgentSession(beast::tcp_stream stream, AgentServices services)
-    : ws_(std::move(stream)), services_(services), hello_timer_(ws_.get_executor()) {}
+AgentSession::AgentSession(beast::tcp_stream stream, AgentServices services,
+                           std::unique_ptr<ConnectionGate::Ticket> ticket)
+    : ticket_(std::move(ticket)),
+      ws_(std::move(stream)),
+      services_(services),
+      hello_timer_(ws_.get_executor()) {}
 
 void AgentSession::start(http::request<http::string_body> upgrade) {
   std::string token;
@@ -289,6 +293,8 @@ void AgentSession::close_now(CloseCode code, const std::string& reason) {
 void AgentSession::finish() {
   if (finished_) return;
   finished_ = true;
+  // The pending hello deadline would keep the session, and its connection slot, for up to 5 s.
+  hello_timer_.cancel();
   if (!bench_ || !hello_done_) return;
   services_.hub.detach(bench_->id, this);
   services_.writer.post([self = shared_from_this(), id = bench_->id] {

@@ -18,6 +18,7 @@
 
 #include "agent_hub.hpp"
 #include "agent_repository.hpp"
+#include "connection_gate.hpp"
 #include "storage_writer.hpp"
 #include "stream_hub.hpp"
 
@@ -38,7 +39,9 @@ class AgentSession final : public AgentConnection,
   static constexpr double kFrameBurst = 400.0;
   static constexpr int kMaxBadFrames = 10;
 
-  AgentSession(boost::beast::tcp_stream stream, AgentServices services);
+  // `ticket`: the connection's place under the caps, given back when the session ends.
+  AgentSession(boost::beast::tcp_stream stream, AgentServices services,
+               std::unique_ptr<ConnectionGate::Ticket> ticket);
   void start(boost::beast::http::request<boost::beast::http::string_body> upgrade);
 
   void deliver(const api::agent::ServerMessage& message) override;
@@ -63,6 +66,7 @@ class AgentSession final : public AgentConnection,
   void finish();  // the link is gone: leave the hub
   bool within_rate();
 
+  std::unique_ptr<ConnectionGate::Ticket> ticket_;  // destroyed after the socket closes
   Ws ws_;
   AgentServices services_;
   boost::beast::flat_buffer buffer_;

@@ -1,7 +1,8 @@
 #pragma once
 // Counts open connections, in all and per client address, so that the listener can refuse a
 // connection past either cap (503 with Retry-After) instead of running out of file descriptors.
-// Thread-safe; a Ticket gives its place back when the connection ends.
+// Thread-safe; a Ticket gives its place back when the connection ends (an upgraded WebSocket's
+// session holds it for the socket's whole life).
 
 #include <map>
 #include <memory>

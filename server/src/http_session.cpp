@@ -107,9 +107,10 @@ void HttpSession::on_header(beast::error_code ec, std::size_t) {
   }
   if (admission_->route && !admission_->route->websocket.empty() &&
       boost::beast::websocket::is_upgrade(parser_->get())) {
-    // The connection leaves HTTP: the endpoint's session owns the socket from here on.
+    // The connection leaves HTTP: the endpoint's session owns the socket, and its place under the
+    // connection caps, from here on.
     return start_websocket_session(admission_->route->websocket, std::move(stream_),
-                                   parser_->release(), app_);
+                                   parser_->release(), app_, std::move(ticket_));
   }
   parser_->body_limit(limit);  // also bounds a chunked body
   if (parser_->is_done()) return run_handler(std::move(head_));

@@ -12,8 +12,13 @@ namespace http = beast::http;
 namespace websocket = beast::websocket;
 using nlohmann::json;
 
-StreamSession::StreamSession(beast::tcp_stream stream, StreamHub& streams, AgentHub& agents)
-    : ws_(std::move(stream)), streams_(streams), agents_(agents), timer_(ws_.get_executor()) {}
+StreamSession::StreamSession(beast::tcp_stream stream, StreamHub& streams, AgentHub& agents,
+                             std::unique_ptr<ConnectionGate::Ticket> ticket)
+    : ticket_(std::move(ticket)),
+      ws_(std::move(stream)),
+      streams_(streams),
+      agents_(agents),
+      timer_(ws_.get_executor()) {}
 
 StreamSession::~StreamSession() {
   streams_.remove(subscriber_.get());

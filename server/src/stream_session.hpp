@@ -14,6 +14,7 @@
 #include <string>
 
 #include "agent_hub.hpp"
+#include "connection_gate.hpp"
 #include "stream_hub.hpp"
 
 namespace vvt::server {
@@ -23,7 +24,9 @@ class StreamSession final : public std::enable_shared_from_this<StreamSession> {
   static constexpr std::chrono::milliseconds kFrameInterval{100};
   static constexpr std::size_t kMaxSubscriptions = 256;
 
-  StreamSession(boost::beast::tcp_stream stream, StreamHub& streams, AgentHub& agents);
+  // `ticket`: the connection's place under the caps, given back when the session ends.
+  StreamSession(boost::beast::tcp_stream stream, StreamHub& streams, AgentHub& agents,
+                std::unique_ptr<ConnectionGate::Ticket> ticket);
   ~StreamSession();
   void start(boost::beast::http::request<boost::beast::http::string_body> upgrade);
 
@@ -38,6 +41,7 @@ class StreamSession final : public std::enable_shared_from_this<StreamSession> {
   void write_next();
   void close_now(std::uint16_t code, const std::string& reason);
 
+  std::unique_ptr<ConnectionGate::Ticket> ticket_;  // destroyed after the socket closes
   Ws ws_;
   StreamHub& streams_;
   AgentHub& agents_;

@@ -12,6 +12,7 @@
 #include <thread>
 #include <vector>
 
+#include "agent_process.hpp"
 #include "raw_http.hpp"
 #include "server_process.hpp"
 
@@ -162,6 +163,58 @@ TEST_F(Listener, ConnectionsPastTheCapGet503WithRetryAfter) {
   }
   EXPECT_EQ(status, 200);
   for (int fd : idle) close(fd);
+}
+
+// An upgraded WebSocket (an agent's link, a stream subscriber) keeps its place under the caps for
+// its whole life and gives it back when it closes.
+TEST_F(Listener, WebSocketsHoldTheirConnectionSlotUntilTheyClose) {
+  ServerProcess server(db(), {}, {"--max-connections-per-client", "2"});
+  std::vector<std::string> tickets;
+  std::string agent_token;
+  {
+    auto c = server.client();  // one slot while it lives
+    for (int i = 0; i < 2; ++i) {
+      auto t = c.post_json("/api/v1/stream/tickets", nlohmann::json::object());
+      ASSERT_EQ(t.status, 201) << t.body;
+      tickets.push_back(t.json()["url"]);
+    }
+    auto b = c.post_json("/api/v1/benches", {{"name", "gate"}});
+    ASSERT_EQ(b.status, 201) << b.body;
+    agent_token = b.json()["agent_token"];
+  }
+  auto health = [&] {
+    return raw_http(server.port(),
+                    "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+  };
+  // The HTTP client's connection has closed once a request gets through again.
+  ASSERT_TRUE(wait_until([&] { return health().status == 200; }, std::chrono::seconds(10)));
+  auto first = std::make_unique<RawAgentSocket>(server.port(), "", tickets[0]);
+  first->send_text(R"({"type":"subscribe","benches":[1]})");
+  auto second = std::make_unique<RawAgentSocket>(server.port(), "", tickets[1]);
+  second->send_text(R"({"type":"subscribe","benches":[1]})");
+  ASSERT_EQ(first->receive_type("bench_status").value("type", ""), "bench_status");
+  ASSERT_EQ(second->receive_type("bench_status").value("type", ""), "bench_status");
+  auto refused = health();
+  EXPECT_EQ(refused.status, 503) << refused.head;
+  EXPECT_NE(refused.head.find("Retry-After: 1"), std::string::npos) << refused.head;
+  // A stream that closes gives its slot back; an agent's link then takes it and holds it.
+  first.reset();
+  ASSERT_TRUE(wait_until([&] { return health().status == 200; }, std::chrono::seconds(10)));
+  RawAgentSocket agent(server.port(), agent_token);
+  agent.send_text(nlohmann::json{
+      {"type", "hello"},
+      {"bench", "gate"},
+      {"protocol_version", 1},
+      {"driver", "sim"},
+      {"capabilities", nlohmann::json::array()},
+      {"operating_point", {{"rpm", 1500}, {"oil_psi", 60}, {"oil_temp_c", 90}}},
+      {"period_s", 0.005},
+      {"last_acked_seq",
+       0}}.dump());
+  ASSERT_EQ(agent.receive_type("welcome").value("type", ""), "welcome");
+  EXPECT_EQ(health().status, 503);
+  second.reset();
+  EXPECT_TRUE(wait_until([&] { return health().status == 200; }, std::chrono::seconds(10)));
 }
 
 TEST_F(Listener, HealthStaysFastBesideIdleAndSlowlorisConnections) {
