@@ -53,11 +53,12 @@ channels:
       Live data for browsers and scripts. Authenticate with a single-use ticket from
       POST /api/v1/stream/tickets (valid 30 s): /api/v1/stream?ticket=T. Send subscribe with the
       bench ids to follow. The server sends each subscribed bench's telemetry about 10 times a
-      second and its live status every second. A subscriber that reads slowly gets coalesced frames
-      (at most the last 30 s per bench), never an unbounded queue; the agents never wait for it. The
-      connection counts against the server's connection caps for its whole life. Close codes: 4001
-      (missing, expired or used ticket), 1003 (binary frame), 1008 (too many invalid frames), 4008
-      (rate limited).
+      second (one frame per run of contiguous ticks of one phase, as the agent sent them) and its
+      live status every second. A subscriber that reads slowly gets coalesced frames (at most the
+      last 30 s per bench), never an unbounded queue; the agents never wait for it. The connection
+      counts against the server's connection caps for its whole life. Close codes: 4001 (missing,
+      expired or used ticket), 1003 (binary frame), 1008 (too many invalid frames), 4008 (rate
+      limited).
     messages:
       subscribe: {$ref: '#/components/messages/subscribe'}
       unsubscribe: {$ref: '#/components/messages/unsubscribe'}
@@ -210,6 +211,9 @@ components:
           reason: {type: string}
     telemetry:
       summary: Every tick of the loop for live plots (not stored, not resent), about every 50 ms.
+      description: |
+        One frame holds contiguous ticks of one phase only: idle, an experiment's settling, or its
+        record. A restarted bench clock, or the start or end of a record, starts a new frame.
       payload:
         type: object
         required: [type, t0_s, dt_s, r, u, y]
@@ -220,6 +224,8 @@ components:
           r: {type: array, items: {type: number}}
           u: {type: array, items: {type: number}}
           y: {type: array, items: {type: [number, "null"]}, description: held measurement; null when not a number}
+          experiment_id: {type: integer, minimum: 1, description: the experiment running on these ticks (absent when idle)}
+          first_tick: {type: integer, minimum: 0, description: "record index of the first tick (the k of the stored samples); absent while idle or settling; only with experiment_id"}
     subscribe:
       payload:
         type: object
@@ -247,6 +253,8 @@ components:
           r: {type: array, items: {type: number}}
           u: {type: array, items: {type: number}}
           y: {type: array, items: {type: [number, "null"]}}
+          experiment_id: {type: integer, description: as in the agent's telemetry}
+          first_tick: {type: integer, description: as in the agent's telemetry}
           dropped: {type: integer, description: ticks dropped for this subscriber since the last frame}
     bench_status:
       payload:

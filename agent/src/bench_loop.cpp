@@ -56,11 +56,7 @@ std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_i
     return std::string("plan refused: ") + ex.what();
   }
   // Live ticks so far go out before the bench clock may restart (one frame, one clock).
-  if (!telemetry_.r.empty()) {
-    outbox_.emplace_back(std::move(telemetry_));
-    telemetry_ = aa::Telemetry{};
-    telemetry_.dt_s = options_.period_s;
-  }
+  flush_telemetry();
   const bool restarted = seed && driver_.restart(*seed);
   if (restarted) {
     // From rest, as sim::run_experiment starts: the sensor reads the quantised phase 0 until the
@@ -153,6 +149,13 @@ void BenchLoop::report_fallback(const sim::ControlLoop& loop, std::optional<long
   outbox_.emplace_back(std::move(f));
 }
 
+void BenchLoop::flush_telemetry() {
+  if (telemetry_.r.empty()) return;
+  outbox_.emplace_back(std::move(telemetry_));
+  telemetry_ = aa::Telemetry{};
+  telemetry_.dt_s = options_.period_s;
+}
+
 void BenchLoop::tick() {
   if (experiment_) {
     if (auto why = driver_.exhausted()) finish_experiment("stopped", *why);
@@ -186,7 +189,18 @@ void BenchLoop::tick() {
     command = last_command_;  // no measurement yet: hold the operating-point command
   }
   last_command_ = command;
+  // A live frame never mixes experiments, or settling and recording, so that a subscriber can
+  // tell an experiment's recorded ticks (and their index) from the rest.
+  std::optional<std::int64_t> live_experiment, live_tick;
+  if (experiment_) live_experiment = experiment_->id;
+  if (recording) live_tick = experiment_->k;
+  if (!telemetry_.r.empty() && (telemetry_.experiment_id != live_experiment ||
+                                telemetry_.first_tick.has_value() != live_tick.has_value())) {
+    flush_telemetry();
+  }
   if (telemetry_.r.empty()) {
+    telemetry_.experiment_id = live_experiment;
+    telemetry_.first_tick = live_tick;
     telemetry_.t0_s = driver_.time_s();
     const auto n = static_cast<std::size_t>(options_.telemetry_ticks);
     telemetry_.r.reserve(n);
@@ -196,11 +210,7 @@ void BenchLoop::tick() {
   telemetry_.r.push_back(value);
   telemetry_.u.push_back(command);
   telemetry_.y.push_back(have_measurement_ ? held_ : std::numeric_limits<double>::quiet_NaN());
-  if (static_cast<long>(telemetry_.r.size()) >= options_.telemetry_ticks) {
-    outbox_.emplace_back(std::move(telemetry_));
-    telemetry_ = aa::Telemetry{};
-    telemetry_.dt_s = options_.period_s;
-  }
+  if (static_cast<long>(telemetry_.r.size()) >= options_.telemetry_ticks) flush_telemetry();
 
   measurements_.clear();
   driver_.tick(command, measurements_);

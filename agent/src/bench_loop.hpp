@@ -98,6 +98,7 @@ class BenchLoop {
   void flush_batch(Experiment& e);
   void finish_experiment(const std::string& status, const std::string& reason);
   void report_fallback(const sim::ControlLoop& loop, std::optional<long>& reported);
+  void flush_telemetry();
 
   Driver& driver_;
   BenchLoopOptions options_;

@@ -13,7 +13,8 @@ namespace aa = api::agent;
 
 namespace {
 constexpr std::chrono::milliseconds kMaxBackoff{5000};
-}
+constexpr std::size_t kMaxLiveTicks = 400;  // per frame and flush: 2 s of loop time
+}  // namespace
 
 ServerLink::ServerLink(asio::io_context& io, LinkOptions options, LoopThread& loop,
                        std::vector<std::string> capabilities)
@@ -208,24 +209,24 @@ void ServerLink::schedule_reconnect() {
 }
 
 void ServerLink::pump() {
-  std::optional<aa::Telemetry> live;
+  std::vector<aa::Telemetry> live;
   for (auto& m : loop_.take_output()) {
     if (auto* t = std::get_if<aa::Telemetry>(&m)) {
-      // One live frame per flush, of the latest contiguous ticks (a restarted bench clock starts
-      // a new one); dropped while the link is down.
-      if (live && aa::continues(*live, *t)) {
-        aa::append(*live, *t);
+      // One live frame per run of contiguous ticks (a restarted bench clock, or the start or end
+      // of an experiment's record, starts a new one); dropped while the link is down.
+      if (!live.empty() && aa::continues(live.back(), *t)) {
+        aa::append(live.back(), *t);
       } else {
-        live = std::move(*t);
+        live.push_back(std::move(*t));
       }
       continue;
     }
     outbox_.add(std::move(m));
   }
   if (!welcomed_) return;
-  if (live) {
-    aa::keep_last(*live, 400);
-    send(aa::encode(aa::AgentMessage{std::move(*live)}));
+  for (auto& frame : live) {
+    aa::keep_last(frame, kMaxLiveTicks);
+    send(aa::encode(aa::AgentMessage{std::move(frame)}));
   }
   // Keep the write queue short so that acknowledgements, not the socket buffer, pace resending.
   while (write_queue_.size() < 16) {

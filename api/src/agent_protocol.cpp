@@ -427,6 +427,9 @@ AgentMessage decode_agent_message(std::string_view text) {
     if (m.u.size() != m.r.size() || m.y.size() != m.r.size()) {
       invalid("u", "r, u and y must have the same length");
     }
+    m.experiment_id = in.optional_integer("experiment_id", 1);
+    m.first_tick = in.optional_integer("first_tick");
+    if (m.first_tick && !m.experiment_id) invalid("first_tick", "only with experiment_id");
     out = std::move(m);
   } else if (type == "error") {
     out = error_from(in);
@@ -625,12 +628,19 @@ sim::ExperimentPlan plan_from_json(const json& j, const std::string& field) {
 json telemetry_to_json(const Telemetry& m) {
   json y = json::array();
   for (double v : m.y) y.push_back(std::isfinite(v) ? json(v) : json(nullptr));
-  return {{"type", "telemetry"}, {"t0_s", m.t0_s}, {"dt_s", m.dt_s}, {"r", m.r}, {"u", m.u},
-          {"y", std::move(y)}};
+  json j = {{"type", "telemetry"}, {"t0_s", m.t0_s}, {"dt_s", m.dt_s}, {"r", m.r}, {"u", m.u},
+            {"y", std::move(y)}};
+  if (m.experiment_id) j["experiment_id"] = *m.experiment_id;
+  if (m.first_tick) j["first_tick"] = *m.first_tick;
+  return j;
 }
 
 bool continues(const Telemetry& frame, const Telemetry& next) {
   if (frame.r.empty() || next.dt_s != frame.dt_s) return false;
+  if (next.experiment_id != frame.experiment_id) return false;
+  if (next.first_tick.has_value() != frame.first_tick.has_value()) return false;
+  const auto size = static_cast<std::int64_t>(frame.r.size());
+  if (frame.first_tick && *next.first_tick != *frame.first_tick + size) return false;
   const double end = frame.t0_s + frame.dt_s * static_cast<double>(frame.r.size());
   return std::abs(next.t0_s - end) < 0.25 * frame.dt_s;
 }
@@ -639,6 +649,8 @@ void append(Telemetry& frame, const Telemetry& next) {
   if (frame.r.empty()) {
     frame.t0_s = next.t0_s;
     frame.dt_s = next.dt_s;
+    frame.experiment_id = next.experiment_id;
+    frame.first_tick = next.first_tick;
   }
   frame.r.insert(frame.r.end(), next.r.begin(), next.r.end());
   frame.u.insert(frame.u.end(), next.u.begin(), next.u.end());
@@ -649,6 +661,7 @@ std::int64_t keep_last(Telemetry& frame, std::size_t n) {
   if (frame.r.size() <= n) return 0;
   const auto drop = static_cast<std::ptrdiff_t>(frame.r.size() - n);
   frame.t0_s += frame.dt_s * static_cast<double>(drop);
+  if (frame.first_tick) *frame.first_tick += drop;
   frame.r.erase(frame.r.begin(), frame.r.begin() + drop);
   frame.u.erase(frame.u.begin(), frame.u.begin() + drop);
   frame.y.erase(frame.y.begin(), frame.y.begin() + drop);

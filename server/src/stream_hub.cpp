@@ -7,16 +7,27 @@ namespace vvt::server {
 namespace aa = api::agent;
 
 void StreamSubscriber::offer(std::int64_t bench_id, const aa::Telemetry& t) {
+  if (t.r.empty()) return;
   std::lock_guard lock(mutex_);
   Pending& p = pending_[bench_id];
-  // One frame holds contiguous ticks only: after a jump of the bench clock (a simulated bench
-  // restarted for a seeded experiment) or lost ticks, the older pending ticks are dropped.
-  if (!p.telemetry.r.empty() && !aa::continues(p.telemetry, t)) {
-    p.dropped += static_cast<std::int64_t>(p.telemetry.r.size());
-    p.telemetry = aa::Telemetry{};
+  // One frame holds contiguous ticks of one experiment phase only: after a jump of the bench
+  // clock (a simulated bench restarted for a seeded experiment), lost ticks or the start or end
+  // of a record, the next ticks start a new frame.
+  if (p.frames.empty() || !aa::continues(p.frames.back(), t)) p.frames.emplace_back();
+  aa::append(p.frames.back(), t);
+  p.ticks += t.r.size();
+  while (p.ticks > kMaxTicks) {  // the oldest ticks go first
+    aa::Telemetry& oldest = p.frames.front();
+    const std::size_t excess = p.ticks - kMaxTicks;
+    if (oldest.r.size() <= excess) {
+      p.ticks -= oldest.r.size();
+      p.dropped += static_cast<std::int64_t>(oldest.r.size());
+      p.frames.pop_front();
+    } else {
+      p.dropped += aa::keep_last(oldest, oldest.r.size() - excess);
+      p.ticks -= excess;
+    }
   }
-  aa::append(p.telemetry, t);
-  p.dropped += aa::keep_last(p.telemetry, kMaxTicks);
 }
 
 std::map<std::int64_t, StreamSubscriber::Pending> StreamSubscriber::take() {

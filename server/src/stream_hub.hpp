@@ -1,11 +1,13 @@
 #pragma once
 // Fan-out of the agents' live telemetry to the stream subscribers (/api/v1/stream). Publishing
 // only appends to each subscriber's bounded buffer (at most the last kMaxTicks ticks per bench;
-// older ticks are dropped and counted), so a slow subscriber never slows an agent. Also the
-// single-use tickets browsers authenticate the stream with.
+// older ticks are dropped and counted), so a slow subscriber never slows an agent. Contiguous
+// ticks merge into one frame; a jump of the bench clock or a new experiment phase starts another.
+// Also the single-use tickets browsers authenticate the stream with.
 
 #include <chrono>
 #include <cstdint>
+#include <deque>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -24,8 +26,9 @@ class StreamSubscriber {
   static constexpr std::size_t kMaxTicks = 6000;  // 30 s at 5 ms
 
   struct Pending {
-    api::agent::Telemetry telemetry;
+    std::deque<api::agent::Telemetry> frames;  // oldest first, each of contiguous ticks
     std::int64_t dropped = 0;
+    std::size_t ticks = 0;
   };
 
   void offer(std::int64_t bench_id, const api::agent::Telemetry& t);

@@ -1,6 +1,7 @@
 #include "stream_session.hpp"
 
 #include <boost/asio/post.hpp>
+#include <utility>
 
 #include "http_message.hpp"
 
@@ -123,10 +124,13 @@ void StreamSession::on_timer() {
   // A write still in progress: keep collecting (the buffer coalesces), send next time.
   if (!writing_) {
     for (auto& [bench, p] : subscriber_->take()) {
-      json frame = api::agent::telemetry_to_json(p.telemetry);
-      frame["bench_id"] = bench;
-      frame["dropped"] = p.dropped;
-      send(frame.dump());
+      std::int64_t dropped = p.dropped;  // before the first frame
+      for (const auto& telemetry : p.frames) {
+        json frame = api::agent::telemetry_to_json(telemetry);
+        frame["bench_id"] = bench;
+        frame["dropped"] = std::exchange(dropped, 0);
+        send(frame.dump());
+      }
     }
     if (++ticks_ % 10 == 0) {
       for (auto bench : benches_) {

@@ -1,8 +1,8 @@
 #pragma once
 // One live-stream subscriber's WebSocket (/api/v1/stream?ticket=T). It reads subscribe and
 // unsubscribe frames and, every 100 ms, sends what its buffer (StreamSubscriber) collected per
-// bench, at most one frame per bench and only when the previous write has finished, so that a
-// slow reader gets coalesced frames; every second it sends each bench's live status.
+// bench, one frame per run of contiguous ticks and only when the previous write has finished, so
+// that a slow reader gets coalesced frames; every second it sends each bench's live status.
 
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core.hpp>

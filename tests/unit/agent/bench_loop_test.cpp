@@ -77,6 +77,46 @@ TEST(BenchLoop, ExperimentBatchesAreContiguousAndMatchTheChecksum) {
   EXPECT_NEAR(static_cast<double>(measurements), static_cast<double>(expected) / 4.0, 2.0);
 }
 
+// Live frames tell an experiment's settling, its recorded ticks (with their record index) and
+// the idle loop apart, so that a subscriber can follow one experiment's samples exactly.
+TEST(BenchLoop, LiveFramesCarryTheExperimentAndTheRecordIndex) {
+  SimDriver driver({}, 4, 0.005);
+  BenchLoop loop(driver, {});
+  for (int k = 0; k < 30; ++k) loop.tick();
+  ASSERT_FALSE(loop.start_experiment(5, short_prbs()));
+  while (loop.experiment_running()) loop.tick();
+  for (int k = 0; k < 30; ++k) loop.tick();
+  std::vector<double> r, u;
+  for (const auto& b : take<aa::Samples>(loop)) {
+    r.insert(r.end(), b.r.begin(), b.r.end());
+    u.insert(u.end(), b.u.begin(), b.u.end());
+  }
+  long idle = 0, settling = 0, next_k = 0;
+  for (const auto& t : take<aa::Telemetry>(loop)) {
+    if (!t.experiment_id) {
+      idle += static_cast<long>(t.r.size());
+      continue;
+    }
+    EXPECT_EQ(*t.experiment_id, 5);
+    if (!t.first_tick) {
+      EXPECT_EQ(next_k, 0) << "settling after the record started";
+      settling += static_cast<long>(t.r.size());
+      continue;
+    }
+    EXPECT_EQ(*t.first_tick, next_k);
+    for (std::size_t i = 0; i < t.r.size(); ++i) {
+      const auto k = static_cast<std::size_t>(next_k) + i;
+      ASSERT_LT(k, r.size());
+      EXPECT_EQ(t.r[i], r[k]);  // the very samples that are stored
+      EXPECT_EQ(t.u[i], u[k]);
+    }
+    next_k += static_cast<long>(t.r.size());
+  }
+  EXPECT_EQ(settling, 100);  // 0.5 s
+  EXPECT_EQ(next_k, static_cast<long>(r.size()));
+  EXPECT_GE(idle, 40);  // the last frame of idle ticks may still be open
+}
+
 TEST(BenchLoop, NonFiniteMeasurementFallsBackOnTheTickItArrivesAndFailsTheExperiment) {
   SimDriver driver({}, 4, 0.005);
   driver.inject_sensor_fault(1.0, std::numeric_limits<double>::quiet_NaN(), false);

@@ -2,7 +2,9 @@
 // field, and the message types the code handles are the ones api/asyncapi.yaml documents.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <limits>
 #include <regex>
 #include <set>
 #include <string>
@@ -31,6 +33,45 @@ TEST(AgentProtocol, SamplesRoundTripBitForBit) {
   EXPECT_EQ(back.u, s.u);
   EXPECT_EQ(back.y_time, s.y_time);
   EXPECT_EQ(sequence_number(AgentMessage{back}), 12);
+}
+
+TEST(AgentProtocol, TelemetryCarriesItsExperimentAndRecordIndex) {
+  Telemetry t;
+  t.t0_s = 1.25;
+  t.r = {1, 2};
+  t.u = {2.5, 2.6};
+  t.y = {14.0, std::numeric_limits<double>::quiet_NaN()};
+  t.experiment_id = 4;
+  t.first_tick = 100;
+  auto back = std::get<Telemetry>(decode_agent_message(encode(AgentMessage{t})));
+  EXPECT_EQ(back.experiment_id, 4);
+  EXPECT_EQ(back.first_tick, 100);
+  EXPECT_TRUE(std::isnan(back.y[1]));
+  // Frames merge only within one experiment phase, with the record indices following on.
+  Telemetry next = t;
+  next.t0_s = 1.26;
+  next.first_tick = 102;
+  EXPECT_TRUE(continues(t, next));
+  next.first_tick = 103;
+  EXPECT_FALSE(continues(t, next));
+  next.first_tick.reset();
+  EXPECT_FALSE(continues(t, next));  // settling after recording: another phase
+  next.first_tick = 102;
+  next.experiment_id = 5;
+  EXPECT_FALSE(continues(t, next));
+  next.experiment_id = 4;
+  append(t, next);
+  EXPECT_EQ(keep_last(t, 3), 1);
+  EXPECT_EQ(t.first_tick, 101);
+  // Idle ticks carry neither field on the wire.
+  Telemetry idle;
+  idle.r = idle.u = idle.y = {0.0};
+  const std::string text = encode(AgentMessage{idle});
+  EXPECT_EQ(text.find("experiment_id"), std::string::npos) << text;
+  EXPECT_THROW(
+      decode_agent_message(
+          R"({"type":"telemetry","t0_s":0,"dt_s":0.005,"r":[],"u":[],"y":[],"first_tick":3})"),
+      ProtocolError);  // a record index without its experiment
 }
 
 TEST(AgentProtocol, CommandsRoundTrip) {

@@ -128,16 +128,21 @@ struct ExperimentDone {
 
 // What the loop did, for live plots (not stored, not resent): every tick from t0_s (the driver's
 // clock) on, dt_s apart, the reference (deg; the command for open-loop plans), the command (V) and
-// the held measurement (deg).
+// the held measurement (deg). While an experiment runs, its id; from its record's first tick on,
+// also the record index of the frame's first tick (the k of the stored samples). A frame never
+// mixes experiments, or settling and recording.
 struct Telemetry {
   double t0_s = 0.0;
   double dt_s = 0.005;
   std::vector<double> r, u, y;
+  std::optional<std::int64_t> experiment_id;
+  std::optional<std::int64_t> first_tick;
 };
 
 // Live frames hold contiguous ticks only; the agent and the stream fan-out both merge and trim
 // them with these.
-// True if `next` starts where `frame` ends (same period, within a quarter tick).
+// True if `next` starts where `frame` ends (same period, within a quarter tick) and belongs to
+// the same experiment phase (same experiment; record indices that follow on).
 bool continues(const Telemetry& frame, const Telemetry& next);
 // Appends next's ticks (an empty frame takes next's clock).
 void append(Telemetry& frame, const Telemetry& next);
