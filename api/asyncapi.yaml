@@ -53,12 +53,12 @@ channels:
       Live data for browsers and scripts. Authenticate with a single-use ticket from
       POST /api/v1/stream/tickets (valid 30 s): /api/v1/stream?ticket=T. Send subscribe with the
       bench ids to follow. The server sends each subscribed bench's telemetry about 10 times a
-      second (one frame per run of contiguous ticks of one phase, as the agent sent them) and its
-      live status every second. A subscriber that reads slowly gets coalesced frames (at most the
-      last 30 s per bench), never an unbounded queue; the agents never wait for it. The connection
-      counts against the server's connection caps for its whole life. Close codes: 4001 (missing,
-      expired or used ticket), 1003 (binary frame), 1008 (too many invalid frames), 4008 (rate
-      limited).
+      second (one frame per run of contiguous ticks of one phase, as the agent sent them) and
+      its live status every second. A subscriber that reads slowly gets coalesced frames (at
+      most the last 30 s per bench), never an unbounded queue; the agents never wait for it.
+      The connection counts against the server's connection caps for its whole life.
+      `vvtctl stream` is a client of this channel. Close codes: 4001 (missing, expired or used
+      ticket), 1003 (binary frame), 1008 (too many invalid frames), 4008 (rate limited).
     messages:
       subscribe: {$ref: '#/components/messages/subscribe'}
       unsubscribe: {$ref: '#/components/messages/unsubscribe'}

@@ -24,5 +24,7 @@ int families_command(Args args);
 int controllers_command(Args args);
 int jobs_command(Args args);
 int tokens_command(Args args);
+// The live stream WebSocket (stream_command.cpp): one JSON line per tick.
+int stream_command(Args args);
 
 }  // namespace vvtctl

@@ -34,6 +34,8 @@ constexpr Verb kVerbs[] = {
      "controllers list|get|create B.json|delete|deploy"},
     {"jobs", vvtctl::jobs_command, "jobs list|get|submit|wait|cancel|rerun"},
     {"tokens", vvtctl::tokens_command, "tokens list|get|create|revoke (admin)"},
+    {"stream", vvtctl::stream_command,
+     "stream --bench B [--experiment E] [--count N] [--duration S]: live ticks as JSON lines"},
 };
 
 void print_usage(std::ostream& out) {
