@@ -1,6 +1,6 @@
 #pragma once
 // Runs the real vvt-agent next to a ServerProcess, a TCP proxy that can cut every link through it
-// (the link-loss tests), and a raw WebSocket client for the bad-frame tests.
+// or blackhole it (the link-loss tests), and a raw WebSocket client for the bad-frame tests.
 
 #include <signal.h>
 #include <sys/wait.h>
@@ -76,7 +76,10 @@ class AgentProcess {
 };
 
 // Forwards 127.0.0.1:port() to the target port; cut() drops every open link (both directions) as
-// a network failure would. The target can move (a restarted server).
+// a network failure would. blackhole() is a pulled cable instead: the links stay open but nothing
+// more passes, bytes nor closes, and connections made meanwhile lead nowhere; restore() plugs it
+// back (the dark links are closed, as the ends' resets would close them, and new links forward
+// again). The target can move (a restarted server).
 class TcpProxy {
  public:
   explicit TcpProxy(int target_port)
@@ -102,12 +105,39 @@ class TcpProxy {
       links_.clear();
     });
   }
+  void blackhole() {
+    boost::asio::post(io_, [this] {
+      blackholed_ = true;
+      for (auto& weak : links_) {
+        if (auto l = weak.lock()) l->dark = true;
+      }
+    });
+  }
+  void restore() {
+    boost::asio::post(io_, [this] {
+      blackholed_ = false;
+      std::vector<std::weak_ptr<Link>> kept;
+      for (auto& weak : links_) {
+        auto l = weak.lock();
+        if (!l) continue;
+        if (!l->dark) {
+          kept.push_back(l);
+          continue;
+        }
+        boost::system::error_code ignored;
+        l->a.close(ignored);
+        l->b.close(ignored);
+      }
+      links_ = std::move(kept);
+    });
+  }
 
  private:
   struct Link {
     explicit Link(boost::asio::io_context& io) : a(io), b(io) {}
     boost::asio::ip::tcp::socket a, b;
     std::array<char, 16384> ab{}, ba{};
+    bool dark = false;  // blackholed: read and discard, pass nothing on (I/O thread only)
   };
 
   void accept() {
@@ -115,6 +145,12 @@ class TcpProxy {
     acceptor_.async_accept(link->a, [this, link](boost::system::error_code ec) {
       if (ec) return;
       links_.push_back(link);
+      if (blackholed_) {  // the far end is unreachable: the bytes go nowhere
+        link->dark = true;
+        pump(link, link->a, link->b, link->ab);
+        accept();
+        return;
+      }
       link->b.async_connect(
           {boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(target_.load())},
           [this, link](boost::system::error_code cec) {
@@ -134,6 +170,10 @@ class TcpProxy {
     from.async_read_some(
         boost::asio::buffer(buffer),
         [this, link, &from, &to, &buffer](boost::system::error_code ec, std::size_t n) {
+          if (link->dark) {  // a pulled cable passes neither the bytes nor the close
+            if (!ec) pump(link, from, to, buffer);
+            return;
+          }
           if (ec) {
             boost::system::error_code ignored;
             to.close(ignored);
@@ -156,6 +196,7 @@ class TcpProxy {
   boost::asio::io_context io_;
   boost::asio::ip::tcp::acceptor acceptor_;
   std::vector<std::weak_ptr<Link>> links_;
+  bool blackholed_ = false;  // I/O thread only
   std::thread thread_;
 };
 
