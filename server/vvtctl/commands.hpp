@@ -26,5 +26,7 @@ int controllers_command(Args args);
 int jobs_command(Args args);
 int tokens_command(Args args);
 int campaign_command(Args args);  // campaign_command.cpp
+// The live stream WebSocket (stream_command.cpp): one JSON line per tick.
+int stream_command(Args args);
 
 }  // namespace vvtctl

@@ -37,6 +37,8 @@ constexpr Verb kVerbs[] = {
     {"tokens", vvtctl::tokens_command, "tokens list|get|create|revoke (admin)"},
     {"campaign", vvtctl::campaign_command,
      "campaign [--points all|RPM:PSI,...] [--report DIR] | --resume ID: the paper's study"},
+    {"stream", vvtctl::stream_command,
+     "stream --bench B [--experiment E] [--count N] [--duration S]: live ticks as JSON lines"},
 };
 
 void print_usage(std::ostream& out) {
