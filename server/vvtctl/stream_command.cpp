@@ -46,12 +46,14 @@ struct Limits {
 // followed experiment's record is over).
 bool print_ticks(const json& frame, std::int64_t bench, const Limits& limits, std::int64_t& printed,
                  bool& seen_record) {
-  const auto experiment = frame.value("experiment_id", json()).is_number_integer()
-                              ? std::optional(frame["experiment_id"].get<std::int64_t>())
-                              : std::nullopt;
+  // -1: not in an experiment (a plain integer: GCC 12 -O3 warns, falsely, that an optional read
+  // in the loop below may be uninitialised).
+  const std::int64_t experiment = frame.value("experiment_id", json()).is_number_integer()
+                                      ? frame["experiment_id"].get<std::int64_t>()
+                                      : -1;
   const bool recorded = frame.contains("first_tick") && frame["first_tick"].is_number_integer();
   if (limits.experiment) {
-    if (experiment == limits.experiment && recorded) {
+    if (experiment >= 0 && experiment == *limits.experiment && recorded) {
       seen_record = true;
     } else {
       return !seen_record;  // ticks after the record: it is over
@@ -67,7 +69,7 @@ bool print_ticks(const json& frame, std::int64_t bench, const Limits& limits, st
                  {"r", r[i]},
                  {"u", u[i]},
                  {"y", y[i]}};
-    if (experiment) line["experiment_id"] = *experiment;
+    if (experiment >= 0) line["experiment_id"] = experiment;
     if (recorded)
       line["k"] = frame["first_tick"].get<std::int64_t>() + static_cast<std::int64_t>(i);
     std::cout << line.dump() << '\n';
