@@ -7,7 +7,7 @@
 # Configuration, from the environment of docker-compose (defaults in brackets):
 #   VVT_ADMIN_TOKEN_FILE  host file with the admin token [../var/docker/admin-token]; mounted as
 #                         a secret, read by the server with --admin-token-file, never on a command line;
-#                         it must be readable by uid VVT_UID (10001) (up.sh makes it so)
+#                         it must be readable by uid 10001, the image's user (up.sh makes it so)
 #   VVT_IMAGE             image to run [vvtlab:latest], built from deploy/Dockerfile when missing
 #   VVT_HOST_BIND, VVT_HOST_PORT   where the server is published [127.0.0.1, 8080; port 0: any free one]
 #   VVT_WORKERS, VVT_IO_THREADS    server job workers and I/O threads [2, 2]

@@ -82,13 +82,19 @@ make_rootfs() {
   trap "rm -rf '$work'; $keep_run_mount || rmdir /run/mount 2>/dev/null || true" EXIT
   local r=$work/rootfs
   log "debootstrap $suite ($arch, minbase, + $include) from $mirror"
-  # In a mount namespace of its own: the /proc and /sys it mounts in the target never reach the
-  # host's mount table, even if it fails half-way.
-  unshare --mount --propagation private debootstrap --variant=minbase --arch="$arch" \
-    --include="$include" "$suite" "$r" "$mirror" >"$work/debootstrap.log" 2>&1 || {
+  # Two stages, so that dpkg in the second runs with force-unsafe-io: no fsync per file, which
+  # halves it (the rootfs is only tarred up afterwards; a crash just means making it again). In a
+  # mount namespace of its own: the /proc and /sys it mounts in the target never reach the host's
+  # mount table, even if it fails half-way.
+  if ! unshare --mount --propagation private debootstrap --foreign --variant=minbase \
+    --arch="$arch" --include="$include" "$suite" "$r" "$mirror" >"$work/debootstrap.log" 2>&1 ||
+    ! echo force-unsafe-io >"$r/etc/dpkg/dpkg.cfg.d/vvt-unsafe-io" ||
+    ! unshare --mount --propagation private chroot "$r" /debootstrap/debootstrap --second-stage \
+      >>"$work/debootstrap.log" 2>&1; then
     tail -n 20 "$work/debootstrap.log" >&2
     exit 1
-  }
+  fi
+  rm "$r/etc/dpkg/dpkg.cfg.d/vvt-unsafe-io"
   cat >"$r/etc/apt/sources.list" <<EOF
 deb $mirror $suite main
 deb $mirror $suite-updates main

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# The compose integration test (a stage of deploy/test.sh): deploy/docker-compose.yml with a real
-# Docker engine, against the published port.
+# The compose integration test: deploy/docker-compose.yml with a real Docker engine, against the
+# published port. Meant as the stage after the release build in deploy/test.sh; run by hand until
+# it is added there.
 #   1. starts an engine when none answers (deploy/docker/engine.sh: installs docker.io,
 #      docker-compose, debootstrap when missing); SKIPS, with exit 0, only when no engine can run
 #      on this machine (not root, no overlayfs/namespaces/cgroups);
@@ -8,7 +9,8 @@
 #      from the release binaries already built (deploy/Dockerfile.prebuilt: no C++ compiled here);
 #   3. brings the stack up (server, provision, three simulated agents) and waits until the server
 #      is healthy and the three benches are connected;
-#   4. [the campaign: run_campaign below, off until `vvtctl campaign` exists: VVT_COMPOSE_CAMPAIGN=1]
+#   4. [the campaign at one operating point, run_campaign below: off by default, switched on with
+#      VVT_COMPOSE_CAMPAIGN=1 or campaign_enabled once the binaries CI builds have `vvtctl campaign`]
 #   5. starts a PRBS experiment on the 1500 rpm bench, restarts the server container in the middle
 #      of it, and checks that no sample was lost or duplicated: the experiment completes, its
 #      tick_count and measurement_count are those of the record, the record's checksum computed
@@ -25,8 +27,8 @@ repo=$PWD
 # shellcheck source=deploy/stages.sh
 source deploy/stages.sh
 
-# ---- switch: the campaign step (api/campaign.md). Set to 1, or VVT_COMPOSE_CAMPAIGN=1, once
-# ---- `vvtctl campaign` is built; until then the PRBS experiment below is the test's workload.
+# ---- switch: the campaign step (api/campaign.md). Set to 1, or VVT_COMPOSE_CAMPAIGN=1, once the
+# ---- committed `vvtctl` has the campaign verb; the server restart below runs either way.
 campaign_enabled=${VVT_COMPOSE_CAMPAIGN:-0}
 
 bin=$(cd "${1:-${VVT_RELEASE_DIR:-build/release}}" && pwd)
@@ -37,6 +39,9 @@ tmp=$(mktemp -d -t vvt-compose.XXXXXX)
 docker=$(if [[ -x /usr/bin/docker ]]; then echo /usr/bin/docker; else command -v docker || true; fi)
 started_engine=0
 stack_up=0
+current_step=""
+step_start=""
+rootfs_pid=""
 log() { echo "compose test: $*"; }
 fail() {
   echo "compose test: FAILED: $*" >&2
@@ -72,8 +77,6 @@ trap 'exit 130' INT TERM
 # step NAME FUNCTION: runs FUNCTION in this shell (so that set -e holds inside it, which it would
 # not under deploy/stages.sh's `stage`) and logs its time to the same stage log, one level deeper
 # than the caller; a step that fails is logged by cleanup.
-current_step=""
-step_start=""
 record_step() { # STATUS
   awk -v n="$current_step" -v d="$VVT_STAGE_DEPTH" -v a="$step_start" -v b="$EPOCHREALTIME" -v s="$1" \
     'BEGIN { printf "%s\t%s\t%.1f\t%s\n", d, n, b - a, s }' >>"$VVT_STAGE_LOG"
@@ -98,7 +101,6 @@ wait_for() {
 }
 
 # ---- 1. engine --------------------------------------------------------------------------------
-rootfs_pid=""
 step_engine() {
   # On a fresh machine the base rootfs (debootstrap, minutes) is made while the engine is being
   # installed: debootstrap first, then the rest in the background of it.
@@ -173,12 +175,16 @@ step_ready() {
   wait_for "3 connected benches" 90 benches_connected
   "$ctl" benches list | jq -r '.items[] | "  bench \(.id) \(.name): \(.live.status.operating_point.rpm) rpm, connected \(.live.connected)"'
   # The dashboard is served, with its vendored plot library.
-  curl -fsS "$VVT_SERVER/" | grep -qi '<html' || fail "the dashboard is not served at /"
+  # (Output captured before grep -q: under pipefail, a writer that grep stops early fails.)
+  local page
+  page=$(curl -fsS "$VVT_SERVER/") || fail "GET / failed"
+  grep -qi '<html' <<<"$page" || fail "the dashboard is not served at /"
   curl -fsS -o /dev/null "$VVT_SERVER/vendor/uPlot.esm.js" || fail "web/vendor/uPlot.esm.js is not served"
   # The admin token is on no command line and in no container's configuration.
-  local ids
+  local ids seen
   mapfile -t ids < <(dc ps -q)
-  if { dc top; "$docker" inspect "${ids[@]}"; } | grep -qF "$token"; then
+  seen=$(dc top && "$docker" inspect "${ids[@]}") || fail "cannot list the containers' processes"
+  if grep -qF "$token" <<<"$seen"; then
     fail "the admin token shows in a command line or a container's configuration"
   fi
 }
@@ -250,7 +256,7 @@ step_restart() {
   [[ $("$docker" inspect -f '{{.State.StartedAt}}' "$(dc ps -q server)") != "$started" ]] ||
     fail "the server container was not restarted"
   wait_for "the server's health after the restart" 60 healthy
-  dc logs --no-color server | grep -q 'vvt-server: stopped' ||
+  grep -q 'vvt-server: stopped' <<<"$(dc logs --no-color server)" ||
     fail "the server did not stop cleanly on SIGTERM"
   wait_for "experiment $experiment to finish" 240 experiment_finished
   local e
@@ -305,8 +311,10 @@ step_engine_stop() {
 
 [[ -x $ctl && -x $bin/server/vvt-server && -x $bin/agent/vvt-agent ]] ||
   fail "release binaries missing in $bin (build them first: cmake --build --preset release)"
-for tool in jq curl python3; do command -v "$tool" >/dev/null || fail "$tool is needed"; done
+for tool in jq curl; do command -v "$tool" >/dev/null || fail "$tool is needed"; done
 step "compose: engine (+ base rootfs)" step_engine
+# (python3, for the checksum, comes with docker-compose at the latest.)
+command -v python3 >/dev/null || fail "python3 is needed"
 step "compose: base image + runtime image" step_images
 step "compose: stack up" step_up
 step "compose: healthy, 3 benches connected" step_ready
