@@ -56,14 +56,26 @@ StepController step_controller(AppContext& app, std::int64_t bench_id, const jso
       {{"controller_id", controller_id}, {"deployment_id", *active}}};
 }
 
-std::vector<ValidationModel> validation_models(AppContext& app, std::int64_t controller_id,
-                                               std::optional<std::int64_t> family_id) {
-  return app.store.with_db(
-      [&](Database& db) { return load_validation_models(db, controller_id, family_id); });
-}
-
 DeployMinima deploy_minima(const AppContext& app) {
   return {app.config.deploy_min_gain_margin_db, app.config.deploy_min_phase_margin_deg};
+}
+
+// The controller, the models it is checked on (read under one lock), and the pre-deploy checks
+// on them: shared by the dry run and the deploy.
+struct CheckedController {
+  control::Controller controller;
+  std::vector<ValidationModel> models;
+  DeployValidation validation;
+};
+CheckedController check_controller(AppContext& app, std::int64_t controller_id,
+                                   std::optional<std::int64_t> family_id) {
+  auto [body, models] = app.store.with_db([&](Database& db) {
+    json b = select_controller_body(db, controller_id);  // 404 first, as before
+    return std::pair(std::move(b), load_validation_models(db, controller_id, family_id));
+  });
+  control::Controller controller = api::controller_from_json(body);
+  DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
+  return {std::move(controller), std::move(models), std::move(v)};
 }
 
 }  // namespace
@@ -196,15 +208,13 @@ void add_agent_routes(Router& router, AppContext& app) {
         if (family_id) {
           app.store.with_db([&](Database& db) { require_family(db, *family_id, "family_id"); });
         }
-        const control::Controller controller = api::controller_from_json(app.store.with_db(
-            [&](Database& db) { return select_controller_body(db, controller_id); }));
-        const auto models = validation_models(app, controller_id, family_id);
-        if (models.empty()) {
+        const CheckedController checked = check_controller(app, controller_id, family_id);
+        if (checked.models.empty()) {
           throw unprocessable("controller " + std::to_string(controller_id) +
                                   " has no model and no family_id was given",
                               "family_id");
         }
-        const DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
+        const DeployValidation& v = checked.validation;
         json out = v.report;
         out["controller_id"] = controller_id;
         out["passed"] = v.passed;
@@ -225,16 +235,13 @@ void add_agent_routes(Router& router, AppContext& app) {
         if (!app.agents.bench(bench_id)) {
           throw unprocessable("bench " + std::to_string(bench_id) + " does not exist", "bench_id");
         }
-        const json controller_body = app.store.with_db(
-            [&](Database& db) { return select_controller_body(db, controller_id); });
-        const control::Controller controller = api::controller_from_json(controller_body);
-        const auto models = validation_models(app, controller_id, family_id);
-        const DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
+        const CheckedController checked = check_controller(app, controller_id, family_id);
+        const DeployValidation& v = checked.validation;
         if (!v.passed) {
           Problem p(
               422, "deploy-refused", "Controller refused",
               "not deployed: " + (v.failure.empty() ? std::string("validation failed") : v.failure),
-              models.empty() ? "family_id" : "controller");
+              checked.models.empty() ? "family_id" : "controller");
           Response r = problem_response(p, ctx.request.path);
           json problem = json::parse(r.body);
           problem["validation"] = v.report;
@@ -244,7 +251,7 @@ void add_agent_routes(Router& router, AppContext& app) {
         if (!app.hub.connected(bench_id)) throw not_connected(bench_id);
         const auto deployment_id = app.agents.create_deployment(controller_id, bench_id, v.report);
         if (!app.hub.send(bench_id,
-                          aa::DeployController{deployment_id, deployment_id, controller})) {
+                          aa::DeployController{deployment_id, deployment_id, checked.controller})) {
           app.agents.deployment_status(deployment_id, "failed", "the agent disconnected");
           throw not_connected(bench_id);
         }

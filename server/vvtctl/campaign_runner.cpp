@@ -133,6 +133,14 @@ std::optional<json> CampaignRunner::started(const std::string& key) {
   return std::nullopt;
 }
 
+std::optional<json> CampaignRunner::resumable(HttpClient& client, const std::string& key) {
+  const auto s = started(key);
+  if (!s || !s->contains("experiment_id")) return std::nullopt;
+  const json e = call(client, "GET", "/api/v1/experiments/" + (*s)["experiment_id"].dump());
+  if (e["status"] == "complete" || e["status"] == "running") return s;
+  return std::nullopt;  // failed or stopped: redo it
+}
+
 void CampaignRunner::record(HttpClient& client, const std::string& key, const std::string& status,
                             const json& result) {
   call(client, "PUT", "/api/v1/campaigns/" + std::to_string(id_) + "/steps/" + key,
@@ -292,11 +300,7 @@ void CampaignRunner::identify(const Bench& bench, const CampaignPoint& point, bo
   auto client = connect_();
   const std::string what = "identify " + point_name(point) + " on " + bench.name;
   long long experiment_id = 0;
-  if (auto s = started(key); s && s->contains("experiment_id")) {
-    experiment_id = (*s)["experiment_id"].get<long long>();
-    const json e = call(*client, "GET", "/api/v1/experiments/" + std::to_string(experiment_id));
-    if (e["status"] != "complete" && e["status"] != "running") experiment_id = 0;  // redo it
-  }
+  if (auto s = resumable(*client, key)) experiment_id = (*s)["experiment_id"].get<long long>();
   if (experiment_id == 0) {
     set_operating_point(*client, bench, point);
     const json e =
@@ -395,14 +399,9 @@ void CampaignRunner::step_test(HttpClient& client, const Bench& bench, const Cam
   if (done(key)) return announce(what + ": done before");
   json result = {{"bench_id", bench.id}, {"controller_id", controller_id}};
   long long experiment_id = 0;
-  if (auto s = started(key); s && s->contains("experiment_id")) {
+  if (auto s = resumable(client, key)) {
+    result = *s;
     experiment_id = (*s)["experiment_id"].get<long long>();
-    const json e = call(client, "GET", "/api/v1/experiments/" + std::to_string(experiment_id));
-    if (e["status"] == "complete" || e["status"] == "running") {
-      result = *s;
-    } else {
-      experiment_id = 0;
-    }
   }
   if (experiment_id == 0) {
     set_operating_point(client, bench, point);

@@ -64,6 +64,9 @@ class CampaignRunner {
   // The server's record of a step: its result when it is done.
   std::optional<nlohmann::json> done(const std::string& key);
   std::optional<nlohmann::json> started(const std::string& key);
+  // The result of a started step whose experiment is complete or still running (resume it);
+  // nullopt when there is none or it failed (redo it).
+  std::optional<nlohmann::json> resumable(vvt::client::HttpClient& client, const std::string& key);
   void record(vvt::client::HttpClient& client, const std::string& key, const std::string& status,
               const nlohmann::json& result);
   void announce(const std::string& what);  // "[n/N] what"

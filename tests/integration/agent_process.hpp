@@ -13,6 +13,7 @@
 #include <chrono>
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -25,13 +26,12 @@
 
 namespace vvt::integration {
 
-class AgentProcess {
+// A child process with its stdout and stderr in a log file and extra environment variables:
+// the agents, and vvtctl where a test must kill it mid-run.
+class ChildProcess {
  public:
-  AgentProcess(const std::string& url, const std::string& token, const std::string& bench,
-               std::vector<std::string> extra, const std::filesystem::path& log) {
-    std::vector<std::string> args = {VVT_AGENT_PATH, "--server", url,  "--token",
-                                     token,          "--bench",  bench};
-    args.insert(args.end(), extra.begin(), extra.end());
+  ChildProcess(std::vector<std::string> args, const std::filesystem::path& log,
+               const std::map<std::string, std::string>& env = {}) {
     pid_ = fork();
     if (pid_ == 0) {
       const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
@@ -39,6 +39,7 @@ class AgentProcess {
         dup2(fd, STDERR_FILENO);
         dup2(fd, STDOUT_FILENO);
       }
+      for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
@@ -46,15 +47,18 @@ class AgentProcess {
       _exit(127);
     }
   }
-  ~AgentProcess() { stop(); }
-  AgentProcess(const AgentProcess&) = delete;
-  AgentProcess& operator=(const AgentProcess&) = delete;
+  ~ChildProcess() { stop(); }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
 
   bool running() {
     if (pid_ <= 0) return false;
     int status = 0;
-    return waitpid(pid_, &status, WNOHANG) == 0;
+    if (waitpid(pid_, &status, WNOHANG) == 0) return true;
+    pid_ = -1;
+    return false;
   }
+  // SIGTERM, then SIGKILL after 2 s.
   void stop() {
     if (pid_ <= 0) return;
     ::kill(pid_, SIGTERM);
@@ -66,13 +70,48 @@ class AgentProcess {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
+    kill_now();
+  }
+  void kill_now() {
+    if (pid_ <= 0) return;
     ::kill(pid_, SIGKILL);
     waitpid(pid_, nullptr, 0);
     pid_ = -1;
   }
+  // The exit code, or -1 if it had not ended within the timeout (then it is killed).
+  int wait(std::chrono::seconds timeout) {
+    const auto deadline = std::chrono::steady_clock::now() + timeout;
+    while (pid_ > 0 && std::chrono::steady_clock::now() < deadline) {
+      int status = 0;
+      if (waitpid(pid_, &status, WNOHANG) == pid_) {
+        pid_ = -1;
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    kill_now();
+    return -1;
+  }
 
  private:
   pid_t pid_ = -1;
+};
+
+class AgentProcess : public ChildProcess {
+ public:
+  AgentProcess(const std::string& url, const std::string& token, const std::string& bench,
+               const std::vector<std::string>& extra, const std::filesystem::path& log)
+      : ChildProcess(arguments(url, token, bench, extra), log) {}
+
+ private:
+  static std::vector<std::string> arguments(const std::string& url, const std::string& token,
+                                            const std::string& bench,
+                                            const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {VVT_AGENT_PATH, "--server", url,  "--token",
+                                     token,          "--bench",  bench};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
 };
 
 // Forwards 127.0.0.1:port() to the target port; cut() drops every open link (both directions) as

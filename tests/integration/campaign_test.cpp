@@ -20,58 +20,12 @@ using nlohmann::json;
 
 constexpr double kHold = 3.0;
 
-// vvtctl as a child process, stdout and stderr into a log file.
-class VvtctlProcess {
- public:
-  VvtctlProcess(std::vector<std::string> args, const std::string& url,
-                const std::filesystem::path& log) {
-    args.insert(args.begin(), VVTCTL_PATH);
-    pid_ = fork();
-    if (pid_ == 0) {
-      const int fd = ::open(log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      dup2(fd, STDOUT_FILENO);
-      dup2(fd, STDERR_FILENO);
-      setenv("VVT_SERVER", url.c_str(), 1);
-      setenv("VVT_TOKEN", kAdminToken.c_str(), 1);
-      std::vector<char*> argv;
-      for (auto& a : args) argv.push_back(a.data());
-      argv.push_back(nullptr);
-      execv(argv[0], argv.data());
-      _exit(127);
-    }
-  }
-  ~VvtctlProcess() { kill_now(); }
-  bool running() {
-    if (pid_ <= 0) return false;
-    int status = 0;
-    if (waitpid(pid_, &status, WNOHANG) != pid_) return true;
-    pid_ = -1;
-    return false;
-  }
-  void kill_now() {
-    if (pid_ <= 0) return;
-    ::kill(pid_, SIGKILL);
-    waitpid(pid_, nullptr, 0);
-    pid_ = -1;
-  }
-  // The exit code, or -1 if it had not ended within the timeout (then it is killed).
-  int wait(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
-    kill_now();
-    return -1;
-  }
-
- private:
-  pid_t pid_ = -1;
-};
+// vvtctl against the test server, as a child process that the test can kill.
+ChildProcess vvtctl(std::vector<std::string> args, const std::string& url,
+                    const std::filesystem::path& log) {
+  args.insert(args.begin(), VVTCTL_PATH);
+  return ChildProcess(std::move(args), log, {{"VVT_SERVER", url}, {"VVT_TOKEN", kAdminToken}});
+}
 
 std::string read_file(const std::filesystem::path& p) {
   std::ifstream in(p);
@@ -123,7 +77,7 @@ TEST_F(CampaignTest, RunsOnTheBenchesResumesAfterAKillAndTracesEveryNumber) {
       "campaign", "--name", "test campaign", "--points", "1500:60,900:45", "--hold", "3"};
   json campaign;
   {
-    VvtctlProcess run(first, server_->url(), dir_ / "first.log");
+    ChildProcess run = vvtctl(first, server_->url(), dir_ / "first.log");
     ASSERT_TRUE(wait_until(
         [&] {
           const json list = c.get("/api/v1/campaigns").json();
@@ -142,9 +96,9 @@ TEST_F(CampaignTest, RunsOnTheBenchesResumesAfterAKillAndTracesEveryNumber) {
   EXPECT_EQ(prbs_before, 2u);
 
   const auto report_dir = dir_ / "report";
-  VvtctlProcess resumed(
-      {"campaign", "--resume", std::to_string(id), "--report", report_dir.string()}, server_->url(),
-      dir_ / "resumed.log");
+  ChildProcess resumed =
+      vvtctl({"campaign", "--resume", std::to_string(id), "--report", report_dir.string()},
+             server_->url(), dir_ / "resumed.log");
   ASSERT_EQ(resumed.wait(std::chrono::seconds(400)), 0) << read_file(dir_ / "resumed.log");
   const std::string resumed_log = read_file(dir_ / "resumed.log");
   EXPECT_NE(resumed_log.find("identify 1500 rpm 60 psi: done before"), std::string::npos)
