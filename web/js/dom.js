@@ -107,10 +107,13 @@ export function status(s) {
 }
 
 export function download(name, blob) {
-  const a = h('a', { href: URL.createObjectURL(blob), download: name });
+  // The anchor lives only for its click: left in the page it is an empty link (axe link-name)
+  // until it is removed. The object URL is revoked later, once the download has started.
+  const a = h('a', { href: URL.createObjectURL(blob), download: name, hidden: true }, name);
   document.body.append(a);
   a.click();
-  setTimeout(() => { URL.revokeObjectURL(a.href); a.remove(); }, 1000);
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 1000);
 }
 
 export function csvCell(v) {
