@@ -571,6 +571,7 @@ test('comparison view on the example report (routed fixture): Table 3, lineage, 
   // CSV: the report's numbers, empty where null.
   const [csv] = await Promise.all([page.waitForEvent('download'), page.click('#export-campaign-csv')]);
   const lines = readFileSync(await csv.path(), 'utf8').trim().split('\n');
+  assert.equal(await page.$$eval('a[download]', (a) => a.length), 0, 'the download anchor is gone (an empty link fails axe)');
   assert.equal(lines.length, 1 + report.table3.rows.length);
   const head = lines[0].split(',');
   const row1500 = lines[2].split(',');
