@@ -12,6 +12,7 @@ option(VVT_BUILD_TESTS "Build unit and integration tests" ON)
 option(VVT_BUILD_BENCH "Build benchmarks" ON)
 option(VVT_CCACHE "Compile through ccache when it is installed" ON)
 option(VVT_FAULT_INJECTION "Compile the test hooks that inject faults (test builds only)" OFF)
+option(VVT_LIBFUZZER "clang: instrument everything for libFuzzer's coverage (tests/fuzz/run.sh)" OFF)
 
 # ccache, keyed on paths relative to the source root so that a clone in another folder (CI) hits
 # the same cache; the sloppiness is what precompiled headers need.
@@ -41,8 +42,16 @@ if(VVT_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   # GCC 12 reports false maybe-uninitialized warnings inside Boost.Beast's parser (boost::optional)
   # once ASan instrumentation changes inlining; -Werror would turn them into build failures.
-  add_compile_options(-Wno-maybe-uninitialized)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined)
+endif()
+if(VVT_LIBFUZZER)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "VVT_LIBFUZZER needs clang (libFuzzer)")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 include(cmake/VvtUnity.cmake)

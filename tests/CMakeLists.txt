@@ -99,9 +99,15 @@ if(integration_sources)
                        PROPERTIES LABELS integration TIMEOUT 300 COST 50)
 endif()
 
+# Fuzz targets of the decoders and parsers (tests/fuzz/, label fuzz).
+add_subdirectory(fuzz)
+
 # Generator of the bundled example experiment (tests/data/example-prbs-1500rpm.csv).
 add_executable(make_example_csv tools/make_example_csv.cpp)
 target_link_libraries(make_example_csv PRIVATE vvt_ident vvt_api vvt_warnings)
+# Generator of the fuzz targets' seed corpus (tests/fuzz/corpus/) from real encoded messages.
+add_executable(make_fuzz_corpus tools/make_fuzz_corpus.cpp)
+target_link_libraries(make_fuzz_corpus PRIVATE vvt_api vvt_sim vvt_warnings)
 
 vvt_pch(test_linalg HEADERS <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>
         REUSERS test_lti test_ident test_control test_sim test_api test_cli test_server
