@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
 # The compose integration test: deploy/docker-compose.yml with a real Docker engine, against the
-# published port. Meant as the stage after the release build in deploy/test.sh; run by hand until
-# it is added there.
+# published port. The last stage of deploy/test.sh, after the release build and the browser tests.
 #   1. starts an engine when none answers (deploy/docker/engine.sh: installs docker.io,
 #      docker-compose, debootstrap when missing); SKIPS, with exit 0, only when no engine can run
 #      on this machine (not root, no overlayfs/namespaces/cgroups);
@@ -9,8 +8,8 @@
 #      from the release binaries already built (deploy/Dockerfile.prebuilt: no C++ compiled here);
 #   3. brings the stack up (server, provision, three simulated agents) and waits until the server
 #      is healthy and the three benches are connected;
-#   4. [the campaign at one operating point, run_campaign below: off by default, switched on with
-#      VVT_COMPOSE_CAMPAIGN=1 or campaign_enabled once the binaries CI builds have `vvtctl campaign`]
+#   4. runs the campaign at one operating point through the published port (VVT_COMPOSE_CAMPAIGN=0
+#      leaves it out) and checks its report;
 #   5. starts a PRBS experiment on the 1500 rpm bench, restarts the server container in the middle
 #      of it, and checks that no sample was lost or duplicated: the experiment completes, its
 #      tick_count and measurement_count are those of the record, the record's checksum computed
@@ -27,9 +26,8 @@ repo=$PWD
 # shellcheck source=deploy/stages.sh
 source deploy/stages.sh
 
-# ---- switch: the campaign step (api/campaign.md). Set to 1, or VVT_COMPOSE_CAMPAIGN=1, once the
-# ---- committed `vvtctl` has the campaign verb; the server restart below runs either way.
-campaign_enabled=${VVT_COMPOSE_CAMPAIGN:-0}
+# The campaign step (api/campaign.md); the server restart below runs either way.
+campaign_enabled=${VVT_COMPOSE_CAMPAIGN:-1}
 
 bin=$(cd "${1:-${VVT_RELEASE_DIR:-build/release}}" && pwd)
 ctl=$bin/server/vvtctl
@@ -190,7 +188,7 @@ step_ready() {
 }
 
 # ---- 4. the campaign (api/campaign.md) --------------------------------------------------------
-# Switched on by campaign_enabled above. One operating point against the published port; the report
+# One operating point against the published port; the report
 # (HTML with inline SVG, JSON, CSV) is checked for Table 3's row and for external assets.
 run_campaign() {
   local report=$tmp/report
