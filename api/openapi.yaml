@@ -129,6 +129,8 @@ paths:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
       summary: Start a plan on the bench's connected agent; operator. The agent streams the samples.
+      parameters:
+        - {$ref: '#/components/parameters/idempotency_key'}
       requestBody:
         required: true
         content:
@@ -254,6 +256,8 @@ paths:
         '200': {$ref: '#/components/responses/List'}
     post:
       summary: Create a campaign; operator
+      parameters:
+        - {$ref: '#/components/parameters/idempotency_key'}
       requestBody:
         required: true
         content:
@@ -269,6 +273,7 @@ paths:
         '201': {description: The campaign, headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
         '400': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
   /api/v1/campaigns/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
@@ -320,6 +325,7 @@ paths:
       parameters:
         - {name: name, in: query, schema: {type: string, maxLength: 200}}
         - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
+        - {$ref: '#/components/parameters/idempotency_key'}
       requestBody:
         required: true
         content:
@@ -331,6 +337,7 @@ paths:
         '413': {$ref: '#/components/responses/Problem'}
         '415': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
   /api/v1/experiments/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
@@ -576,6 +583,8 @@ paths:
         '200': {$ref: '#/components/responses/List'}
     post:
       summary: Submit a job (identify, design, analyze or compare); it runs on a worker
+      parameters:
+        - {$ref: '#/components/parameters/idempotency_key'}
       requestBody:
         required: true
         content:
@@ -585,6 +594,7 @@ paths:
         '202': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
         '400': {$ref: '#/components/responses/Problem'}
         '422': {$ref: '#/components/responses/Problem'}
+        '409': {$ref: '#/components/responses/Problem'}
   /api/v1/jobs/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
@@ -596,6 +606,10 @@ paths:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
       summary: Cancel a queued or running job
+      description: >-
+        A queued job is cancelled at once. A running one stops at its executor's next check (between
+        its phases and at every progress update); its result is discarded and its status becomes
+        cancelled.
       responses:
         '200': {description: The job, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
         '409': {$ref: '#/components/responses/Problem'}
@@ -614,6 +628,16 @@ components:
     id: {name: id, in: path, required: true, schema: {type: integer, minimum: 1}}
     limit: {name: limit, in: query, schema: {type: integer, minimum: 1, maximum: 1000, default: 100}}
     offset: {name: offset, in: query, schema: {type: integer, minimum: 0, default: 0}}
+    idempotency_key:
+      name: Idempotency-Key
+      in: header
+      description: >-
+        Makes a retried POST safe: a retry with the same key (from the same token, on the same
+        route) gets the first answer again, with Idempotent-Replayed true, instead of creating a
+        second resource. 409 with Retry-After while the first request runs; 422 when the key was
+        used for a different request (query, Content-Type or body). Only successful answers are
+        kept (24 h); a request that failed frees its key. 1-255 visible ASCII characters.
+      schema: {type: string, minLength: 1, maxLength: 255}
   responses:
     Problem:
       description: An error (RFC 9457)
@@ -797,11 +821,18 @@ components:
         family_id: {type: integer, minimum: 1}
         name: {type: string}
         params: {type: object}
+        time_limit_s:
+          type: integer
+          minimum: 1
+          maximum: 86400
+          description: >-
+            The job stops at its first check past this many seconds from its start and fails
+            naming the limit (default: the server's --job-time-limit-s, 600).
     Job:
       type: object
       properties:
         id: {type: integer}
-        kind: {type: string, enum: [identify, design, analyze]}
+        kind: {type: string, enum: [identify, design, analyze, compare]}
         status: {type: string, enum: [queued, running, succeeded, failed, cancelled]}
         progress: {type: number, minimum: 0, maximum: 1}
         request: {$ref: '#/components/schemas/JobRequest'}

@@ -32,8 +32,9 @@ int main(int argc, char** argv) {
     std::cout << "vvt-server listening on " << config.bind << ":" << listener.port()
               << " (database " << config.db << ", schema version " << app.store().schema_version()
               << ")" << std::endl;
-    listener.run(config.io_threads, [&app] {
-      std::cerr << "vvt-server: shutting down, waiting for running jobs" << std::endl;
+    listener.run(config.io_threads, [&app, &config] {
+      std::cerr << "vvt-server: shutting down, waiting up to " << config.drain_timeout_s
+                << " s for running jobs" << std::endl;
       app.stop_workers();
     });
     app.stop_workers();

@@ -5,6 +5,7 @@
 
 #include "app_context.hpp"
 #include "database.hpp"
+#include "idempotency.hpp"
 #include "job_kinds.hpp"
 #include "problem.hpp"
 #include "vvt/api/model_json.hpp"
@@ -17,8 +18,9 @@ Application::Application(const ServerConfig& config)
       store_(config.db),
       agents_(make_sqlite_agent_repository(store_)),
       campaigns_(make_sqlite_campaign_repository(store_)),
+      idempotency_(make_sqlite_idempotency_repository(store_)),
       auth_(store_, config.admin_token),
-      jobs_(store_, metrics_, config.workers, config.test_hold_ms),
+      jobs_(store_, metrics_, {config.workers, config.job_time_limit_s, config.test_hold_ms}),
       static_files_(config.web_root) {
   context_ = std::unique_ptr<AppContext>(new AppContext{config_, store_, auth_, metrics_, jobs_,
                                                         hub_, streams_, *agents_, *campaigns_});
@@ -32,6 +34,11 @@ Application::Application(const ServerConfig& config)
   add_job_routes(router_, *context_);
   add_agent_routes(router_, *context_);
   add_campaign_routes(router_, *context_);
+  // The POSTs that create a resource a client may retry after a lost answer (idempotency.hpp).
+  for (const char* pattern : {"/api/v1/jobs", "/api/v1/experiments",
+                              "/api/v1/benches/{id}/experiments", "/api/v1/campaigns"}) {
+    router_.accept_idempotency_key("POST", pattern);
+  }
   register_job_executors(
       jobs_, *campaigns_,
       DeployMinima{config_.deploy_min_gain_margin_db, config_.deploy_min_phase_margin_deg});
@@ -52,7 +59,7 @@ void Application::start_workers() {
   jobs_.start();
 }
 void Application::stop_workers() {
-  jobs_.stop();
+  jobs_.stop(std::chrono::seconds(config_.drain_timeout_s));
 }
 
 void Application::resolve(const Request& head, Admission& a) {
@@ -88,6 +95,13 @@ Response Application::error_response(const Request& request) {
   } catch (const Problem& p) {
     return problem_response(p, request.path);
   } catch (const DbError& e) {
+    if (e.is_busy()) {
+      // Another process holds the database file's lock; nothing was written.
+      Problem p(503, "database-busy", "Service Unavailable",
+                "the database is locked by another connection; retry shortly");
+      p.headers.emplace_back("Retry-After", "1");
+      return problem_response(p, request.path);
+    }
     if (e.is_constraint()) {
       return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
                               request.path);
@@ -142,7 +156,11 @@ Response Application::respond(const Request& request, const Admission& admission
       }
     } else {
       RouteContext ctx{request, admission.params, admission.principal};
-      response = admission.route->handler(ctx);
+      const auto run = [&] { return admission.route->handler(ctx); };
+      response = admission.route->idempotency_key
+                     ? respond_idempotently(*idempotency_, IdempotencyPolicy{}, request,
+                                            *admission.route, admission.principal, run)
+                     : run();
     }
   } catch (...) {
     response = error_response(request);

@@ -16,6 +16,7 @@
 #include "campaign_repository.hpp"
 #include "config.hpp"
 #include "http_message.hpp"
+#include "idempotency_repository.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
 #include "router.hpp"
@@ -86,6 +87,7 @@ class Application {
   StreamHub streams_;
   std::unique_ptr<AgentRepository> agents_;
   std::unique_ptr<CampaignRepository> campaigns_;
+  std::unique_ptr<IdempotencyRepository> idempotency_;
   StorageWriter writer_;  // after the store: stopped (its queue run) before the store closes
   Auth auth_;
   Metrics metrics_;

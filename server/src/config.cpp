@@ -5,6 +5,8 @@
 #include <iterator>
 #include <map>
 
+#include "test_hooks.hpp"  // generated: VVT_SERVER_TEST_HOOKS
+
 namespace vvt::server {
 
 namespace {
@@ -61,6 +63,10 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.max_connections = static_cast<int>(parse_int(value, what, 1, 1000000));
   } else if (key == "max-connections-per-client") {
     c.max_connections_per_client = static_cast<int>(parse_int(value, what, 1, 1000000));
+  } else if (key == "job-time-limit-s") {
+    c.job_time_limit_s = static_cast<int>(parse_int(value, what, 1, kMaxJobTimeLimitS));
+  } else if (key == "drain-timeout-s") {
+    c.drain_timeout_s = static_cast<int>(parse_int(value, what, 0, 3600));
   } else if (key == "deploy-min-gain-margin-db") {
     c.deploy_min_gain_margin_db = static_cast<double>(parse_int(value, what, 0, 60));
   } else if (key == "deploy-min-phase-margin-deg") {
@@ -88,13 +94,17 @@ ServerConfig parse_config(const std::vector<std::string>& args,
       {"VVT_MAX_CONNECTIONS", "max-connections"},
       {"VVT_MAX_CONNECTIONS_PER_CLIENT", "max-connections-per-client"},
       {"VVT_DEPLOY_MIN_GAIN_MARGIN_DB", "deploy-min-gain-margin-db"},
-      {"VVT_DEPLOY_MIN_PHASE_MARGIN_DEG", "deploy-min-phase-margin-deg"}};
+      {"VVT_DEPLOY_MIN_PHASE_MARGIN_DEG", "deploy-min-phase-margin-deg"},
+      {"VVT_JOB_TIME_LIMIT_S", "job-time-limit-s"},
+      {"VVT_DRAIN_TIMEOUT_S", "drain-timeout-s"}};
   for (const auto& [variable, key] : kEnv) {
     if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
   }
+#if VVT_SERVER_TEST_HOOKS
   if (const char* v = getenv_fn("VVT_TEST_HOLD_MS")) {
     c.test_hold_ms = static_cast<int>(parse_int(v, "VVT_TEST_HOLD_MS", 0, 600000));
   }
+#endif
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];
     if (arg.rfind("--", 0) != 0) throw ConfigError("unexpected argument '" + arg + "'");
@@ -119,10 +129,13 @@ std::string config_usage() {
          "                  [--max-body-mb M]\n"
          "                  [--max-connections N] [--max-connections-per-client N]\n"
          "                  [--deploy-min-gain-margin-db 6] [--deploy-min-phase-margin-deg 30]\n"
+         "                  [--job-time-limit-s 600] [--drain-timeout-s 20]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
          "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_ADMIN_TOKEN_FILE, VVT_MAX_BODY_MB, "
          "VVT_MAX_CONNECTIONS,\n"
-         "VVT_MAX_CONNECTIONS_PER_CLIENT (flags win).\n";
+         "VVT_MAX_CONNECTIONS_PER_CLIENT, VVT_DEPLOY_MIN_GAIN_MARGIN_DB, "
+         "VVT_DEPLOY_MIN_PHASE_MARGIN_DEG,\n"
+         "VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S (flags win).\n";
 }
 
 }  // namespace vvt::server

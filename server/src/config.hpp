@@ -1,7 +1,8 @@
 #pragma once
 // vvt-server configuration: defaults, overridden by environment variables (VVT_BIND, VVT_PORT,
 // VVT_DB, VVT_WEB_ROOT, VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB,
-// VVT_MAX_CONNECTIONS, VVT_MAX_CONNECTIONS_PER_CLIENT), overridden by command-line flags (--bind,
+// VVT_MAX_CONNECTIONS, VVT_MAX_CONNECTIONS_PER_CLIENT, VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S,
+// ...), overridden by command-line flags (--bind,
 // --port, ...).
 
 #include <cstdint>
@@ -10,6 +11,9 @@
 #include <vector>
 
 namespace vvt::server {
+
+// The longest time limit a job may have (a day), from the flag or a request's time_limit_s.
+inline constexpr int kMaxJobTimeLimitS = 86400;
 
 struct ServerConfig {
   std::string bind = "127.0.0.1";
@@ -27,8 +31,14 @@ struct ServerConfig {
   // Margins a controller must keep on every model before it is deployed to a bench.
   double deploy_min_gain_margin_db = 6.0;
   double deploy_min_phase_margin_deg = 30.0;
-  // Test hook (VVT_TEST_HOLD_MS only, never a flag): CSV imports hold their write transaction open
-  // and running jobs pause this long, so that tests can kill the server at those moments.
+  // A job's time limit unless its request sets time_limit_s; on SIGTERM, how long running jobs may
+  // finish before they are stopped (and marked failed, re-runnable).
+  int job_time_limit_s = 600;
+  int drain_timeout_s = 20;
+  // Test hook (VVT_TEST_HOLD_MS only, never a flag, and read only in builds with
+  // VVT_FAULT_INJECTION): CSV imports hold their write transaction open and running jobs wait
+  // this long (a wait that cancel, the time limit and a drain end), so that tests can act at
+  // those moments.
   int test_hold_ms = 0;
 };
 

@@ -27,6 +27,9 @@ bool DbError::is_unique_violation() const {
 bool DbError::is_foreign_key_violation() const {
   return code_ == SQLITE_CONSTRAINT_FOREIGNKEY;
 }
+bool DbError::is_busy() const {
+  return (code_ & 0xff) == SQLITE_BUSY || (code_ & 0xff) == SQLITE_LOCKED;
+}
 
 Statement& Statement::bind(int index, std::int64_t value) {
   check(db_, sqlite3_bind_int64(stmt_, index, value), "bind");
@@ -130,7 +133,18 @@ Database::Database(const std::string& path) : path_(path) {
   }
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, 5000);
-  exec("PRAGMA journal_mode=WAL; PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;");
+  // WAL lets readers go on beside the writer; SQLite answers with the mode it is in, which is not
+  // WAL where the file system cannot share memory (some network mounts).
+  {
+    auto mode = prepare("PRAGMA journal_mode=WAL");
+    const std::string got = mode->step() ? mode->text(0) : std::string("(no answer)");
+    if (got != "wal") {
+      throw DbError("cannot use '" + path + "': journal_mode=WAL was refused (the file stays in '" +
+                        got + "' mode)",
+                    SQLITE_CANTOPEN);
+    }
+  }
+  exec("PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;");
 }
 
 Database::~Database() {

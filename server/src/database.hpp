@@ -24,6 +24,8 @@ class DbError : public std::runtime_error {
   bool is_constraint() const;
   bool is_unique_violation() const;
   bool is_foreign_key_violation() const;
+  // Another connection (another process on the file) held the lock past the busy timeout.
+  bool is_busy() const;
 
  private:
   int code_;

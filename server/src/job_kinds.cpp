@@ -1,6 +1,7 @@
 #include "job_kinds.hpp"
 
 #include "comparison_report.hpp"
+#include "config.hpp"
 #include "experiment_records.hpp"
 #include "job_params.hpp"
 #include "json_input.hpp"
@@ -34,6 +35,13 @@ json normalize_job_request(const json& body) {
     request["controller_id"] = in.required_id("controller_id");
   } else {
     request["campaign_id"] = in.required_id("campaign_id");
+  }
+  if (auto limit = in.optional_integer("time_limit_s")) {
+    if (*limit < 1 || *limit > kMaxJobTimeLimitS) {
+      throw unprocessable("time_limit_s must be 1 to " + std::to_string(kMaxJobTimeLimitS) + " s",
+                          "time_limit_s");
+    }
+    request["time_limit_s"] = *limit;
   }
   const json* params = in.optional_object("params");
   request["params"] = params ? *params : json::object();

@@ -248,7 +248,8 @@ JobCommit run_identify_job(Store& store, const JobInput& job) {
 JobCommit run_design_job(Store& store, const JobInput& job) {
   const auto model_id = job.request.at("model_id").get<std::int64_t>();
   const json body = store.with_db([&](Database& db) { return select_model_body(db, model_id); });
-  const DesignParams params = design_params(job.request.at("params"));
+  DesignParams params = design_params(job.request.at("params"));
+  params.occ.options.stop_requested = job.stop_callback();  // a cancel stops the weight iteration
   lti::StateSpace plant;
   if (params.continuous && body.contains("continuous")) {
     plant = api::model_from_json(body["continuous"], "model.continuous");

@@ -5,11 +5,30 @@
 
 #include "clock.hpp"
 #include "thread_priority.hpp"
+#include "vvt/error.hpp"
 
 namespace vvt::server {
 
-JobRunner::JobRunner(Store& store, Metrics& metrics, int workers, int test_hold_ms)
-    : store_(store), metrics_(metrics), worker_count_(workers), test_hold_ms_(test_hold_ms) {}
+namespace {
+
+// The job's status and error when it was stopped from outside.
+std::pair<std::string, std::string> stopped_status(const JobStopped& e) {
+  switch (e.reason()) {
+    case StopReason::cancelled:
+      return {"cancelled", "cancelled on request"};
+    case StopReason::time_limit:
+      return {"failed", e.what()};
+    case StopReason::shutdown:
+      break;
+  }
+  return {"failed", std::string("interrupted: ") + e.what() +
+                        "; re-run it with POST /api/v1/jobs/{id}/rerun"};
+}
+
+}  // namespace
+
+JobRunner::JobRunner(Store& store, Metrics& metrics, JobRunnerOptions options)
+    : store_(store), metrics_(metrics), options_(options) {}
 
 JobRunner::~JobRunner() {
   stop();
@@ -40,15 +59,23 @@ void JobRunner::recover() {
 void JobRunner::start() {
   std::lock_guard lock(mutex_);
   stopping_ = false;
-  for (int i = 0; i < worker_count_; ++i) workers_.emplace_back([this] { worker_loop(); });
+  shutdown_reason_.clear();
+  for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
 }
 
-void JobRunner::stop() {
+void JobRunner::stop(std::chrono::milliseconds drain) {
   {
-    std::lock_guard lock(mutex_);
+    std::unique_lock lock(mutex_);
     stopping_ = true;
+    wake_.notify_all();
+    const auto drained = [&] { return running_.load() == 0; };
+    const bool forever = drain == std::chrono::milliseconds::max();
+    if (!forever && !idle_.wait_for(lock, drain, drained)) {
+      shutdown_reason_ = "the server shut down while the job was running (after a drain of " +
+                         std::to_string(drain.count()) + " ms)";
+      for (auto& [id, control] : active_) control->stop(StopReason::shutdown, shutdown_reason_);
+    }
   }
-  wake_.notify_all();
   for (auto& w : workers_) {
     if (w.joinable()) w.join();
   }
@@ -61,6 +88,14 @@ void JobRunner::enqueue(std::int64_t job_id) {
     queue_.push_back(job_id);
   }
   wake_.notify_one();
+}
+
+bool JobRunner::cancel(std::int64_t job_id) {
+  std::lock_guard lock(mutex_);
+  auto it = active_.find(job_id);
+  if (it == active_.end()) return false;
+  it->second->stop(StopReason::cancelled, "cancelled on request");
+  return true;
 }
 
 int JobRunner::queued() const {
@@ -79,14 +114,18 @@ void JobRunner::worker_loop() {
       if (stopping_) return;
       id = queue_.front();
       queue_.pop_front();
+      ++running_;  // under the lock, so that a drain sees the job from here on
     }
-    ++running_;
     try {
       run_job(id);
     } catch (const std::exception&) {
       // run_job records failures itself; reaching here means the store failed too.
     }
-    --running_;
+    {
+      std::lock_guard lock(mutex_);
+      --running_;
+    }
+    idle_.notify_all();
   }
 }
 
@@ -110,7 +149,25 @@ void JobRunner::run_job(std::int64_t job_id) {
     return true;
   });
   if (!claimed) return;
-  input.set_progress = [this, job_id](double p) {
+  const int limit_s = input.request.value("time_limit_s", options_.time_limit_s);
+  auto control = std::make_shared<JobControl>(started + std::chrono::seconds(limit_s), limit_s);
+  input.control = control.get();
+  {
+    std::lock_guard lock(mutex_);
+    active_[job_id] = control;
+    if (!shutdown_reason_.empty()) control->stop(StopReason::shutdown, shutdown_reason_);
+  }
+  // However the job ends (even when the store fails below), it leaves active_.
+  struct Unregister {
+    JobRunner& runner;
+    std::int64_t id;
+    ~Unregister() {
+      std::lock_guard lock(runner.mutex_);
+      runner.active_.erase(id);
+    }
+  } unregister{*this, job_id};
+  input.set_progress = [this, job_id, control](double p) {
+    control->check();
     store_.with_db([&](Database& db) {
       db.prepare("UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'")
           ->bind(1, p)
@@ -119,15 +176,23 @@ void JobRunner::run_job(std::int64_t job_id) {
     });
   };
 
-  if (test_hold_ms_ > 0) std::this_thread::sleep_for(std::chrono::milliseconds(test_hold_ms_));
-
   std::string outcome;
   try {
+    if (options_.test_hold_ms > 0)
+      control->wait_for(std::chrono::milliseconds(options_.test_hold_ms));
     auto executor = executors_.find(input.kind);
     if (executor == executors_.end()) {
       throw std::runtime_error("no executor for job kind '" + input.kind + "'");
     }
-    JobCommit commit = executor->second(store_, input);
+    JobCommit commit = [&] {
+      try {
+        return executor->second(store_, input);
+      } catch (const vvt::Cancelled&) {
+        control->check();  // core stopped on our callback: throws JobStopped with the reason
+        throw;
+      }
+    }();
+    control->check();
     outcome = store_.with_db([&](Database& db) {
       Transaction tx(db);
       auto c = db.prepare("SELECT cancel_requested FROM jobs WHERE id = ?");
@@ -153,6 +218,17 @@ void JobRunner::run_job(std::int64_t job_id) {
           .run();
       tx.commit();
       return std::string("succeeded");
+    });
+  } catch (const JobStopped& e) {
+    const auto [status, error] = stopped_status(e);
+    outcome = status;
+    store_.with_db([&](Database& db) {
+      db.prepare("UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ?")
+          ->bind(1, status)
+          .bind(2, error)
+          .bind(3, now_iso8601())
+          .bind(4, job_id)
+          .run();
     });
   } catch (const std::exception& e) {
     outcome = "failed";

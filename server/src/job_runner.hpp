@@ -3,14 +3,17 @@
 // succeeded | failed | cancelled. Its computation runs without the store lock; what it produced
 // (rows it creates) and its final status are written in one transaction, so a crash leaves either
 // both or neither. Jobs found running at start were interrupted by a crash: they are marked failed
-// (and can be re-run); queued jobs are picked up again.
+// (and can be re-run); queued jobs are picked up again. A running job can be stopped from outside
+// (cancel, its time limit, the end of a shutdown's drain) through its JobControl.
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
 #include <map>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -18,6 +21,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "job_control.hpp"
 #include "metrics.hpp"
 #include "store.hpp"
 
@@ -30,8 +34,24 @@ using JobCommit = std::function<nlohmann::json(Database&)>;
 struct JobInput {
   std::int64_t id = 0;
   std::string kind;
-  nlohmann::json request;  // the submitted job JSON
-  std::function<void(double)> set_progress;
+  nlohmann::json request;                    // the submitted job JSON
+  std::function<void(double)> set_progress;  // checks first: throws JobStopped when stopped
+  const JobControl* control = nullptr;
+  // Throws JobStopped when the job has been cancelled or is past its time limit.
+  void check() const {
+    if (control) control->check();
+  }
+  // For a core computation's stop_requested option.
+  std::function<bool()> stop_callback() const {
+    return [c = control] { return c != nullptr && c->stop_requested(); };
+  }
+};
+
+struct JobRunnerOptions {
+  int workers = 2;
+  int time_limit_s =
+      600;               // a job's default limit; the request's time_limit_s can lower or raise it
+  int test_hold_ms = 0;  // test hook: a running job first waits this long (cancellable)
 };
 
 // Loads its inputs from the store (briefly), computes (no lock held), and returns the commit.
@@ -40,7 +60,7 @@ using JobExecutor = std::function<JobCommit(Store&, const JobInput&)>;
 
 class JobRunner {
  public:
-  JobRunner(Store& store, Metrics& metrics, int workers, int test_hold_ms);
+  JobRunner(Store& store, Metrics& metrics, JobRunnerOptions options);
   ~JobRunner();
 
   void set_executor(const std::string& kind, JobExecutor executor);
@@ -48,9 +68,13 @@ class JobRunner {
   // At start, before start(): marks interrupted jobs failed and queues the queued ones.
   void recover();
   void start();
-  // Stops taking jobs, lets running ones finish and joins the workers. Queued jobs stay queued in
-  // the database and run after the next start.
-  void stop();
+  // Stops taking jobs and lets running ones finish for up to `drain`; those still running then
+  // are stopped at their next check and marked failed (re-runnable). Joins the workers. Queued
+  // jobs stay queued in the database and run after the next start.
+  void stop(std::chrono::milliseconds drain = std::chrono::milliseconds::max());
+  // Stops a job running here at its next check (the cancel route has already recorded the
+  // request in the database). False when it is not running in this process.
+  bool cancel(std::int64_t job_id);
 
   void enqueue(std::int64_t job_id);
   int queued() const;
@@ -64,11 +88,13 @@ class JobRunner {
 
   Store& store_;
   Metrics& metrics_;
-  int worker_count_;
-  int test_hold_ms_;
+  JobRunnerOptions options_;
   std::map<std::string, JobExecutor> executors_;
   mutable std::mutex mutex_;
   std::condition_variable wake_;
+  std::condition_variable idle_;  // a job finished (for the drain)
+  std::map<std::int64_t, std::shared_ptr<JobControl>> active_;
+  std::string shutdown_reason_;  // set when a drain ran out: jobs still starting stop at once
   std::deque<std::int64_t> queue_;
   bool stopping_ = false;
   std::atomic<int> running_{0};

@@ -1,5 +1,6 @@
 #include "router.hpp"
 
+#include <stdexcept>
 #include <string_view>
 
 #include "problem.hpp"
@@ -41,6 +42,16 @@ void Router::add_offloaded(std::string method, std::string pattern, Role require
   add(std::move(method), std::move(pattern), required_role, std::move(handler));
   routes_.back().offload = true;
   routes_.back().body_limit = body_limit;
+}
+
+void Router::accept_idempotency_key(const std::string& method, const std::string& pattern) {
+  for (auto& r : routes_) {
+    if (r.method == method && r.pattern == pattern) {
+      r.idempotency_key = true;
+      return;
+    }
+  }
+  throw std::logic_error("no route " + method + " " + pattern);
 }
 
 void Router::add_websocket(std::string pattern, Role required_role, std::string name) {

@@ -52,6 +52,8 @@ struct Route {
   // A WebSocket endpoint (GET with an Upgrade): the HTTP session hands the connection to the
   // endpoint registered under this name instead of calling `handler`. Empty for plain routes.
   std::string websocket;
+  // A POST that creates a resource and honours Idempotency-Key (idempotency.hpp).
+  bool idempotency_key = false;
 };
 
 class Router {
@@ -70,6 +72,9 @@ class Router {
   // A WebSocket endpoint at `pattern` (GET), served by the listener's endpoint `name`. It
   // authenticates its peers itself when required_role is Role::none (agents: per-bench tokens).
   void add_websocket(std::string pattern, Role required_role, std::string name);
+
+  // Marks an added route as honouring Idempotency-Key; throws std::logic_error if there is none.
+  void accept_idempotency_key(const std::string& method, const std::string& pattern);
 
   Match match(const std::string& method, const std::string& path) const;
 

@@ -128,12 +128,13 @@ void add_job_routes(Router& router, AppContext& app) {
     return json_response(200, app.store.with_db([&](Database& db) { return select_job(db, id); }));
   });
 
-  // Queued jobs are cancelled at once; running ones when their computation returns (its result is
-  // then discarded). Finished jobs cannot be cancelled (409).
+  // Queued jobs are cancelled at once; a running one at its executor's next check (between its
+  // phases; a computation inside core runs to its end first). Its result is discarded. Finished
+  // jobs cannot be cancelled (409).
   router.add("POST", "/api/v1/jobs/{id}/cancel", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return app.store.with_db([&](Database& db) {
+    Response response = app.store.with_db([&](Database& db) {
       Transaction tx(db);
       json job = select_job(db, id);
       const std::string status = job["status"];
@@ -153,6 +154,8 @@ void add_job_routes(Router& router, AppContext& app) {
       tx.commit();
       return json_response(200, out);
     });
+    app.jobs.cancel(id);  // recorded first, so that the worker stops on a committed request
+    return response;
   });
 
   // A new job with the same request (e.g. after a crash marked the original failed).

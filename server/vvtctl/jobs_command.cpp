@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <iostream>
+#include <map>
 #include <thread>
 
 #include "commands.hpp"
@@ -16,7 +17,7 @@ namespace {
 const std::string kUsage =
     "jobs list [--status S] [--kind K] | get ID | submit --kind identify|design|analyze|compare "
     "[--experiment E] [--model M] [--controller C] [--family F] [--campaign C] [--name N] "
-    "[--params JSON] "
+    "[--params JSON] [--time-limit S] [--idempotency-key K] "
     "[--wait] | wait ID [--timeout S] | cancel ID | rerun ID";
 
 // Polls until the job has finished; prints the final job JSON. Exit 0 only if it succeeded.
@@ -49,11 +50,11 @@ int wait_for(vvt::client::HttpClient& client, const std::string& id, double time
 }  // namespace
 
 int jobs_command(Args raw) {
-  ParsedArguments args(
-      raw,
-      online_options({"limit", "offset", "status", "kind", "experiment", "model", "controller",
-                      "family", "campaign", "name", "params", "timeout"}),
-      {"wait"});
+  ParsedArguments args(raw,
+                       online_options({"limit", "offset", "status", "kind", "experiment", "model",
+                                       "controller", "family", "campaign", "name", "params",
+                                       "timeout", "time-limit", "idempotency-key"}),
+                       {"wait"});
   auto client = connect(args);
   const std::string action = action_of(args, kUsage);
   const double timeout = args.number("timeout").value_or(600.0);
@@ -87,7 +88,11 @@ int jobs_command(Args raw) {
         body["params"] = json::parse(*v, nullptr, false);
         if (body["params"].is_discarded()) throw UsageError("--params is not valid JSON");
       }
-      r = client->post_json("/api/v1/jobs", body);
+      if (auto v = args.integer("time-limit")) body["time_limit_s"] = *v;
+      // A retry with the same key (after a lost answer) gets the first job back, not a second.
+      std::map<std::string, std::string> headers;
+      if (auto v = args.value("idempotency-key")) headers["Idempotency-Key"] = *v;
+      r = client->request("POST", "/api/v1/jobs", body.dump(), "application/json", headers);
     }
     if (!r.ok() || !args.has("wait")) return print_response(r);
     return wait_for(*client, std::to_string(r.json()["id"].get<long long>()), timeout);

@@ -26,4 +26,11 @@ class DataError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+// A long computation stopped because its caller's stop_requested callback said so (a cancelled
+// job). Not a NumericalError: no fallback may catch it and carry on.
+class Cancelled : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 }  // namespace vvt

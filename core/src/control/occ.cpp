@@ -55,8 +55,13 @@ struct Evaluator {
   std::vector<OccIteration>* log;
   std::optional<LqgFilter> filter;
   MatrixXd last_gain;
+  const std::function<bool()>& stop_requested;
 
   LqgDesign operator()(const VectorXd& q) {
+    if (stop_requested && stop_requested()) {
+      throw Cancelled("OCC design stopped on request after " + std::to_string(log->size()) +
+                      " LQG designs");
+    }
     weights.q = q.asDiagonal();
     if (!filter) {
       try {
@@ -128,7 +133,7 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
   const Eigen::Index ny = ybar.size();
   OccResult out;
   out.method = "iteration";
-  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd()};
+  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd(), o.stop_requested};
   VectorXd q = o.q0.size() > 0 ? o.q0 : VectorXd(ybar.cwiseInverse());
   out.active.assign(static_cast<size_t>(ny), true);
   LqgDesign d;
@@ -213,7 +218,7 @@ OccResult design_occ_bracketing(const LqgPlant& plant, const LqgWeights& weights
   OccResult out;
   out.method = "bracketing";
   out.active = {true};
-  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd()};
+  Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd(), o.stop_requested};
   auto f_of = [&](double log_q, LqgDesign& d) {
     d = eval(VectorXd::Constant(1, std::exp(log_q)));
     return std::log(d.y(0, 0) / ybar);

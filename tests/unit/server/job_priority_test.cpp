@@ -23,7 +23,7 @@ TEST(JobPriority, WorkersRunNicerThanTheThreadThatStartedThem) {
   {
     Store store((dir / "jobs.db").string());
     Metrics metrics;
-    JobRunner runner(store, metrics, 1, 0);
+    JobRunner runner(store, metrics, {.workers = 1});
     runner.set_executor("identify", [&](Store&, const JobInput&) -> JobCommit {
       nice_in_job = current_thread_nice();
       return [](Database&) { return nlohmann::json::object(); };

@@ -6,6 +6,7 @@
 // constraint, a bracketing solve of Y(q) = Ybar on log q (Y is monotone) is the fallback when the
 // iteration does not converge, and an independent oracle.
 
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -39,6 +40,8 @@ struct OccOptions {
   double q_max = 1e10;   // above this (and violated): infeasible
   bool bracketing_fallback = true;
   Eigen::VectorXd q0;  // initial weights; empty: q_i = 1 / Ybar_i
+  // Asked before every LQG solve; true stops the design with vvt::Cancelled (a job's cancel).
+  std::function<bool()> stop_requested;
 };
 
 struct OccResult {

@@ -1,0 +1,106 @@
+#include "idempotency_repository.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "database.hpp"
+
+namespace vvt::server {
+
+using nlohmann::json;
+
+namespace {
+
+Response response_from_json(int status, const std::string& text) {
+  const json j = json::parse(text);
+  Response r;
+  r.status = status;
+  r.content_type = j.at("content_type").get<std::string>();
+  for (const auto& h : j.at("headers")) r.headers.emplace_back(h.at(0), h.at(1));
+  r.body = j.at("body").get<std::string>();
+  return r;
+}
+
+class SqliteIdempotencyRepository final : public IdempotencyRepository {
+ public:
+  explicit SqliteIdempotencyRepository(Store& store) : store_(store) {}
+
+  ClaimResult claim(const std::string& scope, const std::string& key,
+                    const std::string& fingerprint, std::int64_t now_s, std::int64_t expiry_s,
+                    std::int64_t stale_s) override {
+    return store_.with_db([&](Database& db) {
+      Transaction tx(db);
+      db.prepare("DELETE FROM idempotency_keys WHERE created_at < ?")
+          ->bind(1, now_s - expiry_s)
+          .run();
+      db.prepare(
+            "DELETE FROM idempotency_keys WHERE scope = ? AND key = ? AND status IS NULL AND "
+            "created_at < ?")
+          ->bind(1, scope)
+          .bind(2, key)
+          .bind(3, now_s - stale_s)
+          .run();
+      auto s = db.prepare(
+          "SELECT fingerprint, status, response FROM idempotency_keys WHERE scope = ? AND key = ?");
+      s->bind(1, scope).bind(2, key);
+      ClaimResult out;
+      if (s->step()) {
+        if (s->text(0) != fingerprint) {
+          out.claim = Claim::mismatch;
+        } else if (s->is_null(1)) {
+          out.claim = Claim::in_flight;
+        } else {
+          out.claim = Claim::replay;
+          out.response = response_from_json(static_cast<int>(s->int64(1)), s->text(2));
+        }
+      } else {
+        db.prepare(
+              "INSERT INTO idempotency_keys(scope, key, fingerprint, created_at) VALUES (?, ?, ?, "
+              "?)")
+            ->bind(1, scope)
+            .bind(2, key)
+            .bind(3, fingerprint)
+            .bind(4, now_s)
+            .run();
+        out.claim = Claim::claimed;
+      }
+      tx.commit();
+      return out;
+    });
+  }
+
+  void complete(const std::string& scope, const std::string& key,
+                const Response& response) override {
+    json headers = json::array();
+    for (const auto& [name, value] : response.headers) headers.push_back({name, value});
+    const json stored = {
+        {"content_type", response.content_type}, {"headers", headers}, {"body", response.body}};
+    store_.with_db([&](Database& db) {
+      db.prepare("UPDATE idempotency_keys SET status = ?, response = ? WHERE scope = ? AND key = ?")
+          ->bind(1, static_cast<std::int64_t>(response.status))
+          .bind(2, stored.dump())
+          .bind(3, scope)
+          .bind(4, key)
+          .run();
+    });
+  }
+
+  void release(const std::string& scope, const std::string& key) override {
+    store_.with_db([&](Database& db) {
+      db.prepare("DELETE FROM idempotency_keys WHERE scope = ? AND key = ? AND status IS NULL")
+          ->bind(1, scope)
+          .bind(2, key)
+          .run();
+    });
+  }
+
+ private:
+  Store& store_;
+};
+
+}  // namespace
+
+std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(Store& store) {
+  return std::make_unique<SqliteIdempotencyRepository>(store);
+}
+
+}  // namespace vvt::server

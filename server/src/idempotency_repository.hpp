@@ -1,0 +1,43 @@
+#pragma once
+// Storage of Idempotency-Key records (migration 0004): the first request with a key claims it,
+// its response is kept, and a retry with the same key gets that response again. An interface
+// free of SQLite types; each call is one transaction.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "http_message.hpp"
+#include "store.hpp"
+
+namespace vvt::server {
+
+class IdempotencyRepository {
+ public:
+  virtual ~IdempotencyRepository() = default;
+
+  enum class Claim {
+    claimed,    // first use (or the previous use expired or was released): run the request
+    replay,     // done before with the same request: `response` is what it answered
+    in_flight,  // the first request with this key is still running
+    mismatch,   // used before with a different request
+  };
+  struct ClaimResult {
+    Claim claim = Claim::claimed;
+    std::optional<Response> response;
+  };
+  // now_s: Unix seconds. Records older than expiry_s are dropped first; a claim still unfinished
+  // after stale_s (its server died) may be taken again.
+  virtual ClaimResult claim(const std::string& scope, const std::string& key,
+                            const std::string& fingerprint, std::int64_t now_s,
+                            std::int64_t expiry_s, std::int64_t stale_s) = 0;
+  virtual void complete(const std::string& scope, const std::string& key,
+                        const Response& response) = 0;
+  // Forgets a claim whose request failed, so that a corrected retry may use the key.
+  virtual void release(const std::string& scope, const std::string& key) = 0;
+};
+
+std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(Store& store);
+
+}  // namespace vvt::server
