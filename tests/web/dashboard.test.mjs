@@ -261,9 +261,16 @@ test('identification from the UI: the job runs and the numbers shown are the RES
   await page.fill('#identify-form input[name=order]', '2');
   await page.fill('#identify-form input[name=markov]', '50');
   await page.selectOption('#identify-form select[name=method]', 'indirect');
+  // The job's progress bar must show, however soon the job ends and the view moves on: watched
+  // from before the click (waiting for it afterwards raced a fast job and failed).
+  await page.evaluate(() => {
+    window.sawJobProgress = false;
+    const seen = () => { if (document.querySelector('.job-panel progress')) window.sawJobProgress = true; };
+    new MutationObserver(seen).observe(document.body, { subtree: true, childList: true });
+  });
   await page.click('#identify-form button[type=submit]');
-  await page.waitForSelector('.job-panel progress');
   await settled(page, /^#\/models\/\d+$/, 30000);
+  assert.ok(await page.evaluate(() => window.sawJobProgress), 'the job panel showed a progress bar');
   const id = Number(page.url().match(/models\/(\d+)$/)[1]);
   const m = await admin.get(`models/${id}`);
   const jobs = (await admin.get('jobs?kind=identify&limit=1000')).items;
@@ -861,8 +868,8 @@ test('jobs, benches and tokens (admin): cancel and rerun a job, register a bench
   const page = await openPage();
   await signIn(page, 'admin', '#/jobs');
   await settled(page, /^#\/jobs/);
-  // A slow design (the paper's fixed update with a tiny step: ~40,000 LQG solves; the server checks
-  // for cancellation only after the weight iteration) to cancel while it runs.
+  // A slow design (the paper's fixed update with a tiny step: ~40,000 LQG solves) to cancel while
+  // it runs; the weight iteration asks before every solve, so the cancel acts at once.
   const slow = await admin.post('jobs', { kind: 'design', model_id: seed.model, params: { variant: 'dual_input', domain: 'continuous',
     wp: 1, v: 0.01, r: [1, 20], ybar: 200, update: 'fixed', alpha: 0.0001, max_iterations: 40000 } });
   await show(page, '#/jobs');
