@@ -30,8 +30,14 @@ class JobControl {
  public:
   using Clock = std::chrono::steady_clock;
 
-  JobControl(Clock::time_point deadline, int time_limit_s)
-      : deadline_(deadline), time_limit_s_(time_limit_s) {}
+  JobControl() = default;
+
+  // The time limit, counted from `start` (set once the job's request has been read).
+  void set_time_limit(Clock::time_point start, int time_limit_s) {
+    std::lock_guard lock(mutex_);
+    deadline_ = start + std::chrono::seconds(time_limit_s);
+    time_limit_s_ = time_limit_s;
+  }
 
   // Thread-safe; the first reason given is kept.
   void stop(StopReason reason, const std::string& message) {
@@ -74,8 +80,8 @@ class JobControl {
     }
   }
 
-  const Clock::time_point deadline_;
-  const int time_limit_s_;
+  Clock::time_point deadline_ = Clock::time_point::max();
+  int time_limit_s_ = 0;
   mutable std::mutex mutex_;
   mutable std::condition_variable wake_;
   bool stopped_ = false;

@@ -133,6 +133,23 @@ void JobRunner::run_job(std::int64_t job_id) {
   const auto started = std::chrono::steady_clock::now();
   JobInput input;
   input.id = job_id;
+  // Registered before the claim: a cancel that sees the job running in the database must find
+  // its control here (registered after, a cancel in between was only honoured at the end).
+  auto control = std::make_shared<JobControl>();
+  {
+    std::lock_guard lock(mutex_);
+    active_[job_id] = control;
+    if (!shutdown_reason_.empty()) control->stop(StopReason::shutdown, shutdown_reason_);
+  }
+  // However the job ends (even when the store fails below), it leaves active_.
+  struct Unregister {
+    JobRunner& runner;
+    std::int64_t id;
+    ~Unregister() {
+      std::lock_guard lock(runner.mutex_);
+      runner.active_.erase(id);
+    }
+  } unregister{*this, job_id};
   const bool claimed = store_.with_db([&](Database& db) {
     db.prepare(
           "UPDATE jobs SET status = 'running', started_at = ?, progress = 0.05 WHERE id = ? AND "
@@ -149,23 +166,8 @@ void JobRunner::run_job(std::int64_t job_id) {
     return true;
   });
   if (!claimed) return;
-  const int limit_s = input.request.value("time_limit_s", options_.time_limit_s);
-  auto control = std::make_shared<JobControl>(started + std::chrono::seconds(limit_s), limit_s);
+  control->set_time_limit(started, input.request.value("time_limit_s", options_.time_limit_s));
   input.control = control.get();
-  {
-    std::lock_guard lock(mutex_);
-    active_[job_id] = control;
-    if (!shutdown_reason_.empty()) control->stop(StopReason::shutdown, shutdown_reason_);
-  }
-  // However the job ends (even when the store fails below), it leaves active_.
-  struct Unregister {
-    JobRunner& runner;
-    std::int64_t id;
-    ~Unregister() {
-      std::lock_guard lock(runner.mutex_);
-      runner.active_.erase(id);
-    }
-  } unregister{*this, job_id};
   input.set_progress = [this, job_id, control](double p) {
     control->check();
     store_.with_db([&](Database& db) {
