@@ -62,14 +62,7 @@ class ChildProcess {
   void stop() {
     if (pid_ <= 0) return;
     ::kill(pid_, SIGTERM);
-    for (int i = 0; i < 200; ++i) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
+    if (wait_for_exit(pid_, std::chrono::seconds(2), std::chrono::milliseconds(10))) return;
     kill_now();
   }
   void kill_now() {
@@ -80,15 +73,7 @@ class ChildProcess {
   }
   // The exit code, or -1 if it had not ended within the timeout (then it is killed).
   int wait(std::chrono::seconds timeout) {
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (pid_ > 0 && std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
-    }
+    if (auto code = wait_for_exit(pid_, timeout, std::chrono::milliseconds(50))) return *code;
     kill_now();
     return -1;
   }

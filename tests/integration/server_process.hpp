@@ -14,6 +14,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <random>
 #include <regex>
 #include <stdexcept>
@@ -34,6 +35,22 @@ inline std::filesystem::path temp_dir() {
              ("vvt-integration-" + std::to_string(rd()) + std::to_string(rd()));
   std::filesystem::create_directories(dir);
   return dir;
+}
+
+// Polls a child until it exits: its exit code (-1 if killed by a signal), or nullopt if it is still
+// running when the timeout passes. Clears pid once it has been reaped.
+inline std::optional<int> wait_for_exit(pid_t& pid, std::chrono::milliseconds timeout,
+                                        std::chrono::milliseconds poll) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  while (pid > 0 && std::chrono::steady_clock::now() < deadline) {
+    int status = 0;
+    if (waitpid(pid, &status, WNOHANG) == pid) {
+      pid = -1;
+      return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    std::this_thread::sleep_for(poll);
+  }
+  return std::nullopt;
 }
 
 class ServerProcess {
@@ -101,15 +118,7 @@ class ServerProcess {
   // SIGTERM and wait; returns the exit status (or -1 if it had to be killed).
   int terminate(std::chrono::seconds timeout = std::chrono::seconds(120)) {
     ::kill(pid_, SIGTERM);
-    const auto deadline = std::chrono::steady_clock::now() + timeout;
-    while (std::chrono::steady_clock::now() < deadline) {
-      int status = 0;
-      if (waitpid(pid_, &status, WNOHANG) == pid_) {
-        pid_ = -1;
-        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-      }
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    if (auto code = wait_for_exit(pid_, timeout, std::chrono::milliseconds(20))) return *code;
     kill_now();
     return -1;
   }
