@@ -10,6 +10,9 @@ info:
     offending input. Every /api/v1 resource needs "Authorization: Bearer <token>"; reading needs
     the viewer role, writing operator, benches and tokens admin. Lists take ?limit= (1..1000,
     default 100) and ?offset= and answer {"items", "total", "limit", "offset", "next"}.
+    Every response carries X-Request-Id: the request's own X-Request-Id when it is 1..128
+    characters of [A-Za-z0-9._:-], else one the server made; a problem body repeats it as
+    "request_id", and the server's log line for the request names it.
 servers:
   - url: /
 security:
@@ -666,6 +669,7 @@ components:
         detail: {type: string}
         instance: {type: string}
         field: {type: string, description: The offending input (body member path, query parameter, header, CSV line)}
+        request_id: {type: string, description: The X-Request-Id of the request (also in the response header and the server log)}
     Health:
       type: object
       properties:

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build ccache pkg-config git ca-certificates
   libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev sqlite3 libssl-dev
+  libspdlog-dev
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   clang-format curl jq
 )

@@ -38,6 +38,11 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp.new
                ${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp COPYONLY)
 
 file(GLOB vvt_server_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+# The log compiles spdlog and fmt header-only in log.cpp alone (no run-time libraries to ship).
+find_path(VVT_SPDLOG_INCLUDE_DIR spdlog/spdlog.h REQUIRED)
+find_path(VVT_FMT_INCLUDE_DIR fmt/format.h REQUIRED)
+set_source_files_properties(${CMAKE_CURRENT_SOURCE_DIR}/src/log.cpp PROPERTIES
+                            SKIP_UNITY_BUILD_INCLUSION ON)
 add_library(vvt_server_lib STATIC ${vvt_server_sources} ${CMAKE_CURRENT_BINARY_DIR}/embedded_resources.cpp)
 target_include_directories(vvt_server_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(vvt_server_lib PUBLIC vvt_core vvt_api Boost::headers Boost::system

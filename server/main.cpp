@@ -7,7 +7,9 @@
 
 #include "application.hpp"
 #include "config.hpp"
+#include "embedded_resources.hpp"
 #include "http_listener.hpp"
+#include "log.hpp"
 #include "migrations.hpp"
 
 int main(int argc, char** argv) {
@@ -24,6 +26,7 @@ int main(int argc, char** argv) {
     std::cerr << "vvt-server: " << e.what() << "\n" << config_usage();
     return 2;
   }
+  configure_log(config.log_level, config.log_format);
   try {
     Application app(config);
     HttpListener listener(app, config);
@@ -32,20 +35,25 @@ int main(int argc, char** argv) {
     std::cout << "vvt-server listening on " << config.bind << ":" << listener.port()
               << " (database " << config.db << ", schema version " << app.store().schema_version()
               << ")" << std::endl;
+    log_event(LogLevel::info, "started",
+              {{"bind", config.bind},
+               {"port", listener.port()},
+               {"database", config.db},
+               {"schema_version", app.store().schema_version()},
+               {"version", server_version()}});
     listener.run(config.io_threads, [&app, &config] {
-      std::cerr << "vvt-server: shutting down, waiting up to " << config.drain_timeout_s
-                << " s for running jobs" << std::endl;
+      log_event(LogLevel::info, "shutting_down", {{"drain_timeout_s", config.drain_timeout_s}});
       app.stop_workers();
     });
     app.stop_workers();
     app.stop_agents();  // before the listener and its I/O context go
-    std::cerr << "vvt-server: stopped" << std::endl;
+    log_event(LogLevel::info, "stopped", {});
     return 0;
   } catch (const MigrationError& e) {
-    std::cerr << "vvt-server: " << e.what() << "\n";
+    log_event(LogLevel::error, "migration_failed", {{"error", e.what()}});
     return 3;
   } catch (const std::exception& e) {
-    std::cerr << "vvt-server: " << e.what() << "\n";
+    log_event(LogLevel::error, "failed", {{"error", e.what()}});
     return 1;
   }
 }

@@ -30,7 +30,7 @@ class SqliteAgentRepository final : public AgentRepository {
   std::optional<BenchIdentity> bench(std::int64_t id) override { return bench_where("id = ?", id); }
 
   std::int64_t last_seq(std::int64_t bench_id) override {
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       auto s = db.prepare("SELECT last_seq FROM benches WHERE id = ?");
       s->bind(1, bench_id);
       return s->step() ? s->int64(0) : 0;
@@ -38,7 +38,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   void touch(std::int64_t bench_id, const std::string& status) override {
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       db.prepare("UPDATE benches SET status = ?, last_seen_at = ? WHERE id = ?")
           ->bind(1, status)
           .bind(2, now_iso8601())
@@ -49,7 +49,7 @@ class SqliteAgentRepository final : public AgentRepository {
 
   ApplyOutcome apply(std::int64_t bench_id, const aa::AgentMessage& message) override {
     const std::int64_t seq = message_seq(message);
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       Transaction tx(db);
       ApplyOutcome out;
       auto last = db.prepare("SELECT last_seq FROM benches WHERE id = ?");
@@ -84,7 +84,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   std::optional<std::int64_t> create_bench_experiment(const NewBenchExperiment& e) override {
-    return store_.with_db([&](Database& db) -> std::optional<std::int64_t> {
+    return store_.write([&](Database& db) -> std::optional<std::int64_t> {
       Transaction tx(db);
       auto busy = db.prepare("SELECT 1 FROM experiments WHERE bench_id = ? AND status = 'running'");
       busy->bind(1, e.bench_id);
@@ -114,7 +114,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   void fail_experiment(std::int64_t experiment_id, const std::string& reason) override {
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       db.prepare(
             "UPDATE experiments SET status = 'failed', error = ?, finished_at = ? WHERE id = ? "
             "AND status = 'running'")
@@ -126,7 +126,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   std::optional<std::int64_t> running_experiment(std::int64_t bench_id) override {
-    return store_.with_db([&](Database& db) -> std::optional<std::int64_t> {
+    return store_.write([&](Database& db) -> std::optional<std::int64_t> {
       auto s = db.prepare("SELECT id FROM experiments WHERE bench_id = ? AND status = 'running'");
       s->bind(1, bench_id);
       if (!s->step()) return std::nullopt;
@@ -135,7 +135,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   json faults(std::int64_t bench_id, std::int64_t limit, std::int64_t offset) override {
-    return store_.with_db([&](Database& db) {
+    return store_.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(
           "SELECT id, experiment_id, reason, tick, controller_version, created_at FROM faults "
@@ -159,7 +159,7 @@ class SqliteAgentRepository final : public AgentRepository {
 
   std::int64_t create_deployment(std::int64_t controller_id, std::int64_t bench_id,
                                  const json& validation) override {
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       Transaction tx(db);
       const std::string now = now_iso8601();
       db.prepare(
@@ -180,7 +180,7 @@ class SqliteAgentRepository final : public AgentRepository {
 
   void deployment_status(std::int64_t deployment_id, const std::string& status,
                          const std::string& detail) override {
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       Transaction tx(db);
       const std::string now = now_iso8601();
       auto bench = db.prepare("SELECT bench_id FROM deployments WHERE id = ?");
@@ -207,7 +207,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   std::optional<json> deployment(std::int64_t deployment_id) override {
-    return store_.with_db([&](Database& db) -> std::optional<json> {
+    return store_.read([&](Database& db) -> std::optional<json> {
       auto s = db.prepare(sql_select(kDeploymentColumns, " FROM deployments WHERE id = ?"));
       s->bind(1, deployment_id);
       if (!s->step()) return std::nullopt;
@@ -227,7 +227,7 @@ class SqliteAgentRepository final : public AgentRepository {
 
   json deployments(std::optional<std::int64_t> bench_id, std::int64_t limit,
                    std::int64_t offset) override {
-    return store_.with_db([&](Database& db) {
+    return store_.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(sql_select(
           kDeploymentColumns,
@@ -243,7 +243,7 @@ class SqliteAgentRepository final : public AgentRepository {
   }
 
   std::optional<std::int64_t> active_deployment(std::int64_t bench_id) override {
-    return store_.with_db([&](Database& db) -> std::optional<std::int64_t> {
+    return store_.read([&](Database& db) -> std::optional<std::int64_t> {
       auto s = db.prepare(
           "SELECT id FROM deployments WHERE bench_id = ? AND status IN ('active', 'fallback') "
           "ORDER BY id DESC LIMIT 1");
@@ -256,7 +256,7 @@ class SqliteAgentRepository final : public AgentRepository {
  private:
   template <class Key>
   std::optional<BenchIdentity> bench_where(const char* condition, const Key& key) {
-    return store_.with_db([&](Database& db) -> std::optional<BenchIdentity> {
+    return store_.read([&](Database& db) -> std::optional<BenchIdentity> {
       auto s = db.prepare(sql_select("id, name, driver, last_seq",
                                      std::string(" FROM benches WHERE ") + condition));
       s->bind(1, key);

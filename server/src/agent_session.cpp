@@ -2,10 +2,10 @@
 
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
-#include <iostream>
 
 #include "auth.hpp"
 #include "database.hpp"
+#include "log.hpp"
 
 namespace vvt::server {
 
@@ -21,7 +21,11 @@ AgentSession::AgentSession(beast::tcp_stream stream, AgentServices services,
     : ticket_(std::move(ticket)),
       ws_(std::move(stream)),
       services_(services),
-      hello_timer_(ws_.get_executor()) {}
+      hello_timer_(ws_.get_executor()) {
+  beast::error_code ec;
+  const auto peer = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
+  client_ = ec ? std::string("unknown") : peer.address().to_string();
+}
 
 void AgentSession::start(http::request<http::string_body> upgrade) {
   std::string token;
@@ -59,7 +63,7 @@ void AgentSession::on_accept(beast::error_code ec, std::string token) {
     try {
       bench = self->services_.repository.bench_by_token_hash(hash);
     } catch (const std::exception& e) {
-      std::cerr << "vvt-server: agent authentication failed: " << e.what() << "\n";
+      log_event(LogLevel::error, "agent_auth_error", {{"error", e.what()}});
     }
     asio::dispatch(self->ws_.get_executor(), [self, bench] { self->on_authenticated(bench); });
   });
@@ -67,8 +71,16 @@ void AgentSession::on_accept(beast::error_code ec, std::string token) {
 
 void AgentSession::on_authenticated(std::optional<BenchIdentity> bench) {
   if (closing_) return;
-  if (!bench) return close_now(CloseCode::unauthorized, "unknown bench agent token");
+  if (!bench) {
+    log_event(LogLevel::warn, "auth_failed",
+              {{"client", client_},
+               {"route", "/api/v1/agents/connect"},
+               {"reason", "unknown bench agent token"}});
+    return close_now(CloseCode::unauthorized, "unknown bench agent token");
+  }
   bench_ = std::move(bench);
+  log_event(LogLevel::info, "agent_connected",
+            {{"bench", bench_->name}, {"bench_id", bench_->id}, {"client", client_}});
   read();
 }
 
@@ -146,12 +158,13 @@ void AgentSession::handle(const std::string& text) {
             a.deployment_id, a.accepted ? "active" : "failed",
             a.accepted ? "running on the bench" : "refused by the agent: " + a.reason);
       } catch (const std::exception& e) {
-        std::cerr << "vvt-server: deployment status not stored: " << e.what() << "\n";
+        log_event(LogLevel::error, "deployment_status_not_stored",
+                  {{"deployment_id", a.deployment_id}, {"error", e.what()}});
       }
     });
   } else if (auto* error = std::get_if<aa::Error>(&message)) {
-    std::cerr << "vvt-server: agent of bench " << bench_->name << " reports " << error->code << ": "
-              << error->message << "\n";
+    log_event(LogLevel::warn, "agent_error",
+              {{"bench", bench_->name}, {"code", error->code}, {"message", error->message}});
   } else {
     on_sequenced(std::move(message));
   }
@@ -203,7 +216,10 @@ void AgentSession::on_sequenced(aa::AgentMessage message) {
     asio::dispatch(self->ws_.get_executor(), [self, outcome, failure, seq] {
       if (!outcome) {
         // Not stored and not acknowledged: the agent resends it after reconnecting.
-        std::cerr << "vvt-server: agent message " << seq << " not stored: " << failure << "\n";
+        log_event(LogLevel::error, "agent_message_not_stored",
+                  {{"bench_id", self->bench_ ? self->bench_->id : std::int64_t{0}},
+                   {"seq", seq},
+                   {"error", failure}});
         self->refuse("storage_unavailable", "not stored; resend after reconnecting", seq);
         return self->close_now(CloseCode::going_away, "storage unavailable");
       }

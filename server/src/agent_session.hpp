@@ -77,6 +77,7 @@ class AgentSession final : public AgentConnection,
   std::optional<boost::beast::websocket::close_reason> pending_close_;
   bool finished_ = false;
   std::optional<BenchIdentity> bench_;
+  std::string client_;  // the peer's address, for the log
   bool hello_done_ = false;
   int bad_frames_ = 0;
   double tokens_ = kFrameBurst;

@@ -1,12 +1,13 @@
 #include "application.hpp"
 
 #include <chrono>
-#include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "app_context.hpp"
 #include "database.hpp"
 #include "idempotency.hpp"
 #include "job_kinds.hpp"
+#include "log.hpp"
 #include "problem.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/error.hpp"
@@ -20,7 +21,9 @@ Application::Application(const ServerConfig& config)
       campaigns_(make_sqlite_campaign_repository(store_)),
       idempotency_(make_sqlite_idempotency_repository(store_)),
       auth_(store_, config.admin_token),
-      jobs_(store_, metrics_, {config.workers, config.job_time_limit_s, config.test_hold_ms}),
+      jobs_(store_, metrics_,
+            {config.workers, config.job_time_limit_s, config.test_hold_ms, config.replica_id,
+             config.job_lease_s}),
       static_files_(config.web_root) {
   context_ = std::unique_ptr<AppContext>(new AppContext{config_, store_, auth_, metrics_, jobs_,
                                                         hub_, streams_, *agents_, *campaigns_});
@@ -106,8 +109,11 @@ Response Application::error_response(const Request& request) {
       return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
                               request.path);
     }
-    std::cerr << "vvt-server: database error on " << request.method << " " << request.path << ": "
-              << e.what() << "\n";
+    log_event(LogLevel::error, "database_error",
+              {{"request_id", request.id},
+               {"method", request.method},
+               {"path", request.path},
+               {"error", e.what()}});
     return problem_response(Problem(500, "internal", "Internal server error", "database error"),
                             request.path);
   } catch (const api::JsonError& e) {
@@ -119,30 +125,63 @@ Response Application::error_response(const Request& request) {
   } catch (const vvt::NumericalError& e) {
     return problem_response(unprocessable(e.what()), request.path);
   } catch (const std::exception& e) {
-    std::cerr << "vvt-server: error on " << request.method << " " << request.path << ": "
-              << e.what() << "\n";
+    log_event(LogLevel::error, "internal_error",
+              {{"request_id", request.id},
+               {"method", request.method},
+               {"path", request.path},
+               {"error", e.what()}});
     return problem_response(Problem(500, "internal", "Internal server error", "unexpected error"),
                             request.path);
   }
 }
 
 Admission Application::admit(const Request& head) {
-  const auto started = std::chrono::steady_clock::now();
   Admission a;
+  a.started = std::chrono::steady_clock::now();
   try {
     resolve(head, a);
   } catch (...) {
     a.refusal = error_response(head);
-    if (head.method == "HEAD") a.refusal->body.clear();
-    metrics_.record_request(
-        a.route_label, head.method, a.refusal->status,
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+    if (a.refusal->status == 401 || a.refusal->status == 403) {
+      log_event(LogLevel::warn, "auth_failed",
+                {{"request_id", head.id},
+                 {"client", head.client},
+                 {"method", head.method},
+                 {"route", a.route_label},
+                 {"status", a.refusal->status},
+                 {"principal", a.principal.name}});
+    }
+    finish(head, a, *a.refusal);
   }
   return a;
 }
 
+void Application::finish(const Request& request, const Admission& a, Response& response) {
+  if (request.method == "HEAD") response.body.clear();
+  response.headers.emplace_back("X-Request-Id", request.id);
+  if (response.content_type == "application/problem+json" && !response.body.empty()) {
+    // One place for every problem, whoever built it: the id lets a user quote the log line.
+    auto body = nlohmann::json::parse(response.body, nullptr, false);
+    if (body.is_object()) {
+      body["request_id"] = request.id;
+      response.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
+    }
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - a.started).count();
+  metrics_.record_request(a.route_label, request.method, response.status, seconds);
+  log_event(response.status >= 500 ? LogLevel::error : LogLevel::info, "request",
+            {{"request_id", request.id},
+             {"client", request.client},
+             {"principal", a.principal.name},
+             {"method", request.method},
+             {"route", a.route_label},
+             {"status", response.status},
+             {"bytes", static_cast<std::int64_t>(response.body.size())},
+             {"duration_ms", seconds * 1e3}});
+}
+
 Response Application::respond(const Request& request, const Admission& admission) {
-  const auto started = std::chrono::steady_clock::now();
   Response response;
   try {
     if (static_cast<std::int64_t>(request.body.size()) > admission.body_limit) {
@@ -165,10 +204,7 @@ Response Application::respond(const Request& request, const Admission& admission
   } catch (...) {
     response = error_response(request);
   }
-  if (request.method == "HEAD") response.body.clear();
-  metrics_.record_request(
-      admission.route_label, request.method, response.status,
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count());
+  finish(request, admission, response);
   return response;
 }
 

@@ -3,6 +3,7 @@
 // metrics, job runner, router and static files. The socket listener only moves bytes; tests call
 // handle() directly.
 
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -39,6 +40,7 @@ struct Admission {
   Principal principal;
   std::string route_label = "unmatched";  // metrics label: a route pattern, "static", "unmatched"
   std::int64_t body_limit = 0;            // bytes
+  std::chrono::steady_clock::time_point started;  // when admission began: the request's duration
 };
 
 class Application {
@@ -80,6 +82,8 @@ class Application {
   // as the header got.
   void resolve(const Request& head, Admission& a);
   Response error_response(const Request& request);  // from the exception being handled
+  // Echoes the request id (header and problem body), records the metrics and writes the log line.
+  void finish(const Request& request, const Admission& a, Response& response);
 
   ServerConfig config_;
   Store store_;

@@ -68,7 +68,7 @@ Principal Auth::authenticate(const std::string& header) {
     std::lock_guard lock(mutex_);
     if (auto it = cache_.find(hash); it != cache_.end()) return it->second;
   }
-  auto principal = store_.with_db([&](Database& db) -> std::optional<Principal> {
+  auto principal = store_.read([&](Database& db) -> std::optional<Principal> {
     auto s = db.prepare("SELECT id, name, role FROM tokens WHERE hash = ? AND revoked_at IS NULL");
     s->bind(1, hash);
     if (!s->step()) return std::nullopt;

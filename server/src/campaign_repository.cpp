@@ -14,7 +14,7 @@ class SqliteCampaignRepository final : public CampaignRepository {
   explicit SqliteCampaignRepository(Store& store) : store_(store) {}
 
   std::int64_t create(const std::string& name, const json& config) override {
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       const std::string now = now_iso8601();
       db.prepare("INSERT INTO campaigns(name, config, created_at, updated_at) VALUES (?, ?, ?, ?)")
           ->bind(1, name)
@@ -27,7 +27,7 @@ class SqliteCampaignRepository final : public CampaignRepository {
   }
 
   std::optional<json> get(std::int64_t id) override {
-    return store_.with_db([&](Database& db) -> std::optional<json> {
+    return store_.read([&](Database& db) -> std::optional<json> {
       auto s = db.prepare(
           "SELECT id, name, config, steps, report IS NOT NULL, report_job_id, created_at, "
           "updated_at FROM campaigns WHERE id = ?");
@@ -41,7 +41,7 @@ class SqliteCampaignRepository final : public CampaignRepository {
   }
 
   json list(std::int64_t limit, std::int64_t offset) override {
-    return store_.with_db([&](Database& db) {
+    return store_.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(
           "SELECT id, name, config, steps, report IS NOT NULL, report_job_id, created_at, "
@@ -56,7 +56,7 @@ class SqliteCampaignRepository final : public CampaignRepository {
 
   bool put_step(std::int64_t id, const std::string& key, const std::string& status,
                 const json& result) override {
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       Transaction tx(db);  // read-modify-write of the steps object
       auto s = db.prepare("SELECT steps FROM campaigns WHERE id = ?");
       s->bind(1, id);
@@ -75,7 +75,7 @@ class SqliteCampaignRepository final : public CampaignRepository {
   }
 
   std::optional<json> report(std::int64_t id) override {
-    return store_.with_db([&](Database& db) -> std::optional<json> {
+    return store_.read([&](Database& db) -> std::optional<json> {
       auto s = db.prepare("SELECT report FROM campaigns WHERE id = ? AND report IS NOT NULL");
       s->bind(1, id);
       if (!s->step()) return std::nullopt;

@@ -20,4 +20,10 @@ std::string now_iso8601() {
   return buffer;
 }
 
+std::int64_t now_unix_s() {
+  return std::chrono::duration_cast<std::chrono::seconds>(
+             std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace vvt::server

@@ -346,7 +346,7 @@ JobCommit run_compare_job(Store& store, CampaignRepository& campaigns, const Dep
   const CompareOptions options = compare_options(job.request.value("params", json::object()));
   const auto campaign = campaigns.get(campaign_id);
   if (!campaign) throw std::runtime_error("campaign " + std::to_string(campaign_id) + " is gone");
-  Inputs in = store.with_db([&](Database& db) { return read_inputs(db, *campaign); });
+  Inputs in = store.read([&](Database& db) { return read_inputs(db, *campaign); });
   job.set_progress(0.3);
 
   json report = {{"campaign",

@@ -71,6 +71,28 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.deploy_min_gain_margin_db = static_cast<double>(parse_int(value, what, 0, 60));
   } else if (key == "deploy-min-phase-margin-deg") {
     c.deploy_min_phase_margin_deg = static_cast<double>(parse_int(value, what, 0, 90));
+  } else if (key == "replica-id") {
+    const bool ok = !value.empty() && value.size() <= 64 &&
+                    value.find_first_not_of(
+                        "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                        "0123456789._-") == std::string::npos;
+    if (!ok)
+      throw ConfigError(what + ": '" + value + "' is not 1..64 characters of [A-Za-z0-9._-]");
+    c.replica_id = value;
+  } else if (key == "job-lease-s") {
+    c.job_lease_s = static_cast<int>(parse_int(value, what, 2, 3600));
+  } else if (key == "log-level") {
+    try {
+      c.log_level = parse_log_level(value);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(what + ": " + e.what());
+    }
+  } else if (key == "log-format") {
+    try {
+      c.log_format = parse_log_format(value);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(what + ": " + e.what());
+    }
   } else {
     throw ConfigError("unknown option --" + key);
   }
@@ -96,7 +118,11 @@ ServerConfig parse_config(const std::vector<std::string>& args,
       {"VVT_DEPLOY_MIN_GAIN_MARGIN_DB", "deploy-min-gain-margin-db"},
       {"VVT_DEPLOY_MIN_PHASE_MARGIN_DEG", "deploy-min-phase-margin-deg"},
       {"VVT_JOB_TIME_LIMIT_S", "job-time-limit-s"},
-      {"VVT_DRAIN_TIMEOUT_S", "drain-timeout-s"}};
+      {"VVT_DRAIN_TIMEOUT_S", "drain-timeout-s"},
+      {"VVT_LOG_LEVEL", "log-level"},
+      {"VVT_REPLICA_ID", "replica-id"},
+      {"VVT_JOB_LEASE_S", "job-lease-s"},
+      {"VVT_LOG_FORMAT", "log-format"}};
   for (const auto& [variable, key] : kEnv) {
     if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
   }
@@ -130,12 +156,16 @@ std::string config_usage() {
          "                  [--max-connections N] [--max-connections-per-client N]\n"
          "                  [--deploy-min-gain-margin-db 6] [--deploy-min-phase-margin-deg 30]\n"
          "                  [--job-time-limit-s 600] [--drain-timeout-s 20]\n"
+         "                  [--log-level debug|info|warn|error|off] [--log-format text|json]\n"
+         "                  [--replica-id default] [--job-lease-s 30]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
          "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_ADMIN_TOKEN_FILE, VVT_MAX_BODY_MB, "
          "VVT_MAX_CONNECTIONS,\n"
          "VVT_MAX_CONNECTIONS_PER_CLIENT, VVT_DEPLOY_MIN_GAIN_MARGIN_DB, "
          "VVT_DEPLOY_MIN_PHASE_MARGIN_DEG,\n"
-         "VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S (flags win).\n";
+         "VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S, VVT_LOG_LEVEL, VVT_LOG_FORMAT,\n"
+         "VVT_REPLICA_ID, VVT_JOB_LEASE_S (flags win).\n"
+         "The log goes to stderr, one line per request (with its X-Request-Id), job and error.\n";
 }
 
 }  // namespace vvt::server

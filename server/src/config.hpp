@@ -2,13 +2,15 @@
 // vvt-server configuration: defaults, overridden by environment variables (VVT_BIND, VVT_PORT,
 // VVT_DB, VVT_WEB_ROOT, VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_MAX_BODY_MB,
 // VVT_MAX_CONNECTIONS, VVT_MAX_CONNECTIONS_PER_CLIENT, VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S,
-// ...), overridden by command-line flags (--bind,
+// VVT_LOG_LEVEL, VVT_LOG_FORMAT, ...), overridden by command-line flags (--bind,
 // --port, ...).
 
 #include <cstdint>
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+#include "log.hpp"
 
 namespace vvt::server {
 
@@ -35,6 +37,13 @@ struct ServerConfig {
   // finish before they are stopped (and marked failed, re-runnable).
   int job_time_limit_s = 600;
   int drain_timeout_s = 20;
+  // This server among the replicas sharing one database (its running jobs' lease owner), and how
+  // long a running job's lease lasts without a heartbeat before another replica fails it.
+  std::string replica_id = "default";
+  int job_lease_s = 30;
+  // stderr: one line per request, job start and end, failed authentication and error.
+  LogLevel log_level = LogLevel::info;
+  LogFormat log_format = LogFormat::text;
   // Test hook (VVT_TEST_HOLD_MS only, never a flag, and read only in builds with
   // VVT_FAULT_INJECTION): CSV imports hold their write transaction open and running jobs wait
   // this long (a wait that cancel, the time limit and a drain end), so that tests can act at

@@ -121,10 +121,10 @@ StatementHandle::~StatementHandle() {
   s_->reset();
 }
 
-Database::Database(const std::string& path) : path_(path) {
-  const int rc =
-      sqlite3_open_v2(path.c_str(), &db_,
-                      SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX, nullptr);
+Database::Database(const std::string& path, Access access) : path_(path) {
+  const bool writer = access == Access::read_write;
+  const int flags = writer ? SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE : SQLITE_OPEN_READWRITE;
+  const int rc = sqlite3_open_v2(path.c_str(), &db_, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
     std::string message = db_ ? sqlite3_errmsg(db_) : sqlite3_errstr(rc);
     sqlite3_close(db_);
@@ -134,17 +134,22 @@ Database::Database(const std::string& path) : path_(path) {
   sqlite3_extended_result_codes(db_, 1);
   sqlite3_busy_timeout(db_, 5000);
   // WAL lets readers go on beside the writer; SQLite answers with the mode it is in, which is not
-  // WAL where the file system cannot share memory (some network mounts).
+  // WAL where the file system cannot share memory (some network mounts). The mode is kept in the
+  // file, so a reader only asks.
+  std::string mode;
   {
-    auto mode = prepare("PRAGMA journal_mode=WAL");
-    const std::string got = mode->step() ? mode->text(0) : std::string("(no answer)");
-    if (got != "wal") {
-      throw DbError("cannot use '" + path + "': journal_mode=WAL was refused (the file stays in '" +
-                        got + "' mode)",
-                    SQLITE_CANTOPEN);
-    }
+    auto answer = prepare(writer ? "PRAGMA journal_mode=WAL" : "PRAGMA journal_mode");
+    mode = answer->step() ? answer->text(0) : std::string("(no answer)");
   }
-  exec("PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;");
+  if (mode != "wal") {
+    cache_.clear();  // the destructor does not run for a throwing constructor
+    sqlite3_close(db_);
+    db_ = nullptr;
+    throw DbError("cannot use '" + path + "': journal_mode=WAL was refused (the file stays in '" +
+                      mode + "' mode)",
+                  SQLITE_CANTOPEN);
+  }
+  exec(writer ? "PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;" : "PRAGMA query_only=ON;");
 }
 
 Database::~Database() {

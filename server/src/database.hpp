@@ -92,9 +92,11 @@ std::string sql_select(std::string_view columns, std::string_view rest);
 
 class Database {
  public:
-  // Opens (creating if needed) with WAL journal, foreign keys on, a busy timeout,
-  // synchronous=NORMAL.
-  explicit Database(const std::string& path);
+  enum class Access { read_write, read_only };
+  // read_write opens (creating if needed) with WAL journal, foreign keys on, a busy timeout,
+  // synchronous=NORMAL. read_only opens an existing WAL database with query_only on: a reader
+  // beside the writer.
+  explicit Database(const std::string& path, Access access = Access::read_write);
   ~Database();
   Database(const Database&) = delete;
   Database& operator=(const Database&) = delete;

@@ -18,6 +18,7 @@
 #include "application.hpp"
 #include "connection_gate.hpp"
 #include "http_session.hpp"
+#include "io_thread.hpp"
 
 namespace vvt::server {
 
@@ -31,6 +32,9 @@ namespace {
 // Threads for the offloaded routes (CSV import and export, Bode, validation of models and
 // controllers entered by hand).
 constexpr int kComputeThreads = 2;
+// Threads for admission and the other handlers: short SQL, so as many as the store's readers
+// (a handler that waits for the writer leaves the others their reader).
+constexpr int kRequestThreads = Store::kDefaultReaders;
 // File descriptors kept back from the connection cap for the database, logs and the like.
 constexpr int kReservedDescriptors = 64;
 constexpr auto kAcceptBackoffFirst = std::chrono::milliseconds(10);
@@ -73,8 +77,8 @@ struct HttpListener::Impl {
       const std::string client = peer_ec ? std::string("unknown") : peer.address().to_string();
       auto ticket = gate->enter(client);
       const bool admitted = ticket != nullptr;
-      auto session =
-          std::make_shared<HttpSession>(std::move(socket), app, compute, std::move(ticket));
+      auto session = std::make_shared<HttpSession>(std::move(socket), app, requests, compute,
+                                                   std::move(ticket));
       if (admitted) {
         session->start();
       } else {
@@ -93,6 +97,7 @@ struct HttpListener::Impl {
   // Runs the offloaded routes (Route::offload). Declared after ioc so that it is joined first:
   // its tasks post their answers to sockets of ioc.
   asio::thread_pool compute{kComputeThreads};
+  asio::thread_pool requests{kRequestThreads};
 };
 
 HttpListener::HttpListener(Application& app, const ServerConfig& config)
@@ -131,8 +136,12 @@ void HttpListener::run(int io_threads, std::function<void()> on_signal) {
   });
   impl_->accept();
   std::vector<std::thread> threads;
-  for (int i = 1; i < io_threads; ++i) threads.emplace_back([this] { impl_->ioc.run(); });
-  impl_->ioc.run();
+  const auto run_io = [this] {
+    const IoThreadMark mark;
+    impl_->ioc.run();
+  };
+  for (int i = 1; i < io_threads; ++i) threads.emplace_back(run_io);
+  run_io();
   for (auto& t : threads) t.join();
   if (shutdown.joinable()) shutdown.join();
 }

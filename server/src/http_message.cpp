@@ -1,7 +1,10 @@
 #include "http_message.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cctype>
+#include <cstdio>
+#include <random>
 
 namespace vvt::server {
 
@@ -57,6 +60,28 @@ std::string Request::media_type() const {
   return lower(value.substr(start));
 }
 
+std::string generate_request_id() {
+  // A random prefix per process and a counter: unique within the process, and unlikely to repeat
+  // across restarts or replicas.
+  static const unsigned prefix = [] {
+    std::random_device rd;
+    return static_cast<unsigned>(rd());
+  }();
+  static std::atomic<std::uint64_t> counter{0};
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%08x%08llx", prefix,
+                static_cast<unsigned long long>(counter.fetch_add(1) + 1));
+  return buffer;
+}
+
+bool acceptable_request_id(std::string_view id) {
+  if (id.empty() || id.size() > 128) return false;
+  return std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == ':' ||
+           c == '-';
+  });
+}
+
 Request make_request(std::string method, std::string target, std::string body,
                      std::map<std::string, std::string> headers) {
   Request req;
@@ -64,6 +89,12 @@ Request make_request(std::string method, std::string target, std::string body,
   req.target = std::move(target);
   req.body = std::move(body);
   for (auto& [name, value] : headers) req.headers[lower(name)] = value;
+  if (auto it = req.headers.find("x-request-id");
+      it != req.headers.end() && acceptable_request_id(it->second)) {
+    req.id = it->second;
+  } else {
+    req.id = generate_request_id();
+  }
 
   std::string_view t = req.target;
   std::string_view raw_path = t;

@@ -36,9 +36,17 @@ http::response<http::string_body> to_beast(Response&& r, unsigned version, bool 
 
 }  // namespace
 
-HttpSession::HttpSession(tcp::socket socket, Application& app, asio::thread_pool& compute,
-                         std::unique_ptr<ConnectionGate::Ticket> ticket)
-    : stream_(std::move(socket)), app_(app), compute_(compute), ticket_(std::move(ticket)) {}
+HttpSession::HttpSession(tcp::socket socket, Application& app, asio::thread_pool& requests,
+                         asio::thread_pool& compute, std::unique_ptr<ConnectionGate::Ticket> ticket)
+    : stream_(std::move(socket)),
+      app_(app),
+      requests_(requests),
+      compute_(compute),
+      ticket_(std::move(ticket)) {
+  beast::error_code ec;
+  const auto peer = stream_.socket().remote_endpoint(ec);
+  client_ = ec ? std::string("unknown") : peer.address().to_string();
+}
 
 void HttpSession::start() {
   asio::dispatch(stream_.get_executor(),
@@ -76,8 +84,10 @@ Request HttpSession::head_request() const {
   std::map<std::string, std::string> headers;
   for (const auto& field : in)
     headers[std::string(field.name_string())] = std::string(field.value());
-  return make_request(std::string(in.method_string()), std::string(in.target()), "",
-                      std::move(headers));
+  Request r = make_request(std::string(in.method_string()), std::string(in.target()), "",
+                           std::move(headers));
+  r.client = client_;
+  return r;
 }
 
 void HttpSession::on_header(beast::error_code ec, std::size_t) {
@@ -94,7 +104,18 @@ void HttpSession::on_header(beast::error_code ec, std::size_t) {
   }
   version_ = parser_->get().version();
   head_ = head_request();
-  admission_ = app_.admit(head_);
+  // Off the I/O thread (authentication may look the token up), back on this session's strand.
+  stream_.expires_never();
+  asio::post(requests_, [self = shared_from_this()] {
+    auto admission = std::make_shared<Admission>(self->app_.admit(self->head_));
+    asio::post(self->stream_.get_executor(), [self, admission] {
+      self->admission_ = std::move(*admission);
+      self->on_admitted();
+    });
+  });
+}
+
+void HttpSession::on_admitted() {
   // Refused from the header alone: the body is never read, so the connection cannot be reused.
   body_unread_ = !parser_->is_done();
   if (admission_->refusal) return write(std::move(*admission_->refusal), false);
@@ -150,13 +171,11 @@ void HttpSession::on_body(beast::error_code ec, std::size_t) {
 
 void HttpSession::run_handler(Request request) {
   const bool keep_alive = parser_->get().keep_alive();
-  if (!Application::offloaded(*admission_)) {
-    return write(app_.respond(request, *admission_), keep_alive);
-  }
-  // Heavy route: run it on the compute pool with no deadline on the idle socket meanwhile, then
-  // write the answer back on this session's strand (with a write deadline of its own).
+  // No deadline on the idle socket while the handler runs; the answer is written back on this
+  // session's strand, with a write deadline of its own.
   stream_.expires_never();
-  asio::post(compute_, [self = shared_from_this(), request = std::move(request), keep_alive] {
+  auto& pool = Application::offloaded(*admission_) ? compute_ : requests_;
+  asio::post(pool, [self = shared_from_this(), request = std::move(request), keep_alive] {
     auto response = std::make_shared<Response>(self->app_.respond(request, *self->admission_));
     asio::post(self->stream_.get_executor(),
                [self, response, keep_alive] { self->write(std::move(*response), keep_alive); });

@@ -1,8 +1,10 @@
 #pragma once
 // One HTTP/1.1 connection (Boost.Beast): reads a request's header, lets Application::admit route
 // and authenticate it and choose the body limit, then reads the body (or answers 401/403/404/405/
-// 413 without reading it and closes), runs the handler (on the compute pool for offloaded
-// routes) and writes the answer. Every phase has its own deadline. Keep-alive.
+// 413 without reading it and closes), runs the handler and writes the answer. Every phase has its
+// own deadline. Keep-alive. The I/O threads only move bytes: admission (a token lookup is SQL) and
+// handlers run on the request pool, offloaded routes (heavy numerics, bulk CSV) on the compute
+// pool, so that neither an import nor a slow query holds up another connection.
 
 #include <array>
 #include <boost/asio/ip/tcp.hpp>
@@ -26,7 +28,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   static constexpr std::chrono::seconds kWriteTimeout{60};
 
   HttpSession(boost::asio::ip::tcp::socket socket, Application& app,
-              boost::asio::thread_pool& compute, std::unique_ptr<ConnectionGate::Ticket> ticket);
+              boost::asio::thread_pool& requests, boost::asio::thread_pool& compute,
+              std::unique_ptr<ConnectionGate::Ticket> ticket);
 
   void start();
   // Answers 503 with Retry-After and closes: the connection caps are reached.
@@ -38,6 +41,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   void read_header();
   void on_header(boost::beast::error_code ec, std::size_t);
+  void on_admitted();
   void read_body();
   void on_body(boost::beast::error_code ec, std::size_t);
   void run_handler(Request request);
@@ -58,8 +62,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   std::optional<Admission> admission_;
   std::shared_ptr<void> in_flight_;  // the response being written, or the 100 Continue
   Application& app_;
+  boost::asio::thread_pool& requests_;
   boost::asio::thread_pool& compute_;
   std::unique_ptr<ConnectionGate::Ticket> ticket_;
+  std::string client_;  // the peer's address, for the log
   unsigned version_ = 11;
   bool body_unread_ = false;  // the answer refuses a body that was not read
   std::size_t drained_ = 0;

@@ -27,7 +27,7 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
   ClaimResult claim(const std::string& scope, const std::string& key,
                     const std::string& fingerprint, std::int64_t now_s, std::int64_t expiry_s,
                     std::int64_t stale_s) override {
-    return store_.with_db([&](Database& db) {
+    return store_.write([&](Database& db) {
       Transaction tx(db);
       db.prepare("DELETE FROM idempotency_keys WHERE created_at < ?")
           ->bind(1, now_s - expiry_s)
@@ -74,7 +74,7 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
     for (const auto& [name, value] : response.headers) headers.push_back({name, value});
     const json stored = {
         {"content_type", response.content_type}, {"headers", headers}, {"body", response.body}};
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       db.prepare("UPDATE idempotency_keys SET status = ?, response = ? WHERE scope = ? AND key = ?")
           ->bind(1, static_cast<std::int64_t>(response.status))
           .bind(2, stored.dump())
@@ -85,7 +85,7 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
   }
 
   void release(const std::string& scope, const std::string& key) override {
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       db.prepare("DELETE FROM idempotency_keys WHERE scope = ? AND key = ? AND status IS NULL")
           ->bind(1, scope)
           .bind(2, key)

@@ -223,8 +223,7 @@ void check_job_params(const std::string& kind, const json& params) {
 
 JobCommit run_identify_job(Store& store, const JobInput& job) {
   const auto experiment_id = job.request.at("experiment_id").get<std::int64_t>();
-  StoredExperiment e =
-      store.with_db([&](Database& db) { return load_experiment(db, experiment_id); });
+  StoredExperiment e = store.read([&](Database& db) { return load_experiment(db, experiment_id); });
   job.set_progress(0.2);
   const ident::IdentifyOptions options =
       identify_options(job.request.at("params"), e.metadata.kp, false);
@@ -247,7 +246,7 @@ JobCommit run_identify_job(Store& store, const JobInput& job) {
 
 JobCommit run_design_job(Store& store, const JobInput& job) {
   const auto model_id = job.request.at("model_id").get<std::int64_t>();
-  const json body = store.with_db([&](Database& db) { return select_model_body(db, model_id); });
+  const json body = store.read([&](Database& db) { return select_model_body(db, model_id); });
   DesignParams params = design_params(job.request.at("params"));
   params.occ.options.stop_requested = job.stop_callback();  // a cancel stops the weight iteration
   lti::StateSpace plant;
@@ -276,7 +275,7 @@ JobCommit run_design_job(Store& store, const JobInput& job) {
 JobCommit run_analyze_job(Store& store, const JobInput& job) {
   const auto model_id = job.request.at("model_id").get<std::int64_t>();
   const auto controller_id = job.request.at("controller_id").get<std::int64_t>();
-  const auto [model_body, controller_body] = store.with_db([&](Database& db) {
+  const auto [model_body, controller_body] = store.read([&](Database& db) {
     return std::pair(select_model_body(db, model_id), select_controller_body(db, controller_id));
   });
   const api::LoopReportOptions options = analyze_params(job.request.at("params"));

@@ -4,6 +4,7 @@
 #include <exception>
 
 #include "clock.hpp"
+#include "log.hpp"
 #include "thread_priority.hpp"
 #include "vvt/error.hpp"
 
@@ -40,20 +41,62 @@ void JobRunner::set_executor(const std::string& kind, JobExecutor executor) {
 
 void JobRunner::recover() {
   std::vector<std::int64_t> queued;
-  store_.with_db([&](Database& db) {
+  store_.write([&](Database& db) {
     Transaction tx(db);
+    // Ours were interrupted (this replica is only starting); a job without a lease predates them.
     db.prepare(
-          "UPDATE jobs SET status = 'failed', finished_at = ?, error = 'interrupted: the server "
+          "UPDATE jobs SET status = 'failed', finished_at = ?1, error = 'interrupted: the server "
           "stopped while the job was running; re-run it with POST /api/v1/jobs/{id}/rerun' "
-          "WHERE status = 'running'")
+          "WHERE status = 'running' AND (lease_owner IS NULL OR lease_owner = ?2)")
         ->bind(1, now_iso8601())
+        .bind(2, options_.replica_id)
         .run();
     tx.commit();
     auto s = db.prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY id");
     while (s->step()) queued.push_back(s->int64(0));
   });
+  heartbeat();  // other replicas' jobs whose lease has run out
   std::lock_guard lock(mutex_);
   for (auto id : queued) queue_.push_back(id);
+}
+
+int JobRunner::heartbeat() {
+  return store_.write([&](Database& db) {
+    const std::int64_t now = now_unix_s();
+    Transaction tx(db);
+    db.prepare(
+          "UPDATE jobs SET lease_expires_at = ?1 WHERE status = 'running' AND lease_owner = ?2")
+        ->bind(1, now + options_.lease_s)
+        .bind(2, options_.replica_id)
+        .run();
+    db.prepare(
+          "UPDATE jobs SET status = 'failed', finished_at = ?1, error = 'interrupted: the server "
+          "replica ' || lease_owner || ' running the job stopped renewing its lease; re-run it "
+          "with POST /api/v1/jobs/{id}/rerun' WHERE status = 'running' AND lease_expires_at < ?2")
+        ->bind(1, now_iso8601())
+        .bind(2, now)
+        .run();
+    const int failed = db.changes();
+    tx.commit();
+    if (failed > 0) log_event(LogLevel::warn, "job_leases_expired", {{"jobs", failed}});
+    return failed;
+  });
+}
+
+void JobRunner::heartbeat_loop() {
+  const auto period = std::chrono::milliseconds(options_.lease_s * 1000 / 3);
+  std::unique_lock lock(mutex_);
+  while (beating_) {
+    if (wake_heartbeat_.wait_for(lock, period, [&] { return !beating_; })) break;
+    lock.unlock();
+    try {
+      heartbeat();
+    } catch (const std::exception& e) {
+      // The next beat tries again; a lease lasts three periods.
+      log_event(LogLevel::error, "job_heartbeat_failed", {{"error", e.what()}});
+    }
+    lock.lock();
+  }
 }
 
 void JobRunner::start() {
@@ -61,6 +104,8 @@ void JobRunner::start() {
   stopping_ = false;
   shutdown_reason_.clear();
   for (int i = 0; i < options_.workers; ++i) workers_.emplace_back([this] { worker_loop(); });
+  beating_ = true;
+  heartbeat_ = std::thread([this] { heartbeat_loop(); });
 }
 
 void JobRunner::stop(std::chrono::milliseconds drain) {
@@ -80,6 +125,13 @@ void JobRunner::stop(std::chrono::milliseconds drain) {
     if (w.joinable()) w.join();
   }
   workers_.clear();
+  // The leases are renewed until the last job has ended, however long the drain.
+  {
+    std::lock_guard lock(mutex_);
+    beating_ = false;
+  }
+  wake_heartbeat_.notify_all();
+  if (heartbeat_.joinable()) heartbeat_.join();
 }
 
 void JobRunner::enqueue(std::int64_t job_id) {
@@ -150,12 +202,14 @@ void JobRunner::run_job(std::int64_t job_id) {
       runner.active_.erase(id);
     }
   } unregister{*this, job_id};
-  const bool claimed = store_.with_db([&](Database& db) {
+  const bool claimed = store_.write([&](Database& db) {
     db.prepare(
-          "UPDATE jobs SET status = 'running', started_at = ?, progress = 0.05 WHERE id = ? AND "
-          "status = 'queued'")
+          "UPDATE jobs SET status = 'running', started_at = ?1, progress = 0.05, lease_owner = ?2, "
+          "lease_expires_at = ?3 WHERE id = ?4 AND status = 'queued'")
         ->bind(1, now_iso8601())
-        .bind(2, job_id)
+        .bind(2, options_.replica_id)
+        .bind(3, now_unix_s() + options_.lease_s)
+        .bind(4, job_id)
         .run();
     if (db.changes() == 0) return false;  // cancelled while queued
     auto s = db.prepare("SELECT kind, request FROM jobs WHERE id = ?");
@@ -166,11 +220,12 @@ void JobRunner::run_job(std::int64_t job_id) {
     return true;
   });
   if (!claimed) return;
+  log_event(LogLevel::info, "job_started", {{"job_id", job_id}, {"kind", input.kind}});
   control->set_time_limit(started, input.request.value("time_limit_s", options_.time_limit_s));
   input.control = control.get();
   input.set_progress = [this, job_id, control](double p) {
     control->check();
-    store_.with_db([&](Database& db) {
+    store_.write([&](Database& db) {
       db.prepare("UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'")
           ->bind(1, p)
           .bind(2, job_id)
@@ -179,6 +234,7 @@ void JobRunner::run_job(std::int64_t job_id) {
   };
 
   std::string outcome;
+  std::string error_text;
   try {
     if (options_.test_hold_ms > 0)
       control->wait_for(std::chrono::milliseconds(options_.test_hold_ms));
@@ -195,11 +251,16 @@ void JobRunner::run_job(std::int64_t job_id) {
       }
     }();
     control->check();
-    outcome = store_.with_db([&](Database& db) {
+    outcome = store_.write([&](Database& db) {
       Transaction tx(db);
-      auto c = db.prepare("SELECT cancel_requested FROM jobs WHERE id = ?");
+      auto c = db.prepare("SELECT cancel_requested, status, lease_owner FROM jobs WHERE id = ?");
       c->bind(1, job_id);
-      const bool cancel = c->step() && c->int64(0) != 0;
+      if (!c->step() || c->text(1) != "running" || c->optional_text(2) != options_.replica_id) {
+        // The lease ran out (a stalled heartbeat) and the job was failed meanwhile: what it
+        // computed is dropped rather than written over that record.
+        return std::string("lease_lost");
+      }
+      const bool cancel = c->int64(0) != 0;
       if (cancel) {
         db.prepare(
               "UPDATE jobs SET status = 'cancelled', finished_at = ?, error = 'cancelled on "
@@ -224,7 +285,8 @@ void JobRunner::run_job(std::int64_t job_id) {
   } catch (const JobStopped& e) {
     const auto [status, error] = stopped_status(e);
     outcome = status;
-    store_.with_db([&](Database& db) {
+    error_text = error;
+    store_.write([&](Database& db) {
       db.prepare("UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ?")
           ->bind(1, status)
           .bind(2, error)
@@ -235,7 +297,8 @@ void JobRunner::run_job(std::int64_t job_id) {
   } catch (const std::exception& e) {
     outcome = "failed";
     const std::string message = e.what();
-    store_.with_db([&](Database& db) {
+    error_text = message;
+    store_.write([&](Database& db) {
       db.prepare(
             "UPDATE jobs SET status = CASE cancel_requested WHEN 0 THEN 'failed' ELSE "
             "'cancelled' END, error = ?, finished_at = ? WHERE id = ?")
@@ -248,6 +311,12 @@ void JobRunner::run_job(std::int64_t job_id) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   metrics_.record_job(input.kind, outcome, seconds);
+  log_event(outcome == "failed" ? LogLevel::warn : LogLevel::info, "job_finished",
+            {{"job_id", job_id},
+             {"kind", input.kind},
+             {"status", outcome},
+             {"duration_s", seconds},
+             {"error", error_text}});
 }
 
 }  // namespace vvt::server

@@ -2,9 +2,11 @@
 // Runs jobs on worker threads separate from the HTTP threads. A job's life: queued -> running ->
 // succeeded | failed | cancelled. Its computation runs without the store lock; what it produced
 // (rows it creates) and its final status are written in one transaction, so a crash leaves either
-// both or neither. Jobs found running at start were interrupted by a crash: they are marked failed
-// (and can be re-run); queued jobs are picked up again. A running job can be stopped from outside
-// (cancel, its time limit, the end of a shutdown's drain) through its JobControl.
+// both or neither. A running job holds a lease (its replica and an expiry) that a heartbeat renews:
+// at start a replica marks failed (re-runnable) the jobs it owned itself, which a crash
+// interrupted, and, then and periodically, any replica's jobs whose lease ran out; queued jobs are
+// picked up again. A job whose lease was lost does not commit. A running job can be stopped from
+// outside (cancel, its time limit, the end of a shutdown's drain) through its JobControl.
 
 #include <atomic>
 #include <chrono>
@@ -52,6 +54,8 @@ struct JobRunnerOptions {
   int time_limit_s =
       600;               // a job's default limit; the request's time_limit_s can lower or raise it
   int test_hold_ms = 0;  // test hook: a running job first waits this long (cancellable)
+  std::string replica_id = "default";  // this server among those sharing the database
+  int lease_s = 30;                    // renewed every lease_s / 3
 };
 
 // Loads its inputs from the store (briefly), computes (no lock held), and returns the commit.
@@ -65,8 +69,12 @@ class JobRunner {
 
   void set_executor(const std::string& kind, JobExecutor executor);
 
-  // At start, before start(): marks interrupted jobs failed and queues the queued ones.
+  // At start, before start(): marks this replica's interrupted jobs and expired leases failed and
+  // queues the queued jobs.
   void recover();
+  // Renews this replica's leases and fails the running jobs whose lease has expired (the heartbeat
+  // thread's work, also callable from tests). Returns how many jobs it failed.
+  int heartbeat();
   void start();
   // Stops taking jobs and lets running ones finish for up to `drain`; those still running then
   // are stopped at their next check and marked failed (re-runnable). Joins the workers. Queued
@@ -84,6 +92,7 @@ class JobRunner {
 
  private:
   void worker_loop();
+  void heartbeat_loop();
   void run_job(std::int64_t job_id);
 
   Store& store_;
@@ -93,6 +102,7 @@ class JobRunner {
   mutable std::mutex mutex_;
   std::condition_variable wake_;
   std::condition_variable idle_;  // a job finished (for the drain)
+  std::condition_variable wake_heartbeat_;
   std::map<std::int64_t, std::shared_ptr<JobControl>> active_;
   std::string shutdown_reason_;  // set when a drain ran out: jobs still starting stop at once
   std::deque<std::int64_t> queue_;
@@ -100,6 +110,8 @@ class JobRunner {
   std::atomic<int> running_{0};
   std::atomic<int> worker_nice_{0};
   std::vector<std::thread> workers_;
+  std::thread heartbeat_;
+  bool beating_ = false;  // under mutex_
 };
 
 }  // namespace vvt::server

@@ -40,7 +40,7 @@ StepController step_controller(AppContext& app, std::int64_t bench_id, const jso
       throw unprocessable("plan.controller_id must be an integer", "plan.controller_id");
     }
     const auto id = plan["controller_id"].get<std::int64_t>();
-    return {app.store.with_db([&](Database& db) { return select_controller_body(db, id); }),
+    return {app.store.read([&](Database& db) { return select_controller_body(db, id); }),
             {{"controller_id", id}, {"deployment_id", nullptr}}};
   }
   const auto active = app.agents.active_deployment(bench_id);
@@ -51,9 +51,8 @@ StepController step_controller(AppContext& app, std::int64_t bench_id, const jso
   }
   const auto d = app.agents.deployment(*active);
   const auto controller_id = (*d)["controller_id"].get<std::int64_t>();
-  return {
-      app.store.with_db([&](Database& db) { return select_controller_body(db, controller_id); }),
-      {{"controller_id", controller_id}, {"deployment_id", *active}}};
+  return {app.store.read([&](Database& db) { return select_controller_body(db, controller_id); }),
+          {{"controller_id", controller_id}, {"deployment_id", *active}}};
 }
 
 DeployMinima deploy_minima(const AppContext& app) {
@@ -69,7 +68,7 @@ struct CheckedController {
 };
 CheckedController check_controller(AppContext& app, std::int64_t controller_id,
                                    std::optional<std::int64_t> family_id) {
-  auto [body, models] = app.store.with_db([&](Database& db) {
+  auto [body, models] = app.store.read([&](Database& db) {
     json b = select_controller_body(db, controller_id);  // 404 first, as before
     return std::pair(std::move(b), load_validation_models(db, controller_id, family_id));
   });
@@ -206,7 +205,7 @@ void add_agent_routes(Router& router, AppContext& app) {
         const auto family_id = in.optional_id("family_id");
         in.done();
         if (family_id) {
-          app.store.with_db([&](Database& db) { require_family(db, *family_id, "family_id"); });
+          app.store.read([&](Database& db) { require_family(db, *family_id, "family_id"); });
         }
         const CheckedController checked = check_controller(app, controller_id, family_id);
         if (checked.models.empty()) {

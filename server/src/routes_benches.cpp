@@ -61,7 +61,8 @@ void add_bench_routes(Router& router, AppContext& app) {
       throw unprocessable("driver must be sim, udp, replay or real", "driver");
     }
     const std::string agent_token = generate_token_secret();
-    return app.store.with_db([&](Database& db) {
+    return app.store.write([&](Database& db) {
+      Transaction tx(db);  // the name check and the insert, against other writers of the file
       auto dup = db.prepare("SELECT 1 FROM benches WHERE name = ?");
       dup->bind(1, name);
       if (dup->step()) throw conflict("a bench named '" + name + "' exists already", "name");
@@ -80,6 +81,7 @@ void add_bench_routes(Router& router, AppContext& app) {
       s->bind(1, id);
       s->step();
       json out = bench_json(*s);
+      tx.commit();
       out["agent_token"] = agent_token;  // shown once; the agent presents it in its hello
       return created_response(out, "/api/v1/benches/" + std::to_string(id));
     });
@@ -88,7 +90,7 @@ void add_bench_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/benches", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(sql_select(kBenchColumns, " FROM benches ORDER BY id LIMIT ? OFFSET ?"));
       s->bind(1, page.limit).bind(2, page.offset);
@@ -106,7 +108,7 @@ void add_bench_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/benches/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       auto s = db.prepare(sql_select(kBenchColumns, " FROM benches WHERE id = ?"));
       s->bind(1, id);
       if (!s->step()) throw not_found("bench " + std::to_string(id) + " does not exist");
@@ -122,7 +124,7 @@ void add_bench_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     const std::string agent_token = generate_token_secret();
-    return app.store.with_db([&](Database& db) {
+    return app.store.write([&](Database& db) {
       Transaction tx(db);
       db.prepare("UPDATE benches SET agent_token_hash = ? WHERE id = ?")
           ->bind(1, sha256_hex(agent_token))
@@ -141,7 +143,8 @@ void add_bench_routes(Router& router, AppContext& app) {
   router.add("DELETE", "/api/v1/benches/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
+      Transaction tx(db);
       {
         auto s = db.prepare("SELECT 1 FROM benches WHERE id = ?");
         s->bind(1, id);
@@ -156,6 +159,7 @@ void add_bench_routes(Router& router, AppContext& app) {
         throw conflict("bench " + std::to_string(id) + " has experiments or deployments");
       }
       db.prepare("DELETE FROM benches WHERE id = ?")->bind(1, id).run();
+      tx.commit();
     });
     return no_content();
   });

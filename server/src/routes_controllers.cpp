@@ -127,7 +127,7 @@ void add_controller_routes(Router& router, AppContext& app) {
         });
         c.kind = std::string(control::to_string(k.kind));
         c.body = api::controller_to_json(k);
-        return app.store.with_db([&](Database& db) {
+        return app.store.write([&](Database& db) {
           Transaction tx(db);
           if (c.model_id) {
             require_model(db, *c.model_id, "model_id");
@@ -158,7 +158,7 @@ void add_controller_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {"limit", "offset", "model_id"});
     const Page page = parse_page(ctx.request);
     const auto model_id = query_id(ctx.request, "model_id");
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(sql_select(kControllerColumns,
                                      " FROM controllers WHERE (?1 IS NULL OR model_id = ?1) ORDER "
@@ -175,14 +175,15 @@ void add_controller_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/controllers/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return json_response(
-        200, app.store.with_db([&](Database& db) { return select_controller(db, id); }));
+    return json_response(200,
+                         app.store.read([&](Database& db) { return select_controller(db, id); }));
   });
 
   router.add("DELETE", "/api/v1/controllers/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
+      Transaction tx(db);
       select_controller_body(db, id);
       try {
         db.prepare("DELETE FROM controllers WHERE id = ?")->bind(1, id).run();
@@ -190,6 +191,7 @@ void add_controller_routes(Router& router, AppContext& app) {
         if (!e.is_foreign_key_violation()) throw;
         throw conflict("controller " + std::to_string(id) + " has deployments");
       }
+      tx.commit();
     });
     return no_content();
   });

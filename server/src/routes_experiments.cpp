@@ -112,7 +112,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
         }
         check_excitation(csv.record);
 
-        const auto id = app.store.with_db([&](Database& db) {
+        const auto id = app.store.write([&](Database& db) {
           Transaction tx(db);
           if (bench_id) {
             auto b = db.prepare("SELECT 1 FROM benches WHERE id = ?");
@@ -150,7 +150,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
           tx.commit();
           return new_id;
         });
-        const json out = app.store.with_db([&](Database& db) { return select_experiment(db, id); });
+        const json out = app.store.read([&](Database& db) { return select_experiment(db, id); });
         return created_response(out, "/api/v1/experiments/" + std::to_string(id));
       },
       BodyLimit::bulk);
@@ -159,7 +159,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {"limit", "offset", "bench_id"});
     const Page page = parse_page(ctx.request);
     const auto bench_id = query_id(ctx.request, "bench_id");
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(sql_select(kExperimentColumns,
                                      " FROM experiments WHERE (?1 IS NULL OR bench_id = ?1) ORDER "
@@ -176,15 +176,15 @@ void add_experiment_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/experiments/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return json_response(
-        200, app.store.with_db([&](Database& db) { return select_experiment(db, id); }));
+    return json_response(200,
+                         app.store.read([&](Database& db) { return select_experiment(db, id); }));
   });
 
   router.add_offloaded(
       "GET", "/api/v1/experiments/{id}/samples.csv", Role::viewer, [&app](RouteContext& ctx) {
         check_query(ctx.request, {});
         const auto id = path_id(ctx);
-        const auto e = app.store.with_db([&](Database& db) { return load_experiment(db, id); });
+        const auto e = app.store.read([&](Database& db) { return load_experiment(db, id); });
         std::ostringstream out;
         api::write_experiment_csv(out, e.metadata, e.record, !api::measurements_on_grid(e.record));
         Response r;
@@ -199,7 +199,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
       "GET", "/api/v1/experiments/{id}/samples", Role::viewer, [&app](RouteContext& ctx) {
         check_query(ctx.request, {});
         const auto id = path_id(ctx);
-        const auto e = app.store.with_db([&](Database& db) { return load_experiment(db, id); });
+        const auto e = app.store.read([&](Database& db) { return load_experiment(db, id); });
         Eigen::VectorXd t(e.record.r.size());
         for (Eigen::Index k = 0; k < t.size(); ++k) {
           t(k) = static_cast<double>(k) * e.record.input_period_s;
@@ -218,7 +218,7 @@ void add_experiment_routes(Router& router, AppContext& app) {
   router.add("DELETE", "/api/v1/experiments/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
       Transaction tx(db);
       {
         auto s = db.prepare("SELECT 1 FROM experiments WHERE id = ?");

@@ -69,7 +69,7 @@ std::int64_t read_model_id_body(const Request& request) {
 // Runs `change` on an existing family inside one transaction; answers with the changed family.
 template <class Change>
 Response change_family(AppContext& app, std::int64_t id, Change&& change) {
-  return app.store.with_db([&](Database& db) {
+  return app.store.write([&](Database& db) {
     Transaction tx(db);
     require_family_exists(db, id);
     change(db);
@@ -90,7 +90,7 @@ void add_family_routes(Router& router, AppContext& app) {
     const std::string description = in.optional_string("description", 2000).value_or("");
     in.done();
     if (name.empty()) throw unprocessable("name must not be empty", "name");
-    return app.store.with_db([&](Database& db) {
+    return app.store.write([&](Database& db) {
       Transaction tx(db);
       auto dup = db.prepare("SELECT 1 FROM families WHERE name = ?");
       dup->bind(1, name);
@@ -110,7 +110,7 @@ void add_family_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/families", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       std::vector<std::int64_t> ids;
       auto s = db.prepare("SELECT id FROM families ORDER BY id LIMIT ? OFFSET ?");
       s->bind(1, page.limit).bind(2, page.offset);
@@ -126,13 +126,14 @@ void add_family_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/families/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return json_response(200, app.store.with_db([&](Database& db) { return family_json(db, id); }));
+    return json_response(200, app.store.read([&](Database& db) { return family_json(db, id); }));
   });
 
   router.add("DELETE", "/api/v1/families/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
+      Transaction tx(db);
       require_family_exists(db, id);
       auto c = db.prepare("SELECT COUNT(*) FROM models WHERE family_id = ?");
       c->bind(1, id);
@@ -141,6 +142,7 @@ void add_family_routes(Router& router, AppContext& app) {
         throw conflict("family " + std::to_string(id) + " still has models; remove them first");
       }
       db.prepare("DELETE FROM families WHERE id = ?")->bind(1, id).run();
+      tx.commit();
     });
     return no_content();
   });
@@ -230,7 +232,7 @@ void add_family_routes(Router& router, AppContext& app) {
         }
         const int points = static_cast<int>(points_d);
         std::vector<std::pair<std::int64_t, json>> bodies;
-        json family = app.store.with_db([&](Database& db) {
+        json family = app.store.read([&](Database& db) {
           json f = family_json(db, id);
           for (const auto& m : f["models"]) {
             const auto model_id = m["id"].get<std::int64_t>();

@@ -79,7 +79,7 @@ void add_job_routes(Router& router, AppContext& app) {
     const json body = parse_json_object_body(ctx.request);
     // Shape checks need no database; references are checked inside the insert's transaction.
     const json request = normalize_job_request(body);
-    const json job = app.store.with_db([&](Database& db) {
+    const json job = app.store.write([&](Database& db) {
       Transaction tx(db);
       check_job_references(db, request);
       const auto id = insert_job(db, request, std::nullopt);
@@ -108,7 +108,7 @@ void add_job_routes(Router& router, AppContext& app) {
       if (!is_job_kind(*kind))
         throw bad_request("kind must be identify, design, analyze or compare", "kind");
     }
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       const std::string where = " WHERE (?1 IS NULL OR status = ?1) AND (?2 IS NULL OR kind = ?2)";
       json items = json::array();
       auto s = db.prepare(sql_select(kJobColumns, " FROM jobs") + where +
@@ -125,7 +125,7 @@ void add_job_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/jobs/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return json_response(200, app.store.with_db([&](Database& db) { return select_job(db, id); }));
+    return json_response(200, app.store.read([&](Database& db) { return select_job(db, id); }));
   });
 
   // Queued jobs are cancelled at once; a running one at its executor's next check (between its
@@ -134,7 +134,7 @@ void add_job_routes(Router& router, AppContext& app) {
   router.add("POST", "/api/v1/jobs/{id}/cancel", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    Response response = app.store.with_db([&](Database& db) {
+    Response response = app.store.write([&](Database& db) {
       Transaction tx(db);
       json job = select_job(db, id);
       const std::string status = job["status"];
@@ -162,7 +162,7 @@ void add_job_routes(Router& router, AppContext& app) {
   router.add("POST", "/api/v1/jobs/{id}/rerun", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    const json job = app.store.with_db([&](Database& db) {
+    const json job = app.store.write([&](Database& db) {
       Transaction tx(db);
       json original = select_job(db, id);
       const std::string status = original["status"];

@@ -51,7 +51,7 @@ void add_model_routes(Router& router, AppContext& app) {
       throw unprocessable("kind must be open or closed", "kind");
     }
     m.body = validated_model_body(model, "model");
-    return app.store.with_db([&](Database& db) {
+    return app.store.write([&](Database& db) {
       Transaction tx(db);
       if (m.family_id) require_family(db, *m.family_id, "family_id");
       const auto id = insert_model(db, m);
@@ -66,7 +66,7 @@ void add_model_routes(Router& router, AppContext& app) {
     const Page page = parse_page(ctx.request);
     const auto family_id = query_id(ctx.request, "family_id");
     const auto experiment_id = query_id(ctx.request, "experiment_id");
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       const std::string where =
           " WHERE (?1 IS NULL OR family_id = ?1) AND (?2 IS NULL OR experiment_id = ?2)";
       json items = json::array();
@@ -85,14 +85,15 @@ void add_model_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     Response r;  // 200 application/json
-    r.body = app.store.with_db([&](Database& db) { return select_model_text(db, id); });
+    r.body = app.store.read([&](Database& db) { return select_model_text(db, id); });
     return r;
   });
 
   router.add("DELETE", "/api/v1/models/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
+      Transaction tx(db);
       select_model_body(db, id);  // 404 if absent
       try {
         db.prepare("DELETE FROM models WHERE id = ?")->bind(1, id).run();
@@ -101,6 +102,7 @@ void add_model_routes(Router& router, AppContext& app) {
         throw conflict("model " + std::to_string(id) +
                        " is in use (a family's nominal model or a controller's design model)");
       }
+      tx.commit();
     });
     return no_content();
   });

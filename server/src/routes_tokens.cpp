@@ -37,7 +37,7 @@ void add_token_routes(Router& router, AppContext& app) {
     }
     const std::string secret = generate_token_secret();
     const std::string created = now_iso8601();
-    const auto id = app.store.with_db([&](Database& db) {
+    const auto id = app.store.write([&](Database& db) {
       db.prepare("INSERT INTO tokens(name, role, hash, created_at) VALUES (?, ?, ?, ?)")
           ->bind(1, name)
           .bind(2, role)
@@ -65,7 +65,7 @@ void add_token_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/tokens", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       json items = json::array();
       auto s = db.prepare(
           "SELECT id, name, role, created_at, revoked_at FROM tokens ORDER BY id LIMIT ? OFFSET ?");
@@ -80,7 +80,7 @@ void add_token_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/tokens/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return app.store.with_db([&](Database& db) {
+    return app.store.read([&](Database& db) {
       auto s = db.prepare("SELECT id, name, role, created_at, revoked_at FROM tokens WHERE id = ?");
       s->bind(1, id);
       if (!s->step()) throw not_found("token " + std::to_string(id) + " does not exist");
@@ -91,7 +91,8 @@ void add_token_routes(Router& router, AppContext& app) {
   router.add("DELETE", "/api/v1/tokens/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.with_db([&](Database& db) {
+    app.store.write([&](Database& db) {
+      Transaction tx(db);
       auto s = db.prepare("SELECT revoked_at FROM tokens WHERE id = ?");
       s->bind(1, id);
       if (!s->step()) throw not_found("token " + std::to_string(id) + " does not exist");
@@ -100,6 +101,7 @@ void add_token_routes(Router& router, AppContext& app) {
           ->bind(1, now_iso8601())
           .bind(2, id)
           .run();
+      tx.commit();
     });
     app.auth.forget_cached_tokens();
     return no_content();

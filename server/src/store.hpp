@@ -1,39 +1,75 @@
 #pragma once
-// The server's SQLite store: one connection guarded by a mutex (SQLite calls are short; numerics
-// never run under it), opened in WAL mode with foreign keys, migrated at construction.
+// The server's SQLite store: one write connection, serialised, and a small pool of read
+// connections. In WAL mode a reader sees the last committed state and never waits for the writer,
+// so a long import (one write transaction) does not hold up /health or the GETs. Every change, and
+// every read whose answer decides a following write, runs on the writer in one transaction.
+// Neither runs on an I/O thread (io_thread.hpp): that is a logic_error.
 
+#include <condition_variable>
 #include <cstdint>
+#include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "database.hpp"
+#include "io_thread.hpp"
 
 namespace vvt::server {
 
 class Store {
  public:
-  // Opens the file and applies the embedded migrations; MigrationError on a newer database.
-  explicit Store(const std::string& path);
+  static constexpr int kDefaultReaders = 4;
 
-  // Runs fn(Database&) under the store's lock and returns its result.
+  // Opens the file and applies the embedded migrations; MigrationError on a newer database.
+  explicit Store(const std::string& path, int readers = kDefaultReaders);
+
+  // Runs fn(Database&) on the write connection and returns its result.
   template <class F>
-  auto with_db(F&& fn) {
-    std::lock_guard lock(mutex_);
-    return fn(db_);
+  auto write(F&& fn) {
+    refuse_io_thread();
+    std::lock_guard lock(writer_mutex_);
+    return fn(writer_);
+  }
+
+  // Runs fn(Database&) on a read connection (query_only: a statement that writes fails) and returns
+  // its result. Waits only while every read connection is busy.
+  template <class F>
+  auto read(F&& fn) {
+    refuse_io_thread();
+    Lease lease(*this);
+    return fn(*lease.db);
   }
 
   int schema_version() const { return version_; }
   const std::string& path() const { return path_; }
   // Main file plus write-ahead log, in bytes.
   std::int64_t size_bytes();
-  // PRAGMA quick_check == "ok".
+  // A read connection answers a query on the schema table (what /health reports as "database").
   bool healthy();
 
  private:
+  struct Lease {
+    explicit Lease(Store& s);
+    ~Lease();
+    Lease(const Lease&) = delete;
+    Lease& operator=(const Lease&) = delete;
+    Store& store;
+    Database* db;
+  };
+  static void refuse_io_thread() {
+    if (on_io_thread()) throw std::logic_error("SQL on an I/O thread");
+  }
+
   std::string path_;
-  std::mutex mutex_;
-  Database db_;
+  std::mutex writer_mutex_;
+  Database writer_;
   int version_ = 0;
+  std::vector<std::unique_ptr<Database>> readers_;
+  std::mutex pool_mutex_;
+  std::condition_variable pool_free_;
+  std::vector<Database*> idle_;
 };
 
 }  // namespace vvt::server

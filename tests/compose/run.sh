@@ -254,7 +254,7 @@ step_restart() {
   [[ $("$docker" inspect -f '{{.State.StartedAt}}' "$(dc ps -q server)") != "$started" ]] ||
     fail "the server container was not restarted"
   wait_for "the server's health after the restart" 60 healthy
-  grep -q 'vvt-server: stopped' <<<"$(dc logs --no-color server)" ||
+  grep -Eq ' info stopped( |$)' <<<"$(dc logs --no-color server)" ||
     fail "the server did not stop cleanly on SIGTERM"
   wait_for "experiment $experiment to finish" 240 experiment_finished
   local e

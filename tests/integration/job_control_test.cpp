@@ -7,7 +7,11 @@
 
 #include <chrono>
 #include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
 #include <thread>
+#include <vector>
 
 #include "experiment_fixture.hpp"
 #include "server_process.hpp"
@@ -150,6 +154,40 @@ TEST_F(JobControlTest, SigtermStopsAJobAtTheDrainDeadlineAndItCanBeRerun) {
   ASSERT_EQ(rerun.status, 202) << rerun.body;
   EXPECT_EQ(wait_for_job(c, rerun.json()["id"])["status"], "succeeded");
   EXPECT_EQ(server.terminate(), 0);
+}
+
+// Two replicas on one database. A job that replica a runs is left alone by replica b while a
+// renews its lease (every lease/3), however long b runs beside it; once a dies, b fails the job
+// when its lease has run out (not at its own start, which before leases failed every running row).
+TEST_F(JobControlTest, AnotherReplicasJobIsFailedOnlyWhenItsLeaseRunsOut) {
+  const std::vector<std::string> lease = {"--job-lease-s", "2"};
+  auto args = [&](const char* replica) {
+    auto a = lease;
+    a.insert(a.end(), {"--replica-id", replica});
+    return a;
+  };
+  std::optional<ServerProcess> a;
+  a.emplace(db_, std::map<std::string, std::string>{{"VVT_TEST_HOLD_MS", "60000"}}, args("a"));
+  auto ca = a->client();
+  const auto id = submit_running(ca, kIdentify);
+
+  ServerProcess b(db_, {}, args("b"));
+  auto cb = b.client();
+  const std::string path = "/api/v1/jobs/" + std::to_string(id);
+  EXPECT_EQ(cb.get(path).json()["status"], "running");           // b's start left it alone
+  std::this_thread::sleep_for(std::chrono::milliseconds(3500));  // > the lease: a renewed it
+  EXPECT_EQ(cb.get(path).json()["status"], "running");
+
+  a->kill_now();
+  const auto killed = Clock::now();
+  const json job = wait_status_change(cb, id, "running", std::chrono::seconds(20));
+  EXPECT_EQ(job["status"], "failed") << job.dump();
+  EXPECT_NE(job.value("error", "").find("lease"), std::string::npos) << job.dump();
+  // At most the lease plus one heartbeat period of b, with slack for a loaded machine.
+  EXPECT_LT(ms_since(killed), 2000 + 667 + 3000);
+  auto rerun = cb.request("POST", path + "/rerun");
+  EXPECT_EQ(rerun.status, 202) << rerun.body;
+  EXPECT_EQ(b.terminate(), 0);
 }
 
 }  // namespace

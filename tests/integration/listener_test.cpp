@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <fstream>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include <vector>
 
 #include "agent_process.hpp"
+#include "experiment_fixture.hpp"
 #include "raw_http.hpp"
 #include "server_process.hpp"
 
@@ -248,6 +250,51 @@ TEST_F(Listener, HealthStaysFastBesideIdleAndSlowlorisConnections) {
   std::printf("[health] p50 %.2f ms, p99 %.2f ms beside 200 idle + 1 slowloris connections\n",
               ms[ms.size() / 2], p99);
   EXPECT_LT(p99, 50.0);
+}
+
+// Fails where reads share the import's connection (or its lock): the import below holds its write
+// transaction open for 3 s, and /health or a GET that waited for it would take that long.
+TEST_F(Listener, HealthAndReadsStayFastWhileA16MiBImportHoldsTheWriter) {
+  ServerProcess server(db(), {{"VVT_TEST_HOLD_MS", "3000"}});
+  const std::string csv = synthetic_experiment_csv(16, 6);
+  ASSERT_GE(csv.size(), std::size_t{16} << 20);
+  std::atomic<bool> done{false};
+  int import_status = 0;
+  double import_s = 0;
+  std::thread import([&] {
+    auto c = server.client();
+    const auto started = Clock::now();
+    import_status = c.post_csv("/api/v1/experiments", csv).status;
+    import_s = std::chrono::duration<double>(Clock::now() - started).count();
+    done = true;
+  });
+  auto client = server.client();
+  std::vector<double> ms;
+  for (int i = 0; !done; ++i) {
+    const auto started = Clock::now();
+    const auto r = client.get(i % 2 == 0 ? "/api/v1/health" : "/api/v1/experiments");
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - started).count());
+    EXPECT_EQ(r.status, 200) << r.body;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  import.join();
+  ASSERT_EQ(import_status, 201);
+  // The import took the hold plus its parse and writes, so the loop sampled all of it.
+  EXPECT_GE(import_s, 3.0);
+  ASSERT_GE(ms.size(), 20u);
+  std::sort(ms.begin(), ms.end());
+  const double p99 = ms[static_cast<size_t>(0.99 * static_cast<double>(ms.size() - 1))];
+  std::printf(
+      "[import] %.1f MiB CSV imported in %.2f s; /health and GET /experiments meanwhile: %zu "
+      "requests, p50 %.2f ms, p99 %.2f ms, max %.2f ms\n",
+      static_cast<double>(csv.size()) / (1 << 20), import_s, ms.size(), ms[ms.size() / 2], p99,
+      ms.back());
+  EXPECT_LT(p99, 50.0);
+  // The client asks one request at a time, so a wait for the writer is one sample of many: the
+  // p99 would hide it (measured with reads on the writer: p99 18 ms, max 3,696 ms).
+  EXPECT_LT(ms.back(), 1000.0);
+  const auto list = client.get("/api/v1/experiments");
+  EXPECT_EQ(nlohmann::json::parse(list.body)["total"], 1);
 }
 
 }  // namespace

@@ -55,8 +55,9 @@ inline std::optional<int> wait_for_exit(pid_t& pid, std::chrono::milliseconds ti
 
 class ServerProcess {
  public:
+  // stderr_path: where the server's log goes ("" leaves it on the test's stderr).
   ServerProcess(const std::string& db, std::map<std::string, std::string> env = {},
-                std::vector<std::string> extra_args = {}) {
+                std::vector<std::string> extra_args = {}, const std::string& stderr_path = "") {
     int out[2];
     if (pipe(out) != 0) throw std::runtime_error("pipe failed");
     std::vector<std::string> args = {VVT_SERVER_PATH,
@@ -76,6 +77,12 @@ class ServerProcess {
       dup2(out[1], STDOUT_FILENO);
       close(out[0]);
       close(out[1]);
+      if (!stderr_path.empty()) {
+        const int log = open(stderr_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+        if (log < 0) _exit(126);
+        dup2(log, STDERR_FILENO);
+        close(log);
+      }
       for (const auto& [k, v] : env) setenv(k.c_str(), v.c_str(), 1);
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());

@@ -10,12 +10,13 @@
 
 namespace vvt::testing {
 
-inline std::string synthetic_experiment_csv(int prbs_order = 9) {
+inline std::string synthetic_experiment_csv(int prbs_order = 9, int periods = 1) {
   lti::TransferFunction plant;
   plant.num = Eigen::VectorXd::Constant(1, 600.0);
   plant.den = Eigen::Vector3d(1.0, 35.0, 200.0);
   ident::SyntheticExperimentOptions options;
   options.prbs.order = prbs_order;
+  options.prbs.periods = periods;
   const auto experiment = ident::simulate_prbs_experiment(plant, options);
   api::ExperimentMetadata meta;
   meta.kp = options.kp;

@@ -73,7 +73,7 @@ TEST_F(ServerTest, RevokedTokensStopWorking) {
 
 TEST_F(ServerTest, TokensAreStoredHashed) {
   const std::string secret = token_for("viewer");
-  app_->store().with_db([&](Database& db) {
+  app_->store().write([&](Database& db) {
     auto s = db.prepare("SELECT hash FROM tokens");
     while (s->step()) {
       EXPECT_EQ(s->text(0).size(), 64u);

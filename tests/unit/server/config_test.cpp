@@ -68,6 +68,34 @@ TEST(Config, RejectsBadValuesNamingThem) {
   }
 }
 
+TEST(Config, LogAndReplicaOptions) {
+  g_env = {{"VVT_LOG_FORMAT", "json"}, {"VVT_REPLICA_ID", "server-2"}};
+  auto c = parse_config({"--log-level", "warn", "--job-lease-s", "5"}, fake_getenv);
+  EXPECT_EQ(c.log_level, LogLevel::warn);
+  EXPECT_EQ(c.log_format, LogFormat::json_lines);
+  EXPECT_EQ(c.replica_id, "server-2");
+  EXPECT_EQ(c.job_lease_s, 5);
+  g_env.clear();
+  EXPECT_EQ(parse_config({}, fake_getenv).replica_id, "default");
+  EXPECT_THROW(parse_config({"--log-level", "loud"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--log-format", "xml"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--replica-id", "has space"}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--replica-id", ""}, fake_getenv), ConfigError);
+  EXPECT_THROW(parse_config({"--job-lease-s", "1"}, fake_getenv), ConfigError);
+}
+
+TEST(HttpMessage, RequestIdIsTakenWhenAcceptableElseGenerated) {
+  EXPECT_EQ(make_request("GET", "/", "", {{"X-Request-Id", "abc-1.2:3_4"}}).id, "abc-1.2:3_4");
+  const auto a = make_request("GET", "/", "", {{"X-Request-Id", "no spaces"}}).id;
+  const auto b = make_request("GET", "/").id;
+  EXPECT_EQ(a.size(), 16u);
+  EXPECT_NE(a, b);
+  EXPECT_TRUE(acceptable_request_id(std::string(128, 'x')));
+  EXPECT_FALSE(acceptable_request_id(std::string(129, 'x')));
+  EXPECT_FALSE(acceptable_request_id(""));
+  EXPECT_FALSE(acceptable_request_id("a\nb"));
+}
+
 TEST(HttpMessage, SplitsAndDecodesTheTarget) {
   auto r = make_request("GET", "/api/v1/x%20y?limit=5&name=a+b%26c&flag", "",
                         {{"Content-Type", "Text/CSV; charset=utf-8"}});

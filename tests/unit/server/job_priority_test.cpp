@@ -28,7 +28,7 @@ TEST(JobPriority, WorkersRunNicerThanTheThreadThatStartedThem) {
       nice_in_job = current_thread_nice();
       return [](Database&) { return nlohmann::json::object(); };
     });
-    const auto id = store.with_db([](Database& db) {
+    const auto id = store.write([](Database& db) {
       db.prepare(
             "INSERT INTO jobs(kind, status, request, created_at) VALUES ('identify', 'queued', "
             "'{}', '2026-01-01T00:00:00Z')")
@@ -40,7 +40,7 @@ TEST(JobPriority, WorkersRunNicerThanTheThreadThatStartedThem) {
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
     std::string status;
     while (std::chrono::steady_clock::now() < deadline) {
-      status = store.with_db([id](Database& db) {
+      status = store.write([id](Database& db) {
         auto s = db.prepare("SELECT status FROM jobs WHERE id = ?");
         s->bind(1, id);
         s->step();

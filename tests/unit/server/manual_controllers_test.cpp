@@ -24,7 +24,7 @@ class ManualControllerTest : public ServerTest {
  protected:
   // Everything stored in the controllers table, to compare before and after a rejected request.
   std::string controllers_content() {
-    return app_->store().with_db([](Database& db) {
+    return app_->store().write([](Database& db) {
       auto s = db.prepare(
           "SELECT COUNT(*) || ':' || COALESCE(group_concat(id || '|' || name || '|' || body, ';'), "
           "'') FROM controllers");

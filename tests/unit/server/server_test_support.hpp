@@ -37,6 +37,8 @@ inline std::string example_csv(int prbs_order = 9) {
 class ServerTest : public ::testing::Test {
  protected:
   void SetUp() override {
+    // The request lines of thousands of in-process requests would bury a failure's output.
+    configure_log(LogLevel::warn, LogFormat::text);
     dir_ = make_temp_dir();
     config_.db = (dir_ / "test.db").string();
     config_.web_root = (dir_ / "web").string();

@@ -1,7 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <filesystem>
+#include <future>
+#include <stdexcept>
+#include <thread>
 
+#include "io_thread.hpp"
 #include "migrations.hpp"
 #include "sample_chunks.hpp"
 #include "server_test_support.hpp"
@@ -25,7 +30,7 @@ TEST_F(StoreTest, FreshDatabaseIsMigratedToTheNewestVersionInWalWithForeignKeys)
   const auto migrations = embedded_migrations();
   ASSERT_FALSE(migrations.empty());
   EXPECT_EQ(store.schema_version(), migrations.back().version);
-  store.with_db([&](Database& db) {
+  store.write([&](Database& db) {
     auto mode = db.prepare("PRAGMA journal_mode");
     ASSERT_TRUE(mode->step());
     EXPECT_EQ(mode->text(0), "wal");
@@ -38,10 +43,78 @@ TEST_F(StoreTest, FreshDatabaseIsMigratedToTheNewestVersionInWalWithForeignKeys)
   });
 }
 
+// A reader sees the last committed state at once while the writer holds an open transaction (one
+// shared connection would wait for it, or read the uncommitted row).
+TEST_F(StoreTest, AReaderNeitherWaitsForTheWriterNorSeesItsUncommittedRows) {
+  Store store(db_path());
+  std::promise<void> inside;
+  std::promise<void> release;
+  auto writer = std::async(std::launch::async, [&] {
+    store.write([&](Database& db) {
+      Transaction tx(db);
+      db.exec("INSERT INTO families(name, description, created_at) VALUES ('f', '', 'x')");
+      inside.set_value();
+      release.get_future().wait();
+      tx.commit();
+    });
+  });
+  inside.get_future().wait();
+  const auto count = [&] {
+    return store.read([](Database& db) {
+      auto s = db.prepare("SELECT COUNT(*) FROM families");
+      s->step();
+      return s->int64(0);
+    });
+  };
+  const auto started = std::chrono::steady_clock::now();
+  EXPECT_EQ(count(), 0);
+  EXPECT_TRUE(store.healthy());
+  EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(1));
+  release.set_value();
+  writer.get();
+  EXPECT_EQ(count(), 1);  // committed: the next read sees it
+}
+
+TEST_F(StoreTest, AReadConnectionRefusesToWrite) {
+  Store store(db_path());
+  EXPECT_THROW(store.read([](Database& db) {
+    db.exec("INSERT INTO families(name, description, created_at) VALUES ('f', '', 'x')");
+  }),
+               DbError);
+}
+
+TEST_F(StoreTest, SqlOnAnIoThreadIsALogicError) {
+  Store store(db_path());
+  std::thread io([&] {
+    const IoThreadMark mark;
+    EXPECT_THROW(store.read([](Database&) { return 0; }), std::logic_error);
+    EXPECT_THROW(store.write([](Database&) { return 0; }), std::logic_error);
+  });
+  io.join();
+  EXPECT_NO_THROW(store.read([](Database&) { return 0; }));  // the mark is per thread
+}
+
+// More readers at once than the pool holds: each waits for a free connection, none fails.
+TEST_F(StoreTest, ReadersBeyondThePoolWaitTheirTurn) {
+  Store store(db_path(), 2);
+  std::vector<std::future<std::int64_t>> reads;
+  for (int i = 0; i < 8; ++i) {
+    reads.push_back(std::async(std::launch::async, [&] {
+      return store.read([](Database& db) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        auto s = db.prepare("SELECT COUNT(*) FROM schema_migrations");
+        s->step();
+        return s->int64(0);
+      });
+    }));
+  }
+  for (auto& r : reads) EXPECT_EQ(r.get(), static_cast<std::int64_t>(embedded_migrations().size()));
+}
+
 TEST_F(StoreTest, ReopeningAppliesNothingTwice) {
   { Store store(db_path()); }
   Store again(db_path());
-  again.with_db([&](Database& db) {
+  again.write([&](Database& db) {
     auto s = db.prepare("SELECT COUNT(*) FROM schema_migrations");
     ASSERT_TRUE(s->step());
     EXPECT_EQ(s->int64(0), static_cast<std::int64_t>(embedded_migrations().size()));
@@ -51,7 +124,7 @@ TEST_F(StoreTest, ReopeningAppliesNothingTwice) {
 TEST_F(StoreTest, RefusesADatabaseFromANewerVersion) {
   {
     Store store(db_path());
-    store.with_db([](Database& db) {
+    store.write([](Database& db) {
       db.exec(
           "INSERT INTO schema_migrations(version, name, applied_at) VALUES (9999, 'future', 'x')");
     });
@@ -86,7 +159,7 @@ TEST_F(StoreTest, SampleChunksRoundTripBitExactAcrossChunkBoundaries) {
   record.u = record.r.array().sin();
   record.y_time = Eigen::VectorXd::LinSpaced(n / 4, 0.0, 0.005 * static_cast<double>(n - 1));
   record.y = record.y_time.array().cos() * 1e-300;
-  store.with_db([&](Database& db) {
+  store.write([&](Database& db) {
     db.exec(
         "INSERT INTO experiments(id, kind, status, input_period_s, created_at) VALUES (1, "
         "'import', 'complete', 0.005, 'now')");
