@@ -74,7 +74,8 @@ void append_value(std::string& out, const LogField& field, LogFormat format) {
       [&](const auto& v) {
         using T = std::decay_t<decltype(v)>;
         if constexpr (std::is_same_v<T, std::string_view>) {
-          out += format == LogFormat::json_lines || needs_quotes(v) ? json_string(v) : std::string(v);
+          out +=
+              format == LogFormat::json_lines || needs_quotes(v) ? json_string(v) : std::string(v);
         } else if constexpr (std::is_same_v<T, bool>) {
           out += v ? "true" : "false";
         } else if constexpr (std::is_same_v<T, double>) {
@@ -94,9 +95,8 @@ void append_value(std::string& out, const LogField& field, LogFormat format) {
 std::shared_ptr<spdlog::logger> make_logger(LogFormat format) {
   auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
   auto logger = std::make_shared<spdlog::logger>("vvt-server", sink);
-  logger->set_pattern(format == LogFormat::json_lines
-                          ? R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ",%v})"
-                          : "%Y-%m-%dT%H:%M:%S.%eZ %v",
+  logger->set_pattern(format == LogFormat::json_lines ? R"({"time":"%Y-%m-%dT%H:%M:%S.%eZ",%v})"
+                                                      : "%Y-%m-%dT%H:%M:%S.%eZ %v",
                       spdlog::pattern_time_type::utc);
   logger->set_level(spdlog::level::trace);  // the level check is ours (log_enabled)
   logger->flush_on(spdlog::level::trace);   // a line is on stderr when log_event returns
