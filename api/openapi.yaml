@@ -1,4 +1,4 @@
-openapi: 3.0.3
+openapi: 3.1.0
 info:
   title: vvtlab design server
   version: 0.1.0
@@ -10,6 +10,16 @@ info:
     offending input. Every /api/v1 resource needs "Authorization: Bearer <token>"; reading needs
     the viewer role, writing operator, benches and tokens admin. Lists take ?limit= (1..1000,
     default 100) and ?offset= and answer {"items", "total", "limit", "offset", "next"}.
+    Every response carries X-Request-Id: the request's own X-Request-Id when it is 1..128
+    characters of [A-Za-z0-9._:-], else one the server made; a problem body repeats it as
+    "request_id", and the server's log line for the request names it.
+    Any route may answer 400 (an unknown query parameter, a malformed id) and 503 with
+    Retry-After (past --max-connections or --max-connections-per-client, or the database file
+    locked by another connection); a route that needs a role answers 401 without a valid token
+    and, when it needs more than viewer, 403 for a token of a lower role (x-required-role names
+    the role; every token has at least viewer). A JSON body is at most 1 MiB (413) and must be
+    sent as application/json (415). String maxLength values are the server's limits in bytes of
+    UTF-8; a longer value is 422.
 servers:
   - url: /
 security:
@@ -17,39 +27,75 @@ security:
 paths:
   /api/v1/health:
     get:
+      x-required-role: none
       summary: Liveness, database state and schema (migration) version
       security: []
       responses:
-        '200': {description: Healthy, content: {application/json: {schema: {$ref: '#/components/schemas/Health'}}}}
-        '503': {description: Database unavailable, content: {application/json: {schema: {$ref: '#/components/schemas/Health'}}}}
+        '200':
+          description: Healthy
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Health'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '503':
+          description: >-
+            Database unavailable (application/json, the health report), or past the connection
+            caps (application/problem+json, with Retry-After)
+          headers:
+            X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+            Retry-After: {$ref: '#/components/headers/Retry-After'}
+          content:
+            application/json: {schema: {$ref: '#/components/schemas/Health'}}
+            application/problem+json: {schema: {$ref: '#/components/schemas/Problem'}}
   /metrics:
     get:
+      x-required-role: none
       summary: Prometheus metrics (requests by route and status, latency, jobs, database size)
       security: []
       responses:
-        '200': {description: Prometheus text exposition format, content: {text/plain: {schema: {type: string}}}}
+        '200':
+          description: Prometheus text exposition format
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {text/plain: {schema: {type: string}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/openapi.yaml:
     get:
+      x-required-role: none
       summary: This document
       security: []
       responses:
-        '200': {description: OpenAPI 3 YAML, content: {application/yaml: {schema: {type: string}}}}
+        '200':
+          description: OpenAPI 3.1 YAML
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/yaml: {schema: {type: string}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/whoami:
     get:
+      x-required-role: viewer
       summary: The caller's token (id, name, role), so that a UI can show what the role allows
       responses:
-        '200': {description: The principal, content: {application/json: {schema: {type: object, properties: {token_id: {type: integer}, name: {type: string}, role: {type: string, enum: [viewer, operator, admin]}}}}}}
-        '401': {$ref: '#/components/responses/Problem'}
+        '200':
+          description: The principal
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object, properties: {token_id: {type: integer}, name: {type: string}, role: {type: string, enum: [viewer, operator, admin]}}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/tokens:
     get:
+      x-required-role: admin
       summary: List tokens (never their secrets); admin
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
-        '401': {$ref: '#/components/responses/Problem'}
-        '403': {$ref: '#/components/responses/Problem'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: admin
       summary: Create a token; the secret is in the response only; admin
       requestBody:
         required: true
@@ -60,33 +106,61 @@ paths:
               additionalProperties: false
               required: [name, role]
               properties:
-                name: {type: string, maxLength: 100}
+                name: {type: string, minLength: 1, maxLength: 100}
                 role: {type: string, enum: [viewer, operator, admin]}
       responses:
-        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}}
+        '201':
+          description: Created
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/tokens/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: admin
       summary: One token; admin
       responses:
-        '200': {description: The token, content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}}
+        '200':
+          description: The token
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Token'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: admin
       summary: Revoke a token; admin
       responses:
-        '204': {description: Revoked}
+        '204':
+          description: Revoked
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/benches:
     get:
+      x-required-role: viewer
       summary: List benches (agents) with their status
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: admin
       summary: Register a bench; the response holds its agent token (shown once); admin
       requestBody:
         required: true
@@ -97,37 +171,70 @@ paths:
               additionalProperties: false
               required: [name]
               properties:
-                name: {type: string, maxLength: 100}
+                name: {type: string, minLength: 1, maxLength: 100, description: Unique among benches (409)}
                 driver: {type: string, enum: [sim, udp, replay, real], default: sim}
-                description: {type: string}
-                operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+                description: {type: string, maxLength: 1000}
+                operating_point: {$ref: '#/components/schemas/OperatingPointInput'}
       responses:
-        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}}
+        '201':
+          description: Created
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/benches/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One bench
       responses:
-        '200': {description: The bench, content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}}
+        '200':
+          description: The bench
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: admin
       summary: Remove a bench without experiments or deployments; admin
       responses:
-        '204': {description: Removed}
+        '204':
+          description: Removed
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/benches/{id}/token:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: admin
       summary: Issue a new agent token for the bench (shown once); the old one stops authenticating; admin
       responses:
-        '200': {description: The bench with its new agent_token, content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: The bench with its new agent_token
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Bench'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/benches/{id}/experiments:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Start a plan on the bench's connected agent; operator. The agent streams the samples.
       parameters:
         - {$ref: '#/components/parameters/idempotency_key'}
@@ -144,76 +251,146 @@ paths:
                 name: {type: string, maxLength: 200}
                 seed: {type: integer, minimum: 0}
       responses:
-        '201': {description: Started (status running), headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '201':
+          description: Started (status running)
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}, Idempotent-Replayed: {$ref: '#/components/headers/Idempotent-Replayed'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/benches/{id}/stop:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Stop what runs on the bench; operator
       responses:
-        '202': {description: Sent to the agent, content: {application/json: {schema: {type: object}}}}
+        '202':
+          description: Sent to the agent
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  bench_id: {type: integer}
+                  experiment_id: {type: [integer, 'null'], description: The experiment that was running, if any}
+                  status: {type: string, enum: [stopping]}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/benches/{id}/operating-point:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Move a simulated bench's operating point; operator
       requestBody:
         required: true
-        content: {application/json: {schema: {$ref: '#/components/schemas/OperatingPoint'}}}
+        content: {application/json: {schema: {$ref: '#/components/schemas/OperatingPointInput'}}}
       responses:
-        '202': {description: Sent to the agent, content: {application/json: {schema: {type: object}}}}
+        '202':
+          description: Sent to the agent
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  bench_id: {type: integer}
+                  operating_point: {type: object, properties: {rpm: {type: number}, oil_psi: {type: number}, oil_temp_c: {type: number}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/benches/{id}/faults:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: Faults the bench's agent reported (fallback to the baseline PI), newest first
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/agents/connect:
     get:
+      x-required-role: none
       summary: The bench agents' WebSocket (api/asyncapi.yaml); authenticated by the bench's agent token
       security: []
       responses:
-        '101': {description: Switching protocols}
+        '101': {description: 'Switching protocols: the agent then sends its hello with the bench token'}
         '426': {$ref: '#/components/responses/Problem'}
-        '503': {description: 'Past --max-connections or --max-connections-per-client, with Retry-After (an open WebSocket keeps its place under the caps until it closes)'}
+        '503':
+          $ref: '#/components/responses/Unavailable'
+          description: 'Past --max-connections or --max-connections-per-client, with Retry-After (an open WebSocket keeps its place under the caps until it closes)'
   /api/v1/stream:
     get:
+      x-required-role: none
       summary: Live telemetry WebSocket for browsers and scripts (?ticket=, see api/asyncapi.yaml)
       security: []
       parameters: [{name: ticket, in: query, required: true, schema: {type: string}}]
       responses:
-        '101': {description: Switching protocols}
+        '101': {description: Switching protocols (an unknown or used ticket closes the socket with a reason)}
         '426': {$ref: '#/components/responses/Problem'}
-        '503': {description: 'Past the connection caps, with Retry-After (as for the agents WebSocket)'}
+        '503':
+          $ref: '#/components/responses/Unavailable'
+          description: 'Past the connection caps, with Retry-After (as for the agents WebSocket)'
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
   /api/v1/stream/tickets:
     post:
+      x-required-role: viewer
       summary: A single-use ticket for the stream WebSocket, valid 30 s; viewer
       responses:
-        '201': {description: The ticket, content: {application/json: {schema: {type: object, properties: {ticket: {type: string}, expires_in_s: {type: integer}, url: {type: string}}}}}}
+        '201':
+          description: The ticket
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object, properties: {ticket: {type: string}, expires_in_s: {type: integer}, url: {type: string}}}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/deployments:
     get:
+      x-required-role: viewer
       summary: Deployments of controllers to benches, newest first
-      parameters: [{name: bench_id, in: query, schema: {type: integer}}, {$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
+      parameters: [{name: bench_id, in: query, schema: {type: integer, minimum: 1}}, {$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/deployments/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One deployment with its validation report and status history
       responses:
-        '200': {description: The deployment, content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: The deployment
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/controllers/{id}/deploy:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Validate the controller on every model of its family (or family_id), then send it to the bench; operator
       requestBody:
         required: true
@@ -224,16 +401,36 @@ paths:
               additionalProperties: false
               required: [bench_id]
               properties:
-                bench_id: {type: integer}
-                family_id: {type: integer}
+                bench_id: {type: integer, minimum: 1, description: 'A bench that does not exist is 422; one without an agent connected 409'}
+                family_id: {type: integer, minimum: 1}
       responses:
-        '201': {description: Sent to the agent (status pending until it acknowledges), headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '201':
+          description: Sent to the agent (status pending until it acknowledges)
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
-        '422': {description: Refused by validation; names the failing model and margin, content: {application/problem+json: {schema: {type: object}}}}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422':
+          description: >-
+            Invalid input, or refused by validation (type .../problems/deploy-refused): names the
+            failing model and margin, with the validation report as "validation"
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content:
+            application/problem+json:
+              schema:
+                allOf:
+                  - {$ref: '#/components/schemas/Problem'}
+                  - {type: object, properties: {validation: {type: object, description: 'as the 200 of POST /api/v1/controllers/{id}/validate'}}}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/controllers/{id}/validate:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: viewer
       summary: The pre-deploy checks as a dry run, on every model of the family (or the controller's own model's family); nothing is deployed; viewer
       requestBody:
         required: true
@@ -243,18 +440,31 @@ paths:
               type: object
               additionalProperties: false
               properties:
-                family_id: {type: integer}
+                family_id: {type: integer, minimum: 1, description: A family that does not exist is 422}
       responses:
-        '200': {description: 'The validation report: passed, failure, minima, models [{id, name, rpm, ratio, stable, spectral_radius, gain_margin_db, phase_margin_deg, passed, reason}]', content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: 'The validation report: passed, failure, minima, models [{id, name, rpm, ratio, stable, spectral_radius, gain_margin_db, phase_margin_deg, passed, reason}]'
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/campaigns:
     get:
+      x-required-role: viewer
       summary: Campaigns (api/campaign.md), newest first
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Create a campaign; operator
       parameters:
         - {$ref: '#/components/parameters/idempotency_key'}
@@ -267,25 +477,41 @@ paths:
               additionalProperties: false
               required: [name]
               properties:
-                name: {type: string, maxLength: 200}
-                config: {type: object, description: kept as given (at most 16 KiB)}
+                name: {type: string, minLength: 1, maxLength: 200}
+                config: {type: object, description: kept as given (at most 16 KiB serialised; larger is 422)}
       responses:
-        '201': {description: The campaign, headers: {Location: {schema: {type: string}}}, content: {application/json: {schema: {type: object}}}}
+        '201':
+          description: The campaign
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}, Idempotent-Replayed: {$ref: '#/components/headers/Idempotent-Replayed'}}
+          content: {application/json: {schema: {type: object}}}
         '400': {$ref: '#/components/responses/Problem'}
-        '422': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/campaigns/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One campaign with its recorded steps
       responses:
-        '200': {description: The campaign, content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: The campaign
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/campaigns/{id}/steps/{key}:
     parameters:
       - {$ref: '#/components/parameters/id'}
       - {name: key, in: path, required: true, schema: {type: string, pattern: '^[a-z0-9_.:-]{1,64}$'}}
     put:
+      x-required-role: operator
       summary: Record a step of the campaign (started, done or failed, with its result ids); operator
       requestBody:
         required: true
@@ -299,20 +525,36 @@ paths:
                 status: {type: string, enum: [started, done, failed]}
                 result: {type: object, description: at most 64 KiB}
       responses:
-        '200': {description: The recorded step, content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: The recorded step
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object}}}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/campaigns/{id}/report:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: The report the last compare job built (api/campaign.md); 404 until one has
       responses:
-        '200': {description: The report, content: {application/json: {schema: {type: object}}}}
+        '200':
+          description: The report
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {type: object}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/experiments:
     get:
+      x-required-role: viewer
       summary: List experiments
       parameters:
         - {$ref: '#/components/parameters/limit'}
@@ -320,11 +562,15 @@ paths:
         - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Import an experiment CSV (design.md section 3)
       parameters:
         - {name: name, in: query, schema: {type: string, maxLength: 200}}
-        - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
+        - {name: bench_id, in: query, description: A bench that does not exist is 422, schema: {type: integer, minimum: 1}}
         - {$ref: '#/components/parameters/idempotency_key'}
       requestBody:
         required: true
@@ -332,31 +578,54 @@ paths:
           text/csv:
             schema: {type: string, description: '"# key: value" metadata lines, header t,r,u,y[,y_t], one row per tick'}
       responses:
-        '201': {description: Imported, content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}}
+        '201':
+          description: Imported
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}, Idempotent-Replayed: {$ref: '#/components/headers/Idempotent-Replayed'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}
         '400': {$ref: '#/components/responses/Problem'}
-        '413': {$ref: '#/components/responses/Problem'}
-        '415': {$ref: '#/components/responses/Problem'}
-        '422': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/experiments/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One experiment (without samples)
       responses:
-        '200': {description: The experiment, content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}}
+        '200':
+          description: The experiment
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Experiment'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: operator
       summary: Remove an experiment no model was identified from
       responses:
-        '204': {description: Removed}
+        '204':
+          description: Removed
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/experiments/{id}/samples:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: The samples as JSON arrays
       responses:
         '200':
           description: Samples
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
           content:
             application/json:
               schema:
@@ -370,16 +639,28 @@ paths:
                   u: {type: array, items: {type: number}}
                   y_time: {type: array, items: {type: number}}
                   y: {type: array, items: {type: number}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/experiments/{id}/samples.csv:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: The samples as an experiment CSV
       responses:
-        '200': {description: Experiment CSV, content: {text/csv: {schema: {type: string}}}}
+        '200':
+          description: Experiment CSV
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {text/csv: {schema: {type: string}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/models:
     get:
+      x-required-role: viewer
       summary: List models
       parameters:
         - {$ref: '#/components/parameters/limit'}
@@ -388,7 +669,11 @@ paths:
         - {name: experiment_id, in: query, schema: {type: integer, minimum: 1}}
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Enter a model by hand (validated Model JSON)
       requestBody:
         required: true
@@ -399,34 +684,63 @@ paths:
               additionalProperties: false
               required: [model]
               properties:
-                name: {type: string}
+                name: {type: string, maxLength: 200}
                 kind: {type: string, enum: [open, closed], default: open}
-                family_id: {type: integer, minimum: 1}
-                operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+                family_id: {type: integer, minimum: 1, description: A family that does not exist is 422}
+                operating_point: {$ref: '#/components/schemas/OperatingPointInput'}
                 model: {$ref: '#/components/schemas/ModelJson'}
       responses:
-        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}}
+        '201':
+          description: Created
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/models/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One model - the Model JSON of design.md section 3 plus id and its row fields
       responses:
-        '200': {description: The model, content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}}
+        '200':
+          description: The model
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Model'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: operator
       summary: Remove a model that no family or controller uses
       responses:
-        '204': {description: Removed}
+        '204':
+          description: Removed
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/families:
     get:
+      x-required-role: viewer
       summary: List model families
       parameters: [{$ref: '#/components/parameters/limit'}, {$ref: '#/components/parameters/offset'}]
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Create a family
       requestBody:
         required: true
@@ -437,26 +751,52 @@ paths:
               additionalProperties: false
               required: [name]
               properties:
-                name: {type: string}
-                description: {type: string}
+                name: {type: string, minLength: 1, maxLength: 200, description: Unique among families (409)}
+                description: {type: string, maxLength: 2000}
       responses:
-        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '201':
+          description: Created
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/families/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One family with its models and operating points
       responses:
-        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '200':
+          description: The family
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: operator
       summary: Remove an empty family
       responses:
-        '204': {description: Removed}
+        '204':
+          description: Removed
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/families/{id}/models:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Add a model to the family
       requestBody:
         required: true
@@ -464,22 +804,41 @@ paths:
           application/json:
             schema: {$ref: '#/components/schemas/ModelRef'}
       responses:
-        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '200':
+          description: The family
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/families/{id}/models/{model_id}:
     parameters:
       - {$ref: '#/components/parameters/id'}
       - {name: model_id, in: path, required: true, schema: {type: integer, minimum: 1}}
     delete:
+      x-required-role: operator
       summary: Take a (non-nominal) model out of the family
       responses:
-        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '200':
+          description: The family
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/families/{id}/nominal:
     parameters: [{$ref: '#/components/parameters/id'}]
     put:
+      x-required-role: operator
       summary: Choose the nominal model (one of the family's)
       requestBody:
         required: true
@@ -487,26 +846,38 @@ paths:
           application/json:
             schema: {$ref: '#/components/schemas/ModelRef'}
       responses:
-        '200': {description: The family, content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}}
+        '200':
+          description: The family
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Family'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/families/{id}/bode:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: Bode magnitude (dB) and unwrapped phase (deg) of every model of the family
       parameters:
-        - {name: f_lo_hz, in: query, schema: {type: number, default: 0.1}}
-        - {name: f_hi_hz, in: query, schema: {type: number, default: 50}}
+        - {name: f_lo_hz, in: query, schema: {type: number, exclusiveMinimum: 0, default: 0.1}}
+        - {name: f_hi_hz, in: query, description: 'Above f_lo_hz, and at most the Nyquist frequency of every discrete model (422)', schema: {type: number, default: 50}}
         - {name: points, in: query, schema: {type: integer, minimum: 2, maximum: 5000, default: 200}}
       responses:
         '200':
           description: Bode data
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
           content:
             application/json:
               schema:
                 type: object
                 properties:
                   family_id: {type: integer}
-                  nominal_model_id: {type: integer, nullable: true}
+                  nominal_model_id: {type: [integer, 'null']}
                   frequencies_hz: {type: array, items: {type: number}}
                   models:
                     type: array
@@ -516,9 +887,15 @@ paths:
                         model_id: {type: integer}
                         magnitude_db: {type: array, items: {type: number}}
                         phase_deg: {type: array, items: {type: number}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/controllers:
     get:
+      x-required-role: viewer
       summary: List controllers
       parameters:
         - {$ref: '#/components/parameters/limit'}
@@ -526,7 +903,11 @@ paths:
         - {name: model_id, in: query, schema: {type: integer, minimum: 1}}
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Enter a controller by hand (exactly one of transfer_function, state_space, controller)
       description: |
         Input e = r - y (deg), output the actuator command (V) relative to the operating point.
@@ -540,9 +921,9 @@ paths:
               type: object
               additionalProperties: false
               properties:
-                name: {type: string}
-                model_id: {type: integer, minimum: 1}
-                ts: {type: number, default: 0.005}
+                name: {type: string, maxLength: 200}
+                model_id: {type: integer, minimum: 1, description: A model that does not exist is 422}
+                ts: {type: number, exclusiveMinimum: 0, default: 0.005}
                 limits: {$ref: '#/components/schemas/Limits'}
                 transfer_function:
                   type: object
@@ -551,28 +932,52 @@ paths:
                   properties:
                     num: {type: array, items: {type: number}}
                     den: {type: array, items: {type: number}}
-                    ts: {type: number, default: 0}
+                    ts: {type: number, minimum: 0, default: 0, description: 0 for a continuous transfer function}
                 state_space: {$ref: '#/components/schemas/ModelJson'}
                 controller: {$ref: '#/components/schemas/ControllerJson'}
       responses:
-        '201': {description: Created, content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}}
+        '201':
+          description: Created
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}
         '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
         '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/controllers/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One controller - the Controller JSON of design.md section 3 plus id
       responses:
-        '200': {description: The controller, content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}}
+        '200':
+          description: The controller
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Controller'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     delete:
+      x-required-role: operator
       summary: Remove a controller without deployments
       responses:
-        '204': {description: Removed}
+        '204':
+          description: Removed
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/jobs:
     get:
+      x-required-role: viewer
       summary: List jobs
       parameters:
         - {$ref: '#/components/parameters/limit'}
@@ -581,7 +986,11 @@ paths:
         - {name: kind, in: query, schema: {type: string, enum: [identify, design, analyze, compare]}}
       responses:
         '200': {$ref: '#/components/responses/List'}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '503': {$ref: '#/components/responses/Unavailable'}
     post:
+      x-required-role: operator
       summary: Submit a job (identify, design, analyze or compare); it runs on a worker
       parameters:
         - {$ref: '#/components/parameters/idempotency_key'}
@@ -591,35 +1000,69 @@ paths:
           application/json:
             schema: {$ref: '#/components/schemas/JobRequest'}
       responses:
-        '202': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '202':
+          description: Queued
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}, Idempotent-Replayed: {$ref: '#/components/headers/Idempotent-Replayed'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}
         '400': {$ref: '#/components/responses/Problem'}
-        '422': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
         '409': {$ref: '#/components/responses/Problem'}
+        '413': {$ref: '#/components/responses/PayloadTooLarge'}
+        '415': {$ref: '#/components/responses/UnsupportedMediaType'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
+      x-required-role: viewer
       summary: One job with status, progress, result links and error
       responses:
-        '200': {description: The job, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '200':
+          description: The job
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
         '404': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}/cancel:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Cancel a queued or running job
       description: >-
         A queued job is cancelled at once. A running one stops at its executor's next check (between
         its phases and at every progress update); its result is discarded and its status becomes
         cancelled.
       responses:
-        '200': {description: The job, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '200':
+          description: The job
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
   /api/v1/jobs/{id}/rerun:
     parameters: [{$ref: '#/components/parameters/id'}]
     post:
+      x-required-role: operator
       summary: Queue a new job with the same request (e.g. one a crash marked failed)
       responses:
-        '202': {description: Queued, content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}}
+        '202':
+          description: Queued
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}, Location: {$ref: '#/components/headers/Location'}}
+          content: {application/json: {schema: {$ref: '#/components/schemas/Job'}}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '403': {$ref: '#/components/responses/Forbidden'}
+        '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
 components:
   securitySchemes:
@@ -638,34 +1081,99 @@ components:
         used for a different request (query, Content-Type or body). Only successful answers are
         kept (24 h); a request that failed frees its key. 1-255 visible ASCII characters.
       schema: {type: string, minLength: 1, maxLength: 255}
+  headers:
+    X-Request-Id:
+      description: >-
+        The request's own X-Request-Id when it is 1..128 characters of [A-Za-z0-9._:-], else one
+        the server made; a problem body repeats it as request_id, and the server's log line for
+        the request names it.
+      schema: {type: string, pattern: '^[A-Za-z0-9._:-]{1,128}$'}
+    Retry-After:
+      description: Seconds to wait before retrying
+      schema: {type: integer, minimum: 0}
+    Location:
+      description: The created (or, for a job, the queued) resource
+      schema: {type: string, format: uri-reference}
+    Idempotent-Replayed:
+      description: true when this is the stored answer to an earlier request with the same Idempotency-Key
+      schema: {type: string, enum: ['true']}
   responses:
     Problem:
-      description: An error (RFC 9457)
+      description: An error (RFC 9457); "field" names the offending input
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unauthorized:
+      description: No token, a malformed Authorization header, or an unknown or revoked token
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+        WWW-Authenticate: {description: 'Bearer realm="vvtlab"', schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Forbidden:
+      description: The token's role is below the one the route needs (x-required-role)
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    PayloadTooLarge:
+      description: >-
+        The body exceeds the route's limit (1 MiB for JSON, --max-body-mb for a CSV import),
+        refused from its Content-Length before it is read when there is one
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    UnsupportedMediaType:
+      description: The body's Content-Type is not the one the route reads
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+        Accept-Post: {description: The media type the route reads, schema: {type: string}}
+      content:
+        application/problem+json:
+          schema: {$ref: '#/components/schemas/Problem'}
+    Unavailable:
+      description: >-
+        Past --max-connections or --max-connections-per-client, or the database file is locked by
+        another connection (nothing was written); retry after Retry-After seconds
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
+        Retry-After: {$ref: '#/components/headers/Retry-After'}
       content:
         application/problem+json:
           schema: {$ref: '#/components/schemas/Problem'}
     List:
       description: One page of items
+      headers:
+        X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}
       content:
         application/json:
           schema:
             type: object
+            required: [items, total, limit, offset, next]
             properties:
               items: {type: array, items: {type: object}}
-              total: {type: integer}
-              limit: {type: integer}
-              offset: {type: integer}
-              next: {type: string, nullable: true}
+              total: {type: integer, minimum: 0}
+              limit: {type: integer, minimum: 1, maximum: 1000}
+              offset: {type: integer, minimum: 0}
+              next: {type: [string, 'null'], description: The URL of the next page; null on the last}
   schemas:
     Problem:
       type: object
+      required: [type, title, status, detail, instance]
       properties:
-        type: {type: string}
+        type: {type: string, description: 'https://vvtlab.dev/problems/<slug>'}
         title: {type: string}
         status: {type: integer}
         detail: {type: string}
         instance: {type: string}
         field: {type: string, description: The offending input (body member path, query parameter, header, CSV line)}
+        request_id: {type: string, description: The X-Request-Id of the request (also in the response header and the server log)}
     Health:
       type: object
       properties:
@@ -678,9 +1186,19 @@ components:
       type: object
       additionalProperties: false
       properties:
-        rpm: {type: number, nullable: true}
-        oil_psi: {type: number, nullable: true}
-        oil_temp_c: {type: number, nullable: true}
+        rpm: {type: [number, 'null']}
+        oil_psi: {type: [number, 'null']}
+        oil_temp_c: {type: [number, 'null']}
+    OperatingPointInput:
+      type: object
+      additionalProperties: false
+      description: >-
+        Benches: rpm and oil_psi must not be negative; a simulated bench's POST operating-point
+        takes rpm 600..3000, oil_psi 30..80, oil_temp_c -20..150 (422 otherwise)
+      properties:
+        rpm: {type: number}
+        oil_psi: {type: number}
+        oil_temp_c: {type: number}
     Limits:
       type: object
       additionalProperties: false
@@ -695,7 +1213,7 @@ components:
         name: {type: string}
         role: {type: string, enum: [viewer, operator, admin]}
         created_at: {type: string}
-        revoked_at: {type: string, nullable: true}
+        revoked_at: {type: [string, 'null']}
         token: {type: string, description: The secret; only in the response to POST}
     Bench:
       type: object
@@ -706,21 +1224,22 @@ components:
         driver: {type: string}
         status: {type: string, enum: [offline, online, busy]}
         operating_point: {$ref: '#/components/schemas/OperatingPoint'}
-        last_seen_at: {type: string, nullable: true}
+        last_seen_at: {type: [string, 'null']}
         created_at: {type: string}
-        agent_token: {type: string, description: Only in the response to POST}
+        live: {type: object, description: What its connected agent reports (GET only)}
+        agent_token: {type: string, description: 'Only in the responses to POST /api/v1/benches and POST /api/v1/benches/{id}/token'}
     Experiment:
       type: object
       properties:
         id: {type: integer}
-        bench_id: {type: integer, nullable: true}
+        bench_id: {type: [integer, 'null']}
         kind: {type: string, enum: [import, prbs, step, open_loop]}
         name: {type: string}
         status: {type: string, enum: [pending, running, complete, failed, stopped]}
-        error: {type: string, nullable: true, description: why a commanded experiment failed or stopped}
-        agent_checksum: {type: string, nullable: true, description: the agent's checksum of what it recorded (the server compares it with what it stored)}
+        error: {type: [string, 'null'], description: why a commanded experiment failed or stopped}
+        agent_checksum: {type: [string, 'null'], description: the agent's checksum of what it recorded (the server compares it with what it stored)}
         input_period_s: {type: number}
-        kp: {type: number, nullable: true}
+        kp: {type: [number, 'null']}
         operating_point: {$ref: '#/components/schemas/OperatingPoint'}
         metadata: {type: object}
         config: {type: object}
@@ -728,7 +1247,9 @@ components:
         measurement_count: {type: integer}
         duration_s: {type: number}
         created_at: {type: string}
-        links: {type: object}
+        started_at: {type: [string, 'null']}
+        finished_at: {type: [string, 'null']}
+        links: {type: object, properties: {samples_csv: {type: string}, samples_json: {type: string}}}
     ModelJson:
       type: object
       description: Model JSON of design.md section 3
@@ -749,8 +1270,8 @@ components:
             name: {type: string}
             kind: {type: string, enum: [open, closed]}
             source: {type: string, enum: [identified, entered]}
-            experiment_id: {type: integer, nullable: true}
-            family_id: {type: integer, nullable: true}
+            experiment_id: {type: [integer, 'null']}
+            family_id: {type: [integer, 'null']}
             operating_point: {$ref: '#/components/schemas/OperatingPoint'}
             created_at: {type: string}
     ModelRef:
@@ -765,15 +1286,28 @@ components:
         id: {type: integer}
         name: {type: string}
         description: {type: string}
-        nominal_model_id: {type: integer, nullable: true}
-        models: {type: array, items: {type: object}}
-        links: {type: object}
+        nominal_model_id: {type: [integer, 'null']}
+        created_at: {type: string}
+        models:
+          type: array
+          items:
+            type: object
+            properties:
+              id: {type: integer}
+              name: {type: string}
+              operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+        links: {type: object, properties: {bode: {type: string}}}
     ControllerJson:
       type: object
       description: Controller JSON of design.md section 3
+      required: [kind, discrete]
       properties:
         kind: {type: string, enum: [pi, occ, occ_integrator, occ_dual_input, manual]}
-        continuous: {$ref: '#/components/schemas/ModelJson'}
+        continuous:
+          description: The continuous design; null for a controller that only has its discrete form
+          oneOf:
+            - {type: 'null'}
+            - {$ref: '#/components/schemas/ModelJson'}
         discrete: {$ref: '#/components/schemas/ModelJson'}
         design: {type: object}
         limits: {$ref: '#/components/schemas/Limits'}
@@ -785,7 +1319,7 @@ components:
             id: {type: integer}
             name: {type: string}
             source: {type: string, enum: [designed, entered]}
-            model_id: {type: integer, nullable: true}
+            model_id: {type: [integer, 'null']}
             created_at: {type: string}
     JobRequest:
       type: object
@@ -819,7 +1353,7 @@ components:
         model_id: {type: integer, minimum: 1}
         controller_id: {type: integer, minimum: 1}
         family_id: {type: integer, minimum: 1}
-        name: {type: string}
+        name: {type: string, maxLength: 200, description: 'identify, design: the name of what the job makes'}
         params: {type: object}
         time_limit_s:
           type: integer
@@ -828,6 +1362,15 @@ components:
           description: >-
             The job stops at its first check past this many seconds from its start and fails
             naming the limit (default: the server's --job-time-limit-s, 600).
+      allOf:
+        - if: {properties: {kind: {const: identify}}}
+          then: {required: [experiment_id], properties: {model_id: false, controller_id: false, campaign_id: false}}
+        - if: {properties: {kind: {const: design}}}
+          then: {required: [model_id], properties: {experiment_id: false, family_id: false, controller_id: false, campaign_id: false}}
+        - if: {properties: {kind: {const: analyze}}}
+          then: {required: [model_id, controller_id], properties: {experiment_id: false, family_id: false, name: false, campaign_id: false}}
+        - if: {properties: {kind: {const: compare}}}
+          then: {required: [campaign_id], properties: {experiment_id: false, family_id: false, model_id: false, controller_id: false, name: false}}
     Job:
       type: object
       properties:
@@ -837,13 +1380,140 @@ components:
         progress: {type: number, minimum: 0, maximum: 1}
         request: {$ref: '#/components/schemas/JobRequest'}
         result:
-          type: object
-          nullable: true
-          description: identify {"model_id"}, design {"controller_id"}, analyze {"metrics", ...}
-        error: {type: string, nullable: true}
-        rerun_of: {type: integer, nullable: true}
+          description: null until the job has succeeded; then what its kind made
+          oneOf:
+            - {type: 'null'}
+            - {$ref: '#/components/schemas/IdentifyResult'}
+            - {$ref: '#/components/schemas/DesignResult'}
+            - {$ref: '#/components/schemas/AnalyzeResult'}
+            - {$ref: '#/components/schemas/CompareResult'}
+        error: {type: [string, 'null']}
+        rerun_of: {type: [integer, 'null']}
         created_at: {type: string}
-        started_at: {type: string, nullable: true}
-        finished_at: {type: string, nullable: true}
+        started_at: {type: [string, 'null']}
+        finished_at: {type: [string, 'null']}
         cancel_requested: {type: boolean}
-        links: {type: object}
+        links:
+          type: object
+          required: [self]
+          properties:
+            self: {type: string, description: '/api/v1/jobs/{id}'}
+            model: {type: string, description: 'the model the result names (identify, analyze)'}
+            controller: {type: string, description: 'the controller the result names (design, analyze)'}
+    IdentifyResult:
+      type: object
+      additionalProperties: false
+      required: [model_id]
+      properties:
+        model_id: {type: integer, description: The identified model (source identified)}
+    DesignResult:
+      type: object
+      additionalProperties: false
+      required: [controller_id]
+      properties:
+        controller_id: {type: integer, description: The designed controller (source designed)}
+    AnalyzeResult:
+      type: object
+      additionalProperties: false
+      required: [model_id, controller_id, analysis]
+      properties:
+        model_id: {type: integer}
+        controller_id: {type: integer}
+        analysis: {$ref: '#/components/schemas/LoopReport'}
+    CompareResult:
+      type: object
+      additionalProperties: false
+      required: [campaign_id, rows, report]
+      properties:
+        campaign_id: {type: integer}
+        rows: {type: integer, minimum: 0, description: Rows of the report's table3}
+        report: {type: string, description: 'The report''s URL, /api/v1/campaigns/{id}/report'}
+    LoopReport:
+      type: object
+      description: >-
+        The loop-analysis report of vvtctl analyze (api/include/vvt/api/loop_report.hpp): the
+        linear loop in the model's own domain, its step response (null for an unstable loop), and
+        with params.sampled the bench loop (executor every tick, measurement held for ratio ticks
+        and quantised, actuator limits).
+      required: [domain, loop, step]
+      properties:
+        domain: {type: string, enum: [discrete, continuous]}
+        loop: {$ref: '#/components/schemas/LoopAnalysis'}
+        step:
+          oneOf:
+            - {type: 'null'}
+            - type: object
+              required: [amplitude_deg, duration_s, dt_s, metrics]
+              properties:
+                amplitude_deg: {type: number}
+                duration_s: {type: number}
+                dt_s: {type: number}
+                metrics: {$ref: '#/components/schemas/StepMetrics'}
+        sampled:
+          type: object
+          description: Only with params.sampled
+          required: [ts_s, ratio, quant_deg, u0, limits, loop, multirate, metrics]
+          properties:
+            ts_s: {type: number}
+            ratio: {type: integer, minimum: 1}
+            quant_deg: {type: number, minimum: 0}
+            u0: {type: number}
+            limits: {$ref: '#/components/schemas/Limits'}
+            loop: {$ref: '#/components/schemas/LoopAnalysis'}
+            multirate:
+              type: object
+              description: >-
+                The loop with the measurement held for ratio ticks: stable iff the spectral radius
+                of its transition over one measurement period is below 1
+              required: [ratio, period_s, spectral_radius, stable]
+              properties:
+                ratio: {type: integer, minimum: 1}
+                period_s: {type: number}
+                spectral_radius: {type: number, minimum: 0}
+                stable: {type: boolean}
+            metrics: {$ref: '#/components/schemas/StepMetrics'}
+    LoopAnalysis:
+      type: object
+      description: Margins are null where the loop has no such crossover
+      required: [stable, closed_loop_poles]
+      properties:
+        stable: {type: boolean}
+        closed_loop_poles:
+          type: array
+          description: '[real, imaginary] pairs'
+          items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}
+        gain_margin: {type: [number, 'null']}
+        gain_margin_db: {type: [number, 'null']}
+        phase_crossover_rad_s: {type: [number, 'null']}
+        lower_gain_margin: {type: number}
+        phase_margin_deg: {type: [number, 'null']}
+        gain_crossover_rad_s: {type: [number, 'null']}
+        delay_margin_s: {type: [number, 'null']}
+    StepMetrics:
+      type: object
+      description: Step-response metrics; "definitions" explains each one in words
+      properties:
+        overshoot_deg: {type: number}
+        overshoot_percent: {type: number}
+        rise_time_10_90_s: {type: [number, 'null']}
+        t10_s: {type: [number, 'null']}
+        t90_s: {type: [number, 'null']}
+        settling_time_s: {type: [number, 'null']}
+        settled: {type: boolean}
+        settling_band_deg: {type: number}
+        final_value_deg: {type: number}
+        peak_deg: {type: number}
+        effort:
+          type: object
+          properties:
+            window_s: {type: number}
+            u_ss: {type: number}
+            e_abs: {type: number}
+            e_sq: {type: number}
+            u_rms: {type: number}
+            u_dev_rms: {type: number}
+            u_peak: {type: number}
+            total_variation: {type: number}
+            int_abs_u: {type: number}
+            int_sq_u: {type: number}
+        definitions: {type: object, additionalProperties: {type: string}}
