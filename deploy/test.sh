@@ -11,6 +11,7 @@ source deploy/stages.sh
 jobs=$(nproc)
 
 stage "install (apt)" bash deploy/install-deps.sh
+stage "tests (api: OpenAPI 3.1 validator)" bash tests/api/run.sh
 stage "configure (asan)" cmake --preset asan
 stage "build (asan: everything)" cmake --build --preset asan -j "$jobs"
 stage "tests (asan: unit, cli, integration)" ctest --preset asan -j "$jobs"
