@@ -181,6 +181,16 @@ void Application::finish(const Request& request, const Admission& a, Response& r
              {"duration_ms", seconds * 1e3}});
 }
 
+Response Application::refuse(const Request& request, const Admission& admission,
+                             const Problem& problem) {
+  Response response = problem_response(problem, request.path);
+  Admission a = admission;
+  if (a.started == std::chrono::steady_clock::time_point{})
+    a.started = std::chrono::steady_clock::now();
+  finish(request, a, response);
+  return response;
+}
+
 Response Application::respond(const Request& request, const Admission& admission) {
   Response response;
   try {

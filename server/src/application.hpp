@@ -20,6 +20,7 @@
 #include "idempotency_repository.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
+#include "problem.hpp"
 #include "router.hpp"
 #include "static_files.hpp"
 #include "storage_writer.hpp"
@@ -62,6 +63,11 @@ class Application {
   Admission admit(const Request& head);
   // Answers an admitted request, its body read. Never throws.
   Response respond(const Request& request, const Admission& admission);
+
+  // A refusal the HTTP session decides itself (a body over the route's limit, the connection caps,
+  // a malformed request): answered like every other problem, with the request id, the log line
+  // and the metrics. No SQL: callable on an I/O thread. Never throws.
+  Response refuse(const Request& request, const Admission& admission, const Problem& problem);
 
   // True if the request's route is to run off the I/O threads (Route::offload). Cheap.
   bool offloaded(const Request& request) const;

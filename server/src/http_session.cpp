@@ -55,11 +55,10 @@ void HttpSession::start() {
 
 void HttpSession::refuse_busy() {
   asio::dispatch(stream_.get_executor(), [self = shared_from_this()] {
-    Response r = problem_response(
-        Problem(503, "busy", "Service unavailable", "too many open connections; retry later"), "");
-    r.headers.emplace_back("Retry-After", "1");
+    Problem busy(503, "busy", "Service unavailable", "too many open connections; retry later");
+    busy.headers.emplace_back("Retry-After", "1");
     self->body_unread_ = true;  // the request was never read either
-    self->write(std::move(r), false);
+    self->write(self->app_.refuse(self->unread_request(), Admission{}, busy), false);
   });
 }
 
@@ -77,6 +76,13 @@ void HttpSession::read_header() {
   stream_.expires_after(kHeaderTimeout);
   http::async_read_header(stream_, buffer_, *parser_,
                           beast::bind_front_handler(&HttpSession::on_header, shared_from_this()));
+}
+
+Request HttpSession::unread_request() const {
+  Request r;
+  r.id = generate_request_id();
+  r.client = client_;
+  return r;
 }
 
 Request HttpSession::head_request() const {
@@ -97,7 +103,8 @@ void HttpSession::on_header(beast::error_code ec, std::size_t) {
   }
   if (ec) {
     if (ec.category() == http::make_error_code(http::error::bad_target).category()) {
-      return write(problem_response(bad_request("malformed HTTP request: " + ec.message()), ""),
+      return write(app_.refuse(unread_request(), Admission{},
+                               bad_request("malformed HTTP request: " + ec.message())),
                    false);
     }
     return close();
@@ -121,10 +128,10 @@ void HttpSession::on_admitted() {
   if (admission_->refusal) return write(std::move(*admission_->refusal), false);
   const auto limit = static_cast<std::uint64_t>(admission_->body_limit);
   if (const auto length = parser_->content_length(); length && *length > limit) {
-    return write(problem_response(
-                     body_over_limit(admission_->body_limit, static_cast<std::int64_t>(*length)),
-                     head_.path),
-                 false);
+    return write(
+        app_.refuse(head_, *admission_,
+                    body_over_limit(admission_->body_limit, static_cast<std::int64_t>(*length))),
+        false);
   }
   if (admission_->route && !admission_->route->websocket.empty() &&
       boost::beast::websocket::is_upgrade(parser_->get())) {
@@ -160,9 +167,7 @@ void HttpSession::read_body() {
 void HttpSession::on_body(beast::error_code ec, std::size_t) {
   if (ec == http::error::body_limit) {
     body_unread_ = true;
-    return write(problem_response(body_over_limit(admission_->body_limit),
-                                  std::string(parser_->get().target())),
-                 false);
+    return write(app_.refuse(head_, *admission_, body_over_limit(admission_->body_limit)), false);
   }
   if (ec) return close();
   head_.body = std::move(parser_->get().body());

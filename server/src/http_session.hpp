@@ -53,7 +53,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void close_after_drain();
   void drain();
 
-  Request head_request() const;  // method, target and headers of the parsed header
+  Request head_request() const;    // method, target and headers of the parsed header
+  Request unread_request() const;  // for an answer before any header was read: an id, the peer
 
   boost::beast::tcp_stream stream_;
   boost::beast::flat_buffer buffer_;

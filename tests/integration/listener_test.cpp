@@ -114,10 +114,13 @@ TEST_F(Listener, JsonRouteRefusesABodyOverItsLimitFromTheHeader) {
   ASSERT_TRUE(send_all(fd, "POST /api/v1/families HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
                                kAdminToken +
                                "\r\nContent-Type: application/json\r\n"
+                               "X-Request-Id: too-big-1\r\n"
                                "Content-Length: 2097152\r\n\r\n"));
   const std::string head = read_head(fd);
   close(fd);
   EXPECT_EQ(status_of(head), 413) << head;
+  // Refused by the session itself, and still answered like every problem.
+  EXPECT_NE(head.find("X-Request-Id: too-big-1"), std::string::npos) << head;
   // The same size is fine where the route takes bulk uploads (an experiment CSV, 64 MiB).
   const auto csv = raw_http(
       server.port(), "POST /api/v1/experiments HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
@@ -153,6 +156,8 @@ TEST_F(Listener, ConnectionsPastTheCapGet503WithRetryAfter) {
   const auto refused = raw_http(server.port(), "GET /api/v1/health HTTP/1.1\r\nHost: x\r\n\r\n");
   EXPECT_EQ(refused.status, 503) << refused.head;
   EXPECT_NE(refused.head.find("Retry-After: 1"), std::string::npos) << refused.head;
+  EXPECT_NE(refused.head.find("X-Request-Id: "), std::string::npos) << refused.head;
+  EXPECT_NE(refused.body.find("\"request_id\""), std::string::npos) << refused.body;
   // A closed connection gives its place back.
   close(idle.back());
   idle.pop_back();
