@@ -11,6 +11,7 @@
 
 #include "agent_options.hpp"
 #include "bench_loop.hpp"
+#include "fault_injecting_driver.hpp"
 #include "loop_thread.hpp"
 #include "replay_driver.hpp"
 #include "server_link.hpp"
@@ -28,7 +29,7 @@ struct RunningBench {
   std::unique_ptr<ServerLink> link;
 };
 
-std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
+std::unique_ptr<Driver> make_bench_driver(const AgentOptions& options) {
   if (options.driver == "replay") {
     return std::make_unique<ReplayDriver>(options.replay_file, options.operating_point,
                                           options.period_s, options.replay_loop);
@@ -41,14 +42,18 @@ std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
     return std::make_unique<UdpDriver>(options.udp_host, options.udp_port, options.operating_point,
                                        timeout);
   }
-  auto sim = std::make_unique<SimDriver>(options.operating_point, options.seed, options.period_s);
-  if (options.inject_fault) {
-    const bool silent = *options.inject_fault == "sensor_stale";
-    const double value =
-        *options.inject_fault == "sensor_nan" ? std::numeric_limits<double>::quiet_NaN() : 90.0;
-    sim->inject_sensor_fault(options.inject_at_s, value, silent);
-  }
-  return sim;
+  return std::make_unique<SimDriver>(options.operating_point, options.seed, options.period_s);
+}
+
+// The bench's driver, behind the test builds' --inject-fault where it is given (any driver).
+std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
+  auto driver = make_bench_driver(options);
+  if (!options.inject_fault) return driver;
+  const bool silent = *options.inject_fault == "sensor_stale";
+  const double value =
+      *options.inject_fault == "sensor_nan" ? std::numeric_limits<double>::quiet_NaN() : 90.0;
+  return std::make_unique<FaultInjectingDriver>(std::move(driver), options.inject_at_s, value,
+                                                silent);
 }
 
 RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options,

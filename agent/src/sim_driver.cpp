@@ -23,12 +23,7 @@ SimDriver::SimDriver(const sim::OperatingPoint& op, std::uint64_t seed, double p
 void SimDriver::tick(double command_v, std::vector<sim::CamMeasurement>& measurements) {
   phaser_.set_command(command_v);
   for (long i = 0; i < substeps_; ++i) {
-    if (auto m = phaser_.step()) {
-      const bool fault = fault_at_s_ >= 0.0 && m->time_s >= fault_at_s_;
-      if (fault && silent_) continue;
-      if (fault) m->phase_deg = fault_value_;
-      measurements.push_back(*m);
-    }
+    if (auto m = phaser_.step()) measurements.push_back(*m);
   }
 }
 
@@ -46,12 +41,6 @@ double SimDriver::measurement_min_deg() const {
 }
 double SimDriver::measurement_max_deg() const {
   return phaser_.parameters().travel_deg + kWindUpMarginDeg;
-}
-
-void SimDriver::inject_sensor_fault(double at_s, double value, bool silent) {
-  fault_at_s_ = at_s;
-  fault_value_ = value;
-  silent_ = silent;
 }
 
 }  // namespace vvt::agent

@@ -23,16 +23,9 @@ class SimDriver final : public Driver {
   double measurement_min_deg() const override;
   double measurement_max_deg() const override;
 
-  // Test hook of the fault tests: from simulated time at_s on, every measurement reads `value`
-  // (e.g. NaN or 90 deg), or none arrives at all (a dead sensor) when `silent`.
-  void inject_sensor_fault(double at_s, double value, bool silent);
-
  private:
   sim::PhaserModel phaser_;
   long substeps_ = 0;
-  double fault_at_s_ = -1.0;  // < 0: no fault
-  bool silent_ = false;
-  double fault_value_ = 0.0;
 };
 
 }  // namespace vvt::agent

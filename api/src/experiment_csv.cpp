@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <iomanip>
 #include <sstream>
+#include <string_view>
 #include <vector>
 
 #include "vvt/error.hpp"
@@ -46,8 +48,46 @@ double parse_finite(const std::string& text, size_t line, const std::string& fie
   return v;
 }
 
+// Well-formed UTF-8 (no overlong forms, surrogates or code points past U+10FFFF): text metadata
+// ends up in JSON, which cannot carry anything else.
+bool valid_utf8(std::string_view s) {
+  for (std::size_t i = 0; i < s.size();) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    std::size_t n = 0;
+    std::uint32_t cp = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    } else if ((c & 0xE0) == 0xC0) {
+      n = 1;
+      cp = c & 0x1F;
+    } else if ((c & 0xF0) == 0xE0) {
+      n = 2;
+      cp = c & 0x0F;
+    } else if ((c & 0xF8) == 0xF0) {
+      n = 3;
+      cp = c & 0x07;
+    } else {
+      return false;
+    }
+    for (std::size_t k = 1; k <= n; ++k) {
+      if (i + k >= s.size()) return false;
+      const auto cc = static_cast<unsigned char>(s[i + k]);
+      if ((cc & 0xC0) != 0x80) return false;
+      cp = (cp << 6) | (cc & 0x3F);
+    }
+    static constexpr std::uint32_t kMin[] = {0, 0x80, 0x800, 0x10000};
+    if (cp < kMin[n] || cp > 0x10FFFF || (cp >= 0xD800 && cp <= 0xDFFF)) return false;
+    i += n + 1;
+  }
+  return true;
+}
+
 void set_metadata(ExperimentMetadata& meta, const std::string& key, const std::string& value,
                   size_t line) {
+  if (!valid_utf8(key) || !valid_utf8(value)) {
+    throw CsvError(where(line, "#") + ": metadata that is not valid UTF-8");
+  }
   auto number = [&] { return parse_finite(value, line, "# " + key); };
   if (key == "input_period_s") {
     meta.input_period_s = number();

@@ -151,12 +151,14 @@ Admission Application::admit(const Request& head) {
                  {"status", a.refusal->status},
                  {"principal", a.principal.name}});
     }
-    finish(head, a, *a.refusal);
+    finish(head, a.route_label, a.principal.name, a.started, *a.refusal);
   }
   return a;
 }
 
-void Application::finish(const Request& request, const Admission& a, Response& response) {
+void Application::finish(const Request& request, const std::string& route_label,
+                         const std::string& principal,
+                         std::chrono::steady_clock::time_point started, Response& response) {
   if (request.method == "HEAD") response.body.clear();
   response.headers.emplace_back("X-Request-Id", request.id);
   if (response.content_type == "application/problem+json" && !response.body.empty()) {
@@ -168,14 +170,14 @@ void Application::finish(const Request& request, const Admission& a, Response& r
     }
   }
   const double seconds =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - a.started).count();
-  metrics_.record_request(a.route_label, request.method, response.status, seconds);
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  metrics_.record_request(route_label, request.method, response.status, seconds);
   log_event(response.status >= 500 ? LogLevel::error : LogLevel::info, "request",
             {{"request_id", request.id},
              {"client", request.client},
-             {"principal", a.principal.name},
+             {"principal", principal},
              {"method", request.method},
-             {"route", a.route_label},
+             {"route", route_label},
              {"status", response.status},
              {"bytes", static_cast<std::int64_t>(response.body.size())},
              {"duration_ms", seconds * 1e3}});
@@ -184,10 +186,13 @@ void Application::finish(const Request& request, const Admission& a, Response& r
 Response Application::refuse(const Request& request, const Admission& admission,
                              const Problem& problem) {
   Response response = problem_response(problem, request.path);
-  Admission a = admission;
-  if (a.started == std::chrono::steady_clock::time_point{})
-    a.started = std::chrono::steady_clock::now();
-  finish(request, a, response);
+  finish(request, admission.route_label, admission.principal.name, admission.started, response);
+  return response;
+}
+
+Response Application::refuse(const Request& request, const Problem& problem) {
+  Response response = problem_response(problem, request.path);
+  finish(request, "unmatched", "", std::chrono::steady_clock::now(), response);
   return response;
 }
 
@@ -214,7 +219,7 @@ Response Application::respond(const Request& request, const Admission& admission
   } catch (...) {
     response = error_response(request);
   }
-  finish(request, admission, response);
+  finish(request, admission.route_label, admission.principal.name, admission.started, response);
   return response;
 }
 

@@ -68,6 +68,8 @@ class Application {
   // a malformed request): answered like every other problem, with the request id, the log line
   // and the metrics. No SQL: callable on an I/O thread. Never throws.
   Response refuse(const Request& request, const Admission& admission, const Problem& problem);
+  // The same before any admission (nothing of the request was read, or not understood).
+  Response refuse(const Request& request, const Problem& problem);
 
   // True if the request's route is to run off the I/O threads (Route::offload). Cheap.
   bool offloaded(const Request& request) const;
@@ -89,7 +91,8 @@ class Application {
   void resolve(const Request& head, Admission& a);
   Response error_response(const Request& request);  // from the exception being handled
   // Echoes the request id (header and problem body), records the metrics and writes the log line.
-  void finish(const Request& request, const Admission& a, Response& response);
+  void finish(const Request& request, const std::string& route_label, const std::string& principal,
+              std::chrono::steady_clock::time_point started, Response& response);
 
   ServerConfig config_;
   Store store_;

@@ -3,6 +3,7 @@
 #include "comparison_report.hpp"
 #include "config.hpp"
 #include "experiment_records.hpp"
+#include "job_executors.hpp"
 #include "job_params.hpp"
 #include "json_input.hpp"
 #include "model_records.hpp"

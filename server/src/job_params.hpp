@@ -1,21 +1,37 @@
 #pragma once
-// Job parameters -> core options, and the executors of each job kind. The mapping of results to
-// JSON is the shared one of vvt_api, so a server job and the offline vvtctl verb give the same
-// output for the same input.
+// Job parameters -> core options: the "params" member of an identify, design or analyze job,
+// read as vvtctl reads the same options, with 400 (wrong type, unknown field) / 422 (out of
+// range) Problems naming "params.<field>". The executors that use them are in job_executors.hpp.
 
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
-#include "job_runner.hpp"
+#include "vvt/api/loop_report.hpp"
+#include "vvt/control/occ_design.hpp"
+#include "vvt/ident/identify.hpp"
 
 namespace vvt::server {
 
-// 400 (wrong type, unknown field) / 422 (out of range) Problems naming "params.<field>".
-void check_job_params(const std::string& kind, const nlohmann::json& params);
+// params of an identify job; kp defaults to the experiment's "# kp:". check_only: the
+// experiment is not at hand yet (at submission), so what needs it is not checked.
+ident::IdentifyOptions identify_options(const nlohmann::json& params,
+                                        std::optional<double> metadata_kp, bool check_only);
 
-JobCommit run_identify_job(Store& store, const JobInput& job);
-JobCommit run_design_job(Store& store, const JobInput& job);
-JobCommit run_analyze_job(Store& store, const JobInput& job);
+// params of a design job.
+struct DesignParams {
+  bool continuous = false;  // design on the model's continuous form (its "continuous" member)
+  bool pi = false;
+  double kp = 0.2, ki = 0.1;  // PI baseline (Eq. 26)
+  control::OccDesignSpec occ;
+};
+DesignParams design_params(const nlohmann::json& params);
+
+// params of an analyze job, as the options of vvtctl analyze.
+api::LoopReportOptions analyze_params(const nlohmann::json& params);
+
+// Checks a submitted job's params (the kind is already known to be valid).
+void check_job_params(const std::string& kind, const nlohmann::json& params);
 
 }  // namespace vvt::server

@@ -93,5 +93,24 @@ TEST_F(ReplayAgentTest, ACommandedExperimentStoresExactlyTheFilesMeasurements) {
   }
 }
 
+// --inject-fault reaches a replay bench too (it was applied to the sim driver alone): the file's
+// measurements read NaN from 1 s on, and the agent falls back to the PI and reports it.
+TEST_F(ReplayAgentTest, AnInjectedSensorFaultFallsBackOnAReplayBench) {
+  auto c = server_->client();
+  const std::string csv = record("faulty.csv");
+  const Bench b = make_bench(c, "replay-fault", "replay");
+  start_agent(b, "replay-fault", server_->port(),
+              {"--driver", "replay", "--replay", csv, "--replay-loop", "--accelerated", "5",
+               "--inject-fault", "sensor_nan@1"});
+  ASSERT_TRUE(wait_until([&] { return connected(c, b.id); })) << agent_log("replay-fault");
+  json faults;
+  ASSERT_TRUE(wait_until([&] {
+    faults = c.get("/api/v1/benches/" + std::to_string(b.id) + "/faults").json()["items"];
+    return !faults.empty();
+  })) << agent_log("replay-fault");
+  EXPECT_EQ(faults[0]["reason"], "measurement_non_finite") << faults.dump();
+  EXPECT_GE(faults[0]["tick"].get<long>(), 200);  // not before 1 s
+}
+
 }  // namespace
 }  // namespace vvt::integration

@@ -9,8 +9,10 @@
 #include <cstdlib>
 #include <filesystem>
 #include <limits>
+#include <memory>
 
 #include "bench_loop.hpp"
+#include "fault_injecting_driver.hpp"
 #include "outbox.hpp"
 #include "sim_driver.hpp"
 #include "vvt/control/occ_design.hpp"
@@ -118,8 +120,8 @@ TEST(BenchLoop, LiveFramesCarryTheExperimentAndTheRecordIndex) {
 }
 
 TEST(BenchLoop, NonFiniteMeasurementFallsBackOnTheTickItArrivesAndFailsTheExperiment) {
-  SimDriver driver({}, 4, 0.005);
-  driver.inject_sensor_fault(1.0, std::numeric_limits<double>::quiet_NaN(), false);
+  FaultInjectingDriver driver(std::make_unique<SimDriver>(sim::OperatingPoint{}, 4, 0.005), 1.0,
+                              std::numeric_limits<double>::quiet_NaN(), false);
   BenchLoop loop(driver, {});
   ASSERT_FALSE(loop.start_experiment(1, short_prbs()));
   std::int64_t first_nan_tick = -1;
@@ -141,8 +143,8 @@ TEST(BenchLoop, NonFiniteMeasurementFallsBackOnTheTickItArrivesAndFailsTheExperi
 }
 
 TEST(BenchLoop, SilentSensorIsStaleAfterThreeCamPeriods) {
-  SimDriver driver({}, 4, 0.005);
-  driver.inject_sensor_fault(1.0, 0.0, true);
+  FaultInjectingDriver driver(std::make_unique<SimDriver>(sim::OperatingPoint{}, 4, 0.005), 1.0,
+                              0.0, true);
   BenchLoop loop(driver, {});
   long silent_from = -1;
   for (int k = 0; k < 400 && take<aa::Fault>(loop).empty(); ++k) {

@@ -5,9 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
+#include <memory>
 #include <sstream>
 
 #include "bench_loop.hpp"
+#include "fault_injecting_driver.hpp"
 #include "replay_driver.hpp"
 #include "vvt/api/experiment_csv.hpp"
 #include "vvt/sim/experiment_runner.hpp"
@@ -202,6 +205,58 @@ TEST(ReplayDriver, AnExperimentLongerThanTheFileStopsAtItsEndAndTheGuardTakesOve
   ASSERT_EQ(faults.size(), 1u);
   EXPECT_EQ(faults[0].reason, "measurement_stale");
   EXPECT_FALSE(faults[0].experiment_id.has_value());
+}
+
+// --inject-fault on a replay bench (it used to reach only the sim driver): from the fault's time
+// on, the file's measurements read NaN, or none arrive; before it they are the file's.
+TEST(FaultInjectingDriver, ReplacesOrSilencesTheReplayedMeasurementsFromItsTime) {
+  const std::string csv = recorded_csv(prbs(7, 0.0));
+  const auto file = parsed(csv);
+  for (const bool silent : {false, true}) {
+    FaultInjectingDriver driver(std::make_unique<ReplayDriver>(replay(csv)), 1.0,
+                                std::numeric_limits<double>::quiet_NaN(), silent);
+    EXPECT_EQ(driver.name(), "replay");
+    std::vector<sim::CamMeasurement> got;
+    for (int k = 0; k < 400; ++k) driver.tick(0.0, got);  // 2 s
+    Eigen::Index j = 0;
+    for (const auto& m : got) {
+      if (m.time_s < 1.0) {
+        ASSERT_EQ(m.time_s, file.record.y_time(j));
+        ASSERT_EQ(m.phase_deg, file.record.y(j));
+        ++j;
+      } else {
+        EXPECT_FALSE(silent) << "a measurement at " << m.time_s << " s";
+        EXPECT_TRUE(std::isnan(m.phase_deg));
+      }
+    }
+    EXPECT_GT(j, 40);  // 1 s at 1500 rpm: 50 cam events
+    // From 1 s to the file's end (it is 1.27 s long): as many as the file has, all NaN.
+    Eigen::Index in_file_after = 0;
+    for (Eigen::Index i = 0; i < file.record.y.size(); ++i) {
+      in_file_after += file.record.y_time(i) >= 1.0 ? 1 : 0;
+    }
+    ASSERT_GT(in_file_after, 5);
+    EXPECT_EQ(static_cast<Eigen::Index>(got.size()) - j, silent ? 0 : in_file_after);
+  }
+}
+
+TEST(FaultInjectingDriver, AReplayBenchFallsBackToThePiOnTheInjectedNan) {
+  const std::string csv = recorded_csv(prbs(7, 0.0));
+  FaultInjectingDriver driver(std::make_unique<ReplayDriver>(replay(csv)), 1.0,
+                              std::numeric_limits<double>::quiet_NaN(), false);
+  BenchLoop loop(driver, {});
+  std::vector<aa::Fault> faults;
+  for (int k = 0; k < 400 && faults.empty(); ++k) {
+    loop.tick();
+    for (auto& message : loop.outbox()) {
+      if (auto* f = std::get_if<aa::Fault>(&message)) faults.push_back(*f);
+    }
+    loop.outbox().clear();  // as the link does once it has queued them
+  }
+  ASSERT_EQ(faults.size(), 1u);
+  EXPECT_EQ(faults[0].reason, "measurement_non_finite");
+  EXPECT_GE(faults[0].tick, 200);  // not before the fault's time
+  EXPECT_TRUE(std::isfinite(loop.last_command()));
 }
 
 }  // namespace

@@ -1,0 +1,87 @@
+#include "job_executors.hpp"
+
+#include "controller_records.hpp"
+#include "experiment_records.hpp"
+#include "job_params.hpp"
+#include "model_records.hpp"
+#include "vvt/api/controller_json.hpp"
+#include "vvt/api/identification_json.hpp"
+#include "vvt/api/loop_report.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/control/occ_design.hpp"
+#include "vvt/ident/identify.hpp"
+#include "vvt/lti/discretize.hpp"
+
+namespace vvt::server {
+
+using nlohmann::json;
+
+JobCommit run_identify_job(Store& store, const JobInput& job) {
+  const auto experiment_id = job.request.at("experiment_id").get<std::int64_t>();
+  StoredExperiment e = store.read([&](Database& db) { return load_experiment(db, experiment_id); });
+  job.set_progress(0.2);
+  const ident::IdentifyOptions options =
+      identify_options(job.request.at("params"), e.metadata.kp, false);
+  const ident::IdentificationResult result = ident::identify(e.record, options);
+  job.set_progress(0.9);
+  NewModel model;
+  model.name =
+      job.request.value("name", "identified from experiment " + std::to_string(experiment_id));
+  model.kind = "open";
+  model.source = "identified";
+  model.experiment_id = experiment_id;
+  if (job.request.contains("family_id"))
+    model.family_id = job.request["family_id"].get<std::int64_t>();
+  model.rpm = e.metadata.rpm;
+  model.oil_psi = e.metadata.oil_psi;
+  model.oil_temp_c = e.metadata.oil_temp_c;
+  model.body = api::identification_to_json(result);  // the same JSON as vvtctl identify
+  return [model](Database& db) { return json{{"model_id", insert_model(db, model)}}; };
+}
+
+JobCommit run_design_job(Store& store, const JobInput& job) {
+  const auto model_id = job.request.at("model_id").get<std::int64_t>();
+  const json body = store.read([&](Database& db) { return select_model_body(db, model_id); });
+  DesignParams params = design_params(job.request.at("params"));
+  params.occ.options.stop_requested = job.stop_callback();  // a cancel stops the weight iteration
+  lti::StateSpace plant;
+  if (params.continuous && body.contains("continuous")) {
+    plant = api::model_from_json(body["continuous"], "model.continuous");
+  } else {
+    plant = api::model_from_json(body, "model");
+    if (params.continuous && plant.is_discrete()) plant = lti::d2c(plant);
+  }
+  job.set_progress(0.2);
+  const control::Controller k =
+      params.pi
+          ? control::pi_controller(params.kp, params.ki, params.occ.bench_ts, params.occ.limits)
+          : control::design_occ_controller(plant, params.occ);
+  job.set_progress(0.9);
+  NewController c;
+  c.name = job.request.value(
+      "name", std::string(control::to_string(k.kind)) + " for model " + std::to_string(model_id));
+  c.kind = std::string(control::to_string(k.kind));
+  c.source = "designed";
+  c.model_id = model_id;
+  c.body = api::controller_to_json(k);
+  return [c](Database& db) { return json{{"controller_id", insert_controller(db, c)}}; };
+}
+
+JobCommit run_analyze_job(Store& store, const JobInput& job) {
+  const auto model_id = job.request.at("model_id").get<std::int64_t>();
+  const auto controller_id = job.request.at("controller_id").get<std::int64_t>();
+  const auto [model_body, controller_body] = store.read([&](Database& db) {
+    return std::pair(select_model_body(db, model_id), select_controller_body(db, controller_id));
+  });
+  const api::LoopReportOptions options = analyze_params(job.request.at("params"));
+  const lti::StateSpace plant = api::model_from_json(model_body, "model");
+  const control::Controller k = api::controller_from_json(controller_body, "controller");
+  job.set_progress(0.2);
+  const json result = {{"model_id", model_id},
+                       {"controller_id", controller_id},
+                       {"analysis", api::loop_report(plant, k, options)}};  // as vvtctl analyze
+  job.set_progress(0.9);
+  return [result](Database&) { return result; };
+}
+
+}  // namespace vvt::server
