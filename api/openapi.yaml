@@ -555,14 +555,21 @@ paths:
   /api/v1/experiments:
     get:
       x-required-role: viewer
-      summary: List experiments
+      summary: List experiments, optionally filtered (the filters combine with AND)
       parameters:
         - {$ref: '#/components/parameters/limit'}
         - {$ref: '#/components/parameters/offset'}
         - {name: bench_id, in: query, schema: {type: integer, minimum: 1}}
+        - {name: kind, in: query, schema: {type: string, enum: [import, prbs, step, open_loop]}}
+        - {name: status, in: query, schema: {type: string, enum: [pending, running, complete, failed, stopped]}}
+        - {name: rpm_min, in: query, description: Inclusive, schema: {type: number}}
+        - {name: rpm_max, in: query, description: Inclusive; below rpm_min is 422, schema: {type: number}}
+        - {name: created_after, in: query, description: 'ISO 8601 UTC date (2026-12-25) or time (2026-12-25T08:30:00Z); created at or after it', schema: {type: string}}
+        - {name: created_before, in: query, description: 'ISO 8601 UTC date or time; created before it (a date: before that day)', schema: {type: string}}
       responses:
         '200': {$ref: '#/components/responses/List'}
         '400': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
         '401': {$ref: '#/components/responses/Unauthorized'}
         '503': {$ref: '#/components/responses/Unavailable'}
     post:

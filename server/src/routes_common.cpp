@@ -77,6 +77,46 @@ std::optional<double> query_number(const Request& request, const std::string& na
   return v;
 }
 
+std::optional<std::string> query_choice(const Request& request, const std::string& name,
+                                        std::initializer_list<const char*> choices) {
+  auto it = request.query.find(name);
+  if (it == request.query.end()) return std::nullopt;
+  std::string listed;
+  for (const char* c : choices) {
+    if (it->second == c) return it->second;
+    listed += listed.empty() ? "" : ", ";
+    listed += c;
+  }
+  throw bad_request(name + " must be one of " + listed, name);
+}
+
+std::optional<std::string> query_timestamp(const Request& request, const std::string& name) {
+  auto it = request.query.find(name);
+  if (it == request.query.end()) return std::nullopt;
+  const std::string& t = it->second;
+  // Digit positions of YYYY-MM-DD and of the time that may follow.
+  const auto digits = [&](std::size_t from, std::size_t n) {
+    if (t.size() < from + n) return false;
+    for (std::size_t i = from; i < from + n; ++i) {
+      if (t[i] < '0' || t[i] > '9') return false;
+    }
+    return true;
+  };
+  bool ok =
+      digits(0, 4) && t.size() >= 10 && t[4] == '-' && digits(5, 2) && t[7] == '-' && digits(8, 2);
+  if (ok && t.size() > 10) {
+    ok = t.size() >= 20 && t[10] == 'T' && digits(11, 2) && t[13] == ':' && digits(14, 2) &&
+         t[16] == ':' && digits(17, 2) && t.back() == 'Z' &&
+         (t.size() == 20 || (t[19] == '.' && t.size() > 21 && digits(20, t.size() - 21)));
+  }
+  if (!ok) {
+    throw bad_request(name + " must be an ISO 8601 UTC date or time, e.g. 2026-12-25 or " +
+                          "2026-12-25T08:30:00Z",
+                      name);
+  }
+  return t;
+}
+
 Page parse_page(const Request& request) {
   Page page;
   auto read = [&](const char* name, std::int64_t lo, std::int64_t hi, std::int64_t& out) {

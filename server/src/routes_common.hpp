@@ -26,6 +26,12 @@ void check_query(const Request& request, std::initializer_list<const char*> allo
 // An optional positive integer query parameter (e.g. a filter by id); 400 if malformed.
 std::optional<std::int64_t> query_id(const Request& request, const std::string& name);
 std::optional<double> query_number(const Request& request, const std::string& name);
+// An optional query parameter that must be one of `choices`; 400 naming it and them otherwise.
+std::optional<std::string> query_choice(const Request& request, const std::string& name,
+                                        std::initializer_list<const char*> choices);
+// An optional ISO 8601 UTC date (YYYY-MM-DD) or timestamp (YYYY-MM-DDThh:mm:ss[.fff]Z), as
+// records store them (so it compares as text); 400 naming it otherwise.
+std::optional<std::string> query_timestamp(const Request& request, const std::string& name);
 
 struct Page {
   std::int64_t limit = 100;  // 1..1000

@@ -155,19 +155,41 @@ void add_experiment_routes(Router& router, AppContext& app) {
       },
       BodyLimit::bulk);
 
+  // Filters: bench_id, kind, status, rpm_min/rpm_max (inclusive), created_after/created_before
+  // (ISO 8601 UTC, a date or a timestamp, compared with created_at as text). All are optional
+  // and combine with AND.
   router.add("GET", "/api/v1/experiments", Role::viewer, [&app](RouteContext& ctx) {
-    check_query(ctx.request, {"limit", "offset", "bench_id"});
+    check_query(ctx.request, {"limit", "offset", "bench_id", "kind", "status", "rpm_min", "rpm_max",
+                              "created_after", "created_before"});
     const Page page = parse_page(ctx.request);
     const auto bench_id = query_id(ctx.request, "bench_id");
+    const auto kind = query_choice(ctx.request, "kind", {"import", "prbs", "step", "open_loop"});
+    const auto status = query_choice(ctx.request, "status",
+                                     {"pending", "running", "complete", "failed", "stopped"});
+    const auto rpm_min = query_number(ctx.request, "rpm_min");
+    const auto rpm_max = query_number(ctx.request, "rpm_max");
+    if (rpm_min && rpm_max && *rpm_min > *rpm_max) {
+      throw unprocessable("rpm_min must not exceed rpm_max", "rpm_min");
+    }
+    const auto after = query_timestamp(ctx.request, "created_after");
+    const auto before = query_timestamp(ctx.request, "created_before");
+    static constexpr const char* kWhere =
+        " FROM experiments WHERE (?1 IS NULL OR bench_id = ?1) AND (?2 IS NULL OR kind = ?2) AND "
+        "(?3 IS NULL OR status = ?3) AND (?4 IS NULL OR rpm >= ?4) AND (?5 IS NULL OR rpm <= ?5) "
+        "AND (?6 IS NULL OR created_at >= ?6) AND (?7 IS NULL OR created_at < ?7)";
     return app.store.read([&](Database& db) {
+      const auto bind_filters = [&](Statement& s) {
+        s.bind(1, bench_id).bind(2, kind).bind(3, status).bind(4, rpm_min).bind(5, rpm_max);
+        s.bind(6, after).bind(7, before);
+      };
       json items = json::array();
-      auto s = db.prepare(sql_select(kExperimentColumns,
-                                     " FROM experiments WHERE (?1 IS NULL OR bench_id = ?1) ORDER "
-                                     "BY id LIMIT ?2 OFFSET ?3"));
-      s->bind(1, bench_id).bind(2, page.limit).bind(3, page.offset);
+      auto s = db.prepare(
+          sql_select(kExperimentColumns, std::string(kWhere) + " ORDER BY id LIMIT ?8 OFFSET ?9"));
+      bind_filters(*s);
+      s->bind(8, page.limit).bind(9, page.offset);
       while (s->step()) items.push_back(experiment_json(*s));
-      auto c = db.prepare("SELECT COUNT(*) FROM experiments WHERE (?1 IS NULL OR bench_id = ?1)");
-      c->bind(1, bench_id);
+      auto c = db.prepare(std::string("SELECT COUNT(*)") + kWhere);
+      bind_filters(*c);
       c->step();
       return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
     });

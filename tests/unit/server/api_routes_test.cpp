@@ -113,6 +113,52 @@ TEST_F(ServerTest, ImportsAnExperimentCsvAndExportsItAgain) {
   EXPECT_EQ(samples["y"][3].get<double>(), original.record.y(3));
 }
 
+TEST_F(ServerTest, ListsExperimentsFilteredByBenchKindStatusRpmAndDate) {
+  const std::string csv = example_csv();  // "# rpm: 1500"
+  const auto at_rpm = [&](const std::string& rpm) {
+    std::string text = csv;
+    const auto at = text.find("# rpm: 1500");
+    EXPECT_NE(at, std::string::npos);
+    text.replace(at, 11, "# rpm: " + rpm);
+    return text;
+  };
+  for (const char* rpm : {"1000", "1500", "1800"}) {
+    ASSERT_EQ(call("POST", "/api/v1/experiments", at_rpm(rpm), "text/csv").status, 201);
+  }
+  const auto total = [&](const std::string& query) {
+    auto r = call("GET", "/api/v1/experiments?" + query);
+    EXPECT_EQ(r.status, 200) << query << ": " << r.body;
+    return body(r).value("total", -1);
+  };
+  EXPECT_EQ(total(""), 3);
+  EXPECT_EQ(total("rpm_min=1200"), 2);
+  EXPECT_EQ(total("rpm_min=1200&rpm_max=1600"), 1);
+  EXPECT_EQ(total("rpm_max=1000"), 1);  // inclusive
+  EXPECT_EQ(total("kind=import&status=complete"), 3);
+  EXPECT_EQ(total("kind=prbs"), 0);
+  EXPECT_EQ(total("status=running"), 0);
+  EXPECT_EQ(total("created_after=2000-01-01"), 3);
+  EXPECT_EQ(total("created_before=2000-01-01"), 0);
+  EXPECT_EQ(total("created_after=2999-01-01T00:00:00Z"), 0);
+  EXPECT_EQ(total("created_before=2999-01-01T00:00:00.5Z"), 3);
+  EXPECT_EQ(total("bench_id=7"), 0);
+  auto page = body(call("GET", "/api/v1/experiments?rpm_min=1200&limit=1"));
+  ASSERT_EQ(page["items"].size(), 1u);
+  EXPECT_EQ(page["total"], 2);
+  EXPECT_EQ(page["items"][0]["operating_point"]["rpm"], 1500.0);
+
+  expect_problem(call("GET", "/api/v1/experiments?kind=bench"), 400, "kind");
+  expect_problem(call("GET", "/api/v1/experiments?status=done"), 400, "status");
+  expect_problem(call("GET", "/api/v1/experiments?rpm_min=fast"), 400, "rpm_min");
+  expect_problem(call("GET", "/api/v1/experiments?rpm_min=2000&rpm_max=1000"), 422, "rpm_min");
+  for (const char* bad : {"2026-13", "2026-12-25T08:30", "2026-12-25 08:30:00Z", "yesterday",
+                          "2026-12-25T08:30:00.Z"}) {
+    expect_problem(call("GET", std::string("/api/v1/experiments?created_after=") + bad), 400,
+                   "created_after");
+  }
+  expect_problem(call("GET", "/api/v1/experiments?date=2026-12-25"), 400, "date");
+}
+
 TEST_F(ServerTest, RejectsBadExperimentImports) {
   expect_problem(call("POST", "/api/v1/experiments", example_csv(), "application/json"), 415,
                  "Content-Type");
