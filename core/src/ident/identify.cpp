@@ -29,12 +29,12 @@ const char* to_string(IdentifyWarningCode code) {
   switch (code) {
     case IdentifyWarningCode::indirect_periodic_loop:
       return "indirect_periodic_loop";
-    case IdentifyWarningCode::measured_operating_point:
-      return "measured_operating_point";
     case IdentifyWarningCode::weak_order_gap:
       return "weak_order_gap";
     case IdentifyWarningCode::ill_conditioned_estimator:
       return "ill_conditioned_estimator";
+    case IdentifyWarningCode::residual_correlated_with_excitation:
+      return "residual_correlated_with_excitation";
   }
   return "unknown";
 }
@@ -59,20 +59,6 @@ constexpr double kMaxRateRatio = 50.0;
 constexpr double kDefaultImpulseSeconds = 1.5;
 constexpr double kWeakGapRatio = 10.0;
 constexpr double kWarnCondition = 1e4;
-
-// Anti-period m = 2^nb - 1 (nb = 6..16) of the excitation after `start`, if it is an inverse PRBS
-// with one digit per tick and at least two periods are recorded; 0 otherwise.
-int detect_inverse_prbs_period(const Eigen::VectorXd& e, Eigen::Index start, double amplitude) {
-  for (int nb = 6; nb <= 16; ++nb) {
-    const Eigen::Index m = (Eigen::Index{1} << nb) - 1;
-    if (e.size() - start < 2 * m) break;
-    const Eigen::Index len = e.size() - start - m;
-    const bool anti = (e.segment(start, len) + e.segment(start + m, len)).cwiseAbs().maxCoeff() <
-                      1e-9 * amplitude;
-    if (anti) return static_cast<int>(m);
-  }
-  return 0;
-}
 
 double nrmse(const Eigen::VectorXd& reference, const Eigen::VectorXd& estimate) {
   const double spread = (reference.array() - reference.mean()).matrix().norm();
@@ -132,11 +118,13 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   if (!(std::abs(o.kp) > 0.0) || !std::isfinite(o.kp)) {
     throw InvalidArgument("kp must be a finite nonzero gain (V/deg)");
   }
+  if (!(o.test_confidence > 0.0 && o.test_confidence < 1.0) || o.test_lags < 1) {
+    throw InvalidArgument("residual tests need a confidence in (0, 1) and at least one lag");
+  }
   // The PRBS excitation: r minus its nominal (midrange: the inverse PRBS takes nominal +- a).
   const double r_max = record.r.maxCoeff(), r_min = record.r.minCoeff();
   const double nominal = o.reference_nominal.value_or(0.5 * (r_max + r_min));
   const Eigen::VectorXd e = record.r.array() - nominal;
-  const double amplitude = e.cwiseAbs().maxCoeff();
   if (!(r_max - r_min > 1e-9 * std::max(1.0, std::abs(r_max)))) {
     throw DataError("no excitation: the reference r is constant (" + std::to_string(r_max) +
                     "), a PRBS on r is needed");
@@ -196,71 +184,17 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   // Fast-rate Markov parameters of the map to realize (r -> y closed loop, or u -> y plant).
   Eigen::VectorXd h;
   if (o.method == IdentifyMethod::indirect) {
-    int stride = 0;
-    const bool on_grid = uniform_on_grid(instants, &stride);
-    Eigen::Index start = 0;
-    while (start < ticks && std::abs(e(start)) < 1e-9 * amplitude) ++start;  // lead-in at nominal
-    const int m = on_grid ? detect_inverse_prbs_period(e, start, amplitude) : 0;
-    bool exact = false;
-    if (m > 0 && std::gcd(stride, m) == 1 && lags <= m) {
-      // Steady-state window: one impulse length after the PRBS starts (and after settle).
-      std::vector<Eigen::Index> window;
-      for (Eigen::Index j = 0; j < ns; ++j) {
-        if (instants.tick(j) >= start + std::max<Eigen::Index>(lags, settle)) window.push_back(j);
-      }
-      // Operating point (algorithms.md §2.2): it cancels exactly only for odd N over whole
-      // multiples of 2m samples, so those are used when there are any; otherwise y_op must be
-      // measured on the settled second half of a lead-in, and without one the exact path is not
-      // taken (least squares estimates the constant). Assuming y_op = 0 here returned a plant
-      // 100 % wrong at any nonzero nominal phase.
-      std::vector<double> lead_y;
-      for (Eigen::Index j = 0; j < ns; ++j) {
-        if (instants.tick(j) >= start / 2 && instants.tick(j) < start)
-          lead_y.push_back(record.y(j));
-      }
-      const auto available = static_cast<Eigen::Index>(window.size());
-      const Eigen::Index cancelling = available / (2 * m) * (2 * m);
-      Eigen::Index usable = 0;
-      std::optional<double> y_op;
-      if (stride % 2 == 1 && cancelling > 0) {
-        usable = cancelling;
-      } else if (lead_y.size() >= 10 && available >= m) {
-        usable = available / m * m;
-        y_op =
-            std::accumulate(lead_y.begin(), lead_y.end(), 0.0) / static_cast<double>(lead_y.size());
-      }
-      if (usable > 0) {
-        Eigen::VectorXi kk(usable);
-        Eigen::VectorXd yy(usable);
-        for (Eigen::Index i = 0; i < usable; ++i) {
-          kk(i) = instants.tick(window[static_cast<size_t>(i)]) - static_cast<int>(start);
-          yy(i) = record.y(window[static_cast<size_t>(i)]);
-        }
-        h = exact_correlation_markov(e.tail(ticks - start), m, amplitude, kk, yy, y_op, lags);
-        h(0) = 0.0;
-        result.output_offset = y_op.value_or(yy.mean());
-        if (y_op) {
-          result.warnings.push_back(
-              {IdentifyWarningCode::measured_operating_point,
-               "operating point " + std::to_string(*y_op) + " deg measured on the lead-in (" +
-                   std::to_string(lead_y.size()) +
-                   " samples) and subtracted: exact only if the lead-in is settled and the "
-                   "quantisation is dithered by noise"});
-        }
-        result.fit.estimator = "exact-correlation";
-        result.fit.estimator_condition = m + 1.0;
-        result.fit.estimator_solver = "closed-form";
-        exact = true;
-      }
-    }
-    if (!exact) {
-      const MarkovFit fit = least_squares_markov(e, instants, ls);
-      h = fit.h;
-      result.output_offset = fit.offset;
-      result.fit.estimator = "least-squares";
-      result.fit.estimator_condition = fit.condition;
-      result.fit.estimator_solver = fit.solver;
-    }
+    // Least squares with the constant column, at every rate ratio and record length: the
+    // operating point is estimated with the response, never assumed or measured separately (it
+    // cancels from the plain correlations only for odd N over whole multiples of 2m samples;
+    // elsewhere assuming y_op = 0 returned plants 50-140 % wrong at a 14 deg nominal, issue 14).
+    // Over whole m-blocks of a coprime stride this is the closed form of exact_correlation_fit.
+    const MarkovFit fit = least_squares_markov(e, instants, ls);
+    h = fit.h;
+    result.output_offset = fit.offset;
+    result.fit.estimator = "least-squares";
+    result.fit.estimator_condition = fit.condition;
+    result.fit.estimator_solver = fit.solver;
   } else {
     const MarkovFit fit = instrumental_variable_markov(record.u, e, instants, ls);
     h = fit.h;
@@ -277,9 +211,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
              " ticks per measurement: the loop acts on the held slow measurement, so it is "
              "periodic and the closed-to-open-loop conversion is biased; prefer --method direct"});
   }
-  // (The closed-form deconvolution's m + 1 is along the Nyquist direction alone: not a warning.)
-  if (result.fit.estimator_solver != "closed-form" &&
-      result.fit.estimator_condition > kWarnCondition) {
+  if (result.fit.estimator_condition > kWarnCondition) {
     result.warnings.push_back({IdentifyWarningCode::ill_conditioned_estimator,
                                "Markov estimator condition estimate " +
                                    std::to_string(result.fit.estimator_condition) +
@@ -361,17 +293,45 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
 
   // Closed-loop output fit: the closed-loop model driven by the excitation, at the output
-  // instants after the transient, plus the operating point fitted as their mean difference.
+  // instants after the transient, plus the operating point fitted as their mean difference; its
+  // residual is what the residual tests examine.
+  IdentifyDiagnostics& dg = result.diagnostics;
+  dg.confidence = o.test_confidence;
+  dg.estimator_condition = result.fit.estimator_condition;
+  dg.estimator_solver = result.fit.estimator_solver;
+  dg.eigenvalue_gap_ratio = result.fit.eigenvalue_gap_ratio;
+  dg.pole_radius = lti::stability_margin_measure(result.open_loop_full);
+  dg.closed_loop_pole_radius = lti::stability_margin_measure(result.closed_loop);
   {
     std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
     if (rows.size() < 2) rows.clear();
     if (!rows.empty()) {
       Eigen::VectorXd predicted = model_output_at(result.closed_loop, e, instants, rows);
       Eigen::VectorXd measured(predicted.size());
-      for (size_t i = 0; i < rows.size(); ++i)
+      Eigen::VectorXi row_ticks(predicted.size());
+      for (size_t i = 0; i < rows.size(); ++i) {
         measured(static_cast<Eigen::Index>(i)) = record.y(rows[i]);
+        row_ticks(static_cast<Eigen::Index>(i)) = instants.tick(rows[i]);
+      }
       predicted.array() += (measured - predicted).mean();
       result.fit.closed_loop_output_nrmse = nrmse(measured, predicted);
+      const Eigen::VectorXd residual = measured - predicted;
+      dg.residual_samples = static_cast<int>(residual.size());
+      const int test_lags = std::min(o.test_lags, static_cast<int>(residual.size() - 2) / 2);
+      if (test_lags >= 1) {
+        dg.whiteness = residual_whiteness_test(residual, test_lags, o.test_confidence);
+        dg.cross_correlation =
+            residual_cross_correlation_test(residual, row_ticks, e, test_lags, o.test_confidence);
+        if (!dg.cross_correlation.passed) {
+          result.warnings.push_back(
+              {IdentifyWarningCode::residual_correlated_with_excitation,
+               "closed-loop residual correlated with the excitation: Q = " +
+                   std::to_string(dg.cross_correlation.statistic) + " > " +
+                   std::to_string(dg.cross_correlation.threshold) + " (chi-square, " +
+                   std::to_string(dg.cross_correlation.lags) + " lags, confidence " +
+                   std::to_string(o.test_confidence) + "): the model misses part of the response"});
+        }
+      }
     }
   }
   return result;

@@ -1,10 +1,41 @@
 // Issue 14: a seeded matrix of closed-loop experiments, every cell scored against the true plant.
 // Rate ratio 1..8 and off grid (900 rpm), 1..3 inverse-PRBS periods with and without a settled
 // lead-in, nominal 0 / 14 deg and a nonzero actuator offset u0, sensor levels, both methods.
-// A cell either returns a plant within tolerance or throws an error that says why; a returned
-// plant that is wrong is the failure this matrix exists to catch.
+// Every cell must return a plant, within a bound derived for that cell from the method (below);
+// a returned plant that is wrong is the failure this matrix exists to catch.
+//
+// The bound of a cell, on the largest relative error e = max_w |G^(w) - G(w)| / |G(w)| over
+// 0.1-5 Hz of the identified plant G^ against the true G:
+//   e <= b + kSigmas sigma, by the triangle inequality through G_clean below.
+//  - b, the method's bias for the cell's sampling geometry (rate ratio, periods, lead-in): the
+//    error of G_clean, the same method on the same experiment without quantisation or noise, at
+//    the 0 deg operating point with u0 = 0. It holds the FIR truncation, the off-grid
+//    interpolation and, for the indirect method above N = 1, the bias of the N-periodic loop.
+//    The 0 deg twin is where even the old code's operating-point assumption (y_op = 0) was true,
+//    so b is the method's bias, not the operating point's.
+//  - sigma, the standard deviation the sensor's noise leaves in max_w |G^ - G_clean| / |G|. Both
+//    methods estimate the L = 299 fast Markov parameters of a map driven by the excitation, a
+//    near-white +-a sequence, from n_s output samples of noise variance
+//    s2 = noise^2 + quantisation^2 / 12: the least-squares / cross-correlation estimates carry
+//    variance s2 / (n_s a^2) each, and the frequency response of the L-lag estimate of the
+//    closed loop T (r -> y) has sigma_T^2 = L s2 / (n_s a^2) at every frequency. The realized
+//    model is fitted to that whole estimate (the cover's B and D are refitted on all L lags), so
+//    sigma_T is its noise level too. The plant follows as G = T / (kp (1 - T)) for the indirect
+//    method, dG / G = dT / (T (1 - T)), and as the ratio of the excitation's correlations with y
+//    and with the noise-free measured u for the direct one (instrumental variable),
+//    dG / G = dT / T, with T = kp G / (1 + kp G) of the true plant. A low-order model does not
+//    keep its error at the frequency where the data put it (an error in a pole or the gain moves
+//    the whole response), so sigma is the largest amplified sigma_T over the band. (Measured, the
+//    bound is conservative by about 3-10x; per frequency, or with the q Markov parameters the
+//    cover matches instead of L, it is not a bound: at N = 1, q = 15, the realization spreads the
+//    low-frequency error of its 75 ms window over the band, 1.15 x the per-frequency value.)
+//  - kSigmas = 4: a one-sided Gaussian tail of 3e-5.
+// The operating point is data, not information about the plant: the three operating points of a
+// cell must give the same plant to rounding (the y_op bug of issue 14 made them differ by 1.0 or
+// more, and put its 14 deg cells far outside their bound).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdio>
@@ -22,14 +53,24 @@ namespace vvt::ident {
 // Named (not anonymous): the unity build puts this file next to identify_test.cpp.
 namespace identify_matrix {
 
+constexpr double kKp = 0.1;          // V/deg, the bench P gain (SyntheticExperimentOptions)
+constexpr double kAmplitude = 12.0;  // deg, the PRBS amplitude a
+constexpr double kSigmas = 4.0;
+constexpr double kOperatingPointInvariance = 1e-6;
+
 lti::StateSpace truth() {
   const auto tf = vvt::testing::paper_model("G_nominal_eq25");
   return lti::to_state_space(lti::TransferFunction{tf.num, tf.den, 0.0});
 }
 
+const std::vector<double>& band() {
+  static const std::vector<double> w = lti::log_frequencies_rad(0.1, 5.0, 40);
+  return w;
+}
+
 double max_relative_error(const lti::StateSpace& model, const lti::StateSpace& plant) {
   double worst = 0.0;
-  for (double w : lti::log_frequencies_rad(0.1, 5.0, 40)) {
+  for (double w : band()) {
     const std::complex<double> g = lti::frequency_response_siso(plant, w);
     worst = std::max(worst, std::abs(lti::frequency_response_siso(model, w) - g) / std::abs(g));
   }
@@ -54,6 +95,8 @@ struct Sensor {
   double quantization;
   double noise;
 };
+constexpr Sensor kClean{"clean", 0.0, 0.0};
+constexpr Sensor kPaper{"q1n0.3", 1.0, 0.3};
 
 struct Cell {
   int ratio;  // ticks per measurement; 0 = 900 rpm (33.3 ms, off grid)
@@ -79,7 +122,8 @@ SyntheticExperiment run(const Cell& c, std::uint64_t seed) {
   } else {
     so.output_every_ticks = c.ratio;
   }
-  so.prbs = {11, 12.0, 1, c.periods};
+  so.kp = kKp;
+  so.prbs = {11, kAmplitude, 1, c.periods};
   so.lead_in_s = c.lead_in ? 2.0 : 0.0;
   so.reference_nominal_deg = c.op == OperatingPoint::nominal14 ? 14.0 : 0.0;
   so.input_offset_v = c.op == OperatingPoint::offset_u0 ? 0.8 : 0.0;
@@ -100,6 +144,7 @@ Outcome score(const SyntheticExperiment& ex, IdentifyMethod method) {
   IdentifyOptions o;
   o.method = method;
   o.order = 2;
+  o.kp = kKp;
   Outcome out;
   try {
     out.result = identify(ex.record, o);
@@ -120,71 +165,91 @@ bool has_warning(const IdentificationResult& r, IdentifyWarningCode code) {
   return false;
 }
 
-// Largest relative difference of two identified plants over the band.
+// sigma of the header for a cell's experiment.
+double noise_sigma(const Sensor& s, const SyntheticExperiment& ex, const IdentificationResult& r,
+                   IdentifyMethod method) {
+  const double s2 = s.noise * s.noise + s.quantization * s.quantization / 12.0;
+  if (!(s2 > 0.0)) return 0.0;
+  // Output samples after one impulse length (1.5 s), the rows the estimators use.
+  const double n_s = static_cast<double>((ex.record.y_time.array() >= 1.5).count());
+  const double lags = static_cast<double>(r.markov.size() - 1);  // h_0 = 0 is not estimated
+  const double sigma_t = std::sqrt(lags * s2 / n_s) / kAmplitude;
+  const lti::StateSpace g = truth();
+  double worst = 0.0;
+  for (double w : band()) {
+    const std::complex<double> l = kKp * lti::frequency_response_siso(g, w);
+    const std::complex<double> t = l / (1.0 + l);
+    const double amplification =
+        method == IdentifyMethod::indirect ? 1.0 / std::abs(t * (1.0 - t)) : 1.0 / std::abs(t);
+    worst = std::max(worst, sigma_t * amplification);
+  }
+  return worst;
+}
+
 double plant_difference(const IdentificationResult& a, const IdentificationResult& b) {
   return max_relative_error(a.open_loop_continuous, b.open_loop_continuous);
 }
 
-// Bounds at the paper's sensor (1 deg quantisation, 0.3 deg noise) and one order-11 period or
-// more, measured on this seeded matrix: the direct method is within 10 % in every cell; the
-// indirect one carries the variance of the H -> G conversion (1 / (1 - H) amplifies it at low
-// frequency) and, above N = 1, the bias of the periodic loop, which it reports as a warning.
-constexpr double kDirectBound = 0.10;
-constexpr double kIndirectBound = 0.20;
-// The operating point is data, not information about the plant: identical experiments shifted to
-// another nominal phase or actuator offset must give the same plant to rounding. (The y_op bug
-// of issue 14 made this difference 1.0 or more.)
-constexpr double kOperatingPointInvariance = 1e-6;
+// One cell at the given sensor and all three operating points against its derived bound;
+// returns the largest error / bound ratio.
+double check_cell(int ratio, int periods, bool lead, const Sensor& sensor, IdentifyMethod method,
+                  std::uint64_t seed) {
+  const Cell twin{ratio, periods, lead, OperatingPoint::zero, kClean, method};
+  const Outcome clean = score(run(twin, seed), method);
+  EXPECT_TRUE(clean.identified) << label(twin) << " " << clean.why;
+  if (!clean.identified) return 0.0;
+  double worst_ratio = 0.0;
+  std::vector<IdentificationResult> plants;
+  for (OperatingPoint op :
+       {OperatingPoint::zero, OperatingPoint::nominal14, OperatingPoint::offset_u0}) {
+    const Cell c{ratio, periods, lead, op, sensor, method};
+    const SyntheticExperiment ex = run(c, seed);
+    const Outcome r = score(ex, method);
+    // No refusals: every cell of the matrix has the data to identify the plant.
+    EXPECT_TRUE(r.identified) << label(c) << " " << r.why;
+    if (!r.identified) {
+      std::printf("[matrix] %s  refused: %s\n", label(c).c_str(), r.why.c_str());
+      continue;
+    }
+    const double sigma = noise_sigma(sensor, ex, r.result, method);
+    const double bound = clean.error * (1.0 + 1e-6) + 1e-9 + kSigmas * sigma;
+    const double ratio_to_bound = r.error / bound;
+    // (Noise-free cells meet their bias, ratio 1 by construction: not counted.)
+    if (sigma > 0.0) worst_ratio = std::max(worst_ratio, ratio_to_bound);
+    std::printf(
+        "[matrix] %s  err %.4f  bound %.4f (bias %.4f + %.0f x %.4f)  err/bound %.2f  %s "
+        "cond %.3g%s\n",
+        label(c).c_str(), r.error, bound, clean.error, kSigmas, sigma, ratio_to_bound,
+        r.result.fit.estimator.c_str(), r.result.fit.estimator_condition,
+        r.result.warnings.empty() ? "" : "  (warned)");
+    EXPECT_LE(r.error, bound) << label(c);
+    EXPECT_GT(r.result.fit.estimator_condition, 0.0) << label(c);
+    if (method == IdentifyMethod::indirect) {
+      EXPECT_EQ(has_warning(r.result, IdentifyWarningCode::indirect_periodic_loop), ratio != 1)
+          << label(c);
+    }
+    if (!plants.empty()) {
+      EXPECT_LT(plant_difference(plants.front(), r.result), kOperatingPointInvariance) << label(c);
+    }
+    plants.push_back(r.result);
+  }
+  return worst_ratio;
+}
 
 class IdentifyMatrix : public ::testing::TestWithParam<int> {};
 
-TEST_P(IdentifyMatrix, EveryCellIsRightOrSaysWhy) {
+TEST_P(IdentifyMatrix, EveryCellWithinItsDerivedBound) {
   const int ratio = GetParam();
-  const Sensor paper{"q1n0.3", 1.0, 0.3};
+  double worst = 0.0;
   for (int periods : {1, 2, 3}) {
     for (bool lead : {false, true}) {
-      const Cell base{
-          ratio, periods, lead, OperatingPoint::nominal14, paper, IdentifyMethod::direct};
-      const SyntheticExperiment ex = run(base, 7);
-      // The operating-point variants on the cells where the issue-14 bug lived (2 and 3 periods,
-      // no lead-in): 0 deg at two periods, 0 deg with an actuator offset u0 at three.
-      std::vector<SyntheticExperiment> variants;
-      if (periods >= 2 && !lead) {
-        Cell v = base;
-        v.op = periods == 2 ? OperatingPoint::zero : OperatingPoint::offset_u0;
-        variants.push_back(run(v, 7));
-      }
       for (IdentifyMethod method : {IdentifyMethod::direct, IdentifyMethod::indirect}) {
-        Cell c = base;
-        c.method = method;
-        const Outcome r = score(ex, method);
-        if (!r.identified) {
-          std::printf("[matrix] %s  refused: %s\n", label(c).c_str(), r.why.c_str());
-          EXPECT_FALSE(r.why.empty());
-          // Only the indirect method on a single period may refuse (measured: N = 1 with a
-          // lead-in, whose realized open loop is unstable).
-          EXPECT_TRUE(method == IdentifyMethod::indirect && periods == 1) << label(c) << r.why;
-          continue;
-        }
-        std::printf("[matrix] %s  err %.4f  %s cond %.3g%s\n", label(c).c_str(), r.error,
-                    r.result.fit.estimator.c_str(), r.result.fit.estimator_condition,
-                    r.result.warnings.empty() ? "" : "  (warned)");
-        EXPECT_GT(r.result.fit.estimator_condition, 0.0) << label(c);
-        if (method == IdentifyMethod::direct) {
-          EXPECT_LT(r.error, kDirectBound) << label(c);
-        } else {
-          EXPECT_LT(r.error, kIndirectBound) << label(c);
-          EXPECT_EQ(has_warning(r.result, IdentifyWarningCode::indirect_periodic_loop), ratio != 1)
-              << label(c);
-        }
-        for (const SyntheticExperiment& v : variants) {
-          const Outcome rv = score(v, method);
-          ASSERT_TRUE(rv.identified) << label(c) << " variant: " << rv.why;
-          EXPECT_LT(plant_difference(r.result, rv.result), kOperatingPointInvariance) << label(c);
-        }
+        worst = std::max(worst, check_cell(ratio, periods, lead, kPaper, method, 7));
       }
     }
   }
+  std::printf("[matrix] ratio %s: worst error / bound %.3f\n",
+              ratio == 0 ? "6.7 (900 rpm)" : std::to_string(ratio).c_str(), worst);
 }
 
 std::string ratio_name(const ::testing::TestParamInfo<int>& p) {
@@ -194,36 +259,19 @@ std::string ratio_name(const ::testing::TestParamInfo<int>& p) {
 INSTANTIATE_TEST_SUITE_P(RateRatios, IdentifyMatrix, ::testing::Values(1, 2, 3, 4, 5, 6, 7, 8, 0),
                          ratio_name);
 
-// Sensor levels at an odd and an even ratio, two periods: noise-free data pin the methods' bias
-// (the direct method's is the FIR truncation and interpolation only), the others their variance.
+// Sensor levels at odd, even and off-grid ratios, two periods without a lead-in: noise-free data
+// (bound = the bias itself), quantisation alone, the paper's sensor, and heavy noise.
 TEST(IdentifyMatrixSensors, ErrorsFollowTheSensorLevel) {
-  const Sensor sensors[] = {
-      {"clean", 0.0, 0.0}, {"q1", 1.0, 0.0}, {"q1n0.3", 1.0, 0.3}, {"q0.1n1", 0.1, 1.0}};
-  for (int ratio : {3, 4}) {
+  const Sensor sensors[] = {kClean, {"q1", 1.0, 0.0}, kPaper, {"q0.1n1", 0.1, 1.0}};
+  double worst = 0.0;
+  for (int ratio : {3, 4, 0}) {
     for (const Sensor& s : sensors) {
-      const Cell base{ratio, 2, false, OperatingPoint::nominal14, s, IdentifyMethod::direct};
-      const SyntheticExperiment ex = run(base, 5);
       for (IdentifyMethod method : {IdentifyMethod::direct, IdentifyMethod::indirect}) {
-        Cell c = base;
-        c.method = method;
-        const Outcome r = score(ex, method);
-        ASSERT_TRUE(r.identified) << label(c) << r.why;
-        std::printf("[sensor] %s  err %.4f  %s\n", label(c).c_str(), r.error,
-                    r.result.fit.estimator.c_str());
-        // Noise-free: the direct method's bias is the FIR truncation only (measured 0.02-0.03 %),
-        // the indirect one's the periodic loop (4.4 % at N = 3, 6.8 % at N = 4). At 1 deg noise
-        // (three times the paper's) the variance triples: measured 7.4 % and 10.0 % (direct),
-        // 7.3 % and 7.6 % (indirect).
-        const bool clean = s.quantization == 0.0 && s.noise == 0.0;
-        const bool heavy = s.noise > 0.5;
-        if (method == IdentifyMethod::direct) {
-          EXPECT_LT(r.error, clean ? 0.001 : heavy ? 0.15 : kDirectBound) << label(c);
-        } else {
-          EXPECT_LT(r.error, clean ? 0.08 : kIndirectBound) << label(c);
-        }
+        worst = std::max(worst, check_cell(ratio, 2, false, s, method, 5));
       }
     }
   }
+  std::printf("[sensor] worst error / bound %.3f\n", worst);
 }
 
 }  // namespace identify_matrix

@@ -122,9 +122,10 @@ TEST(Identify, OffGridMeasurementsAt900Rpm) {
   EXPECT_LT(err, 0.10);
 }
 
-TEST(Identify, IndirectUsesExactCorrelationOnWholePeriods) {
-  // Three periods of an order-11 inverse PRBS after a 2 s settled lead-in (which gives y_op for
-  // the even rate ratio N = 4): enough steady-state data for the exact deconvolution of §2.2.
+TEST(Identify, IndirectEstimatesTheOperatingPointWithTheResponse) {
+  // Three periods of an order-11 inverse PRBS after a 2 s settled lead-in at N = 4 (even: y_op
+  // does not cancel from the correlations). The indirect method always solves least squares with
+  // the constant column, so the operating point is estimated with the response, whatever N.
   const lti::StateSpace truth = lti::to_state_space(paper_tf("G_nominal_eq25"));
   SyntheticExperimentOptions so = paper_loop(4, 9);
   so.prbs = {11, 12.0, 1, 3};
@@ -134,23 +135,77 @@ TEST(Identify, IndirectUsesExactCorrelationOnWholePeriods) {
   o.method = IdentifyMethod::indirect;
   o.order = 2;
   const IdentificationResult r = identify(ex.record, o);
-  EXPECT_EQ(r.fit.estimator, "exact-correlation");
-  EXPECT_EQ(r.fit.estimator_solver, "closed-form");
-  EXPECT_EQ(r.fit.estimator_condition, prbs_length(11) + 1.0);
-  // Typed warnings: even N, so y_op came from the lead-in; N = 4 makes the indirect loop periodic;
-  // and the indirect method's noisier Markov parameters leave a gap below 10 at order 2.
+  EXPECT_EQ(r.fit.estimator, "least-squares");
+  EXPECT_GT(r.fit.estimator_condition, 1.0);
+  EXPECT_LT(r.fit.estimator_condition, 10.0);  // the inverse PRBS regressors: near orthogonal
+  // Typed warnings: N = 4 makes the indirect loop periodic (no operating-point warning: it is
+  // estimated, not measured on the lead-in).
   std::vector<std::string> codes;
   for (const auto& w : r.warnings) {
     codes.emplace_back(to_string(w.code));
     EXPECT_FALSE(w.message.empty());
   }
-  EXPECT_EQ(codes, (std::vector<std::string>{"measured_operating_point", "indirect_periodic_loop",
-                                             "weak_order_gap"}));
-  EXPECT_LT(r.fit.eigenvalue_gap_ratio, 10.0);
+  ASSERT_FALSE(codes.empty());
+  EXPECT_EQ(codes.front(), "indirect_periodic_loop");
   EXPECT_NEAR(r.output_offset, 14.0, 0.05);
   const double err = max_relative_error(r.open_loop_continuous, truth);
-  std::printf("[accuracy] indirect, exact correlation (nb 11, 3 periods): %.4f\n", err);
+  std::printf("[accuracy] indirect, least squares with the constant (nb 11, 3 periods): %.4f\n",
+              err);
   EXPECT_LT(err, 0.10);
+}
+
+// Issue 14: typed diagnostics. The direct method's residual on the paper's loop is not
+// correlated with the excitation; a first-order model of the second-order plant misses part of
+// the excitation's effect, and the cross-correlation test says so with a typed warning.
+TEST(Identify, DiagnosticsTestTheResidual) {
+  const lti::StateSpace truth = lti::to_state_space(paper_tf("G_nominal_eq25"));
+  SyntheticExperimentOptions so = paper_loop(4, 2);
+  so.prbs = {11, 12.0, 1, 3};
+  so.quantization_deg = 0.0;
+  so.noise_std_deg = 0.3;
+  const SyntheticExperiment ex = simulate_prbs_experiment(truth, so);
+  IdentifyOptions o;
+  o.order = 2;
+  const IdentificationResult direct = identify(ex.record, o);
+  const IdentifyDiagnostics& d = direct.diagnostics;
+  EXPECT_EQ(d.confidence, 0.99);
+  EXPECT_EQ(d.estimator_condition, direct.fit.estimator_condition);
+  EXPECT_EQ(d.estimator_solver, "lu");
+  EXPECT_EQ(d.eigenvalue_gap_ratio, direct.fit.eigenvalue_gap_ratio);
+  EXPECT_EQ(d.pole_radius, direct.fit.max_pole_magnitude);
+  EXPECT_GT(d.closed_loop_pole_radius, 0.95);
+  EXPECT_LT(d.closed_loop_pole_radius, 1.0);
+  EXPECT_GT(d.residual_samples, 2500);
+  EXPECT_EQ(d.whiteness.lags, 20);
+  EXPECT_EQ(d.cross_correlation.lags, 20);
+  std::printf("[diagnostics] direct: whiteness Q %.1f / %.1f, cross Q %.1f / %.1f\n",
+              d.whiteness.statistic, d.whiteness.threshold, d.cross_correlation.statistic,
+              d.cross_correlation.threshold);
+  EXPECT_TRUE(d.cross_correlation.passed);
+  // Not white even for the right model: the residual is the closed-loop output error, and the
+  // measurement noise recirculates through the P controller (S v, coloured by the loop). The
+  // test reports it (as `resid` does for an output-error model); a wrong model is far worse.
+  EXPECT_GT(d.whiteness.statistic, 0.0);
+
+  o.order = 1;
+  const IdentificationResult low = identify(ex.record, o);
+  const IdentifyDiagnostics& dl = low.diagnostics;
+  std::printf("[diagnostics] order 1: whiteness Q %.1f / %.1f, cross Q %.1f / %.1f\n",
+              dl.whiteness.statistic, dl.whiteness.threshold, dl.cross_correlation.statistic,
+              dl.cross_correlation.threshold);
+  EXPECT_FALSE(dl.cross_correlation.passed);
+  EXPECT_GT(dl.whiteness.statistic, 10.0 * d.whiteness.statistic);
+  EXPECT_GT(dl.cross_correlation.max_abs_correlation, dl.cross_correlation.correlation_band);
+  bool warned = false;
+  for (const auto& w : low.warnings) {
+    warned = warned || w.code == IdentifyWarningCode::residual_correlated_with_excitation;
+  }
+  EXPECT_TRUE(warned);
+  for (const auto& w : direct.warnings) {
+    EXPECT_NE(w.code, IdentifyWarningCode::residual_correlated_with_excitation) << w.message;
+  }
+  o.test_confidence = 1.0;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
 }
 
 TEST(Identify, FourthOrderResonanceAndItsRemoval) {

@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
+#include <utility>
 
 #include "ident_test_support.hpp"
 #include "vvt/error.hpp"
@@ -105,33 +107,88 @@ TEST(ExactCorrelation, OffsetBreaksTheClosedFormForEvenRatios) {
   EXPECT_LT((odd - ex.f).cwiseAbs().maxCoeff(), 1e-11);
 }
 
-// Issue 14: over an odd number of m-sample blocks an odd N does not cancel y_op (identify()
-// assumed it did and returned a plant 100 % wrong at 14 deg). An unknown y_op is refused there,
-// and the size of the error it would have made is the one the refusal prevents.
-TEST(ExactCorrelation, UnknownOffsetOverAnOddBlockCountIsRefused) {
-  const Experiment ex = run(9, 6);
+// Issue 14: over an odd number of m-sample blocks an odd N does not cancel y_op, and an even N
+// never does (identify() assumed y_op = 0 and returned a plant 100 % wrong at 14 deg). The
+// operating point is now estimated with the response (a constant column in the closed-form
+// normal equations), at every stride and block count (next test); with all m lags (no truncation)
+// it is exact for odd N over two blocks or more, and refused where the data cannot separate it:
+// one block (m equations for m + 1 unknowns) and even N (the constant is the alternating sum of
+// the lag regressors there).
+TEST(ExactCorrelation, EstimatesAnUnknownOffsetAtAnyStrideAndBlockCount) {
+  const Experiment ex = run(10, 13);  // m = 1023 = 3 11 31, coprime to 1, 2, 4, 5, 7, 8
   Eigen::VectorXi ticks;
   Eigen::VectorXd y;
-  for (int n : {1, 3, 5}) {
-    slow_samples(ex, n, 1, ticks, y, 14.0, 1);  // m samples: one block
+  for (int n : {1, 5, 7}) {
+    for (int blocks : {2, 3}) {
+      slow_samples(ex, n, 1, ticks, y, 14.0, blocks);
+      EXPECT_EQ(operating_point_cancels(n, ticks.size(), ex.m), blocks == 2);
+      const ExactCorrelationFit fit =
+          exact_correlation_fit(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m);
+      EXPECT_TRUE(fit.offset_estimated);
+      EXPECT_NEAR(fit.offset, 14.0, 1e-9) << "N = " << n << ", " << blocks << " blocks";
+      EXPECT_LT((fit.f - ex.f).cwiseAbs().maxCoeff(), 1e-11) << "N = " << n;
+      EXPECT_GE(fit.condition, ex.m + 1.0 - 1e-6) << "N = " << n;
+      EXPECT_LT(fit.condition, 1e6) << "N = " << n;
+      if (blocks == 2) {
+        EXPECT_NEAR(fit.offset_schur, 1.0, 1e-12);
+      }
+      // Taking y_op = 0 instead is wrong by far more than the response itself (where it does not
+      // cancel) ...
+      const Eigen::VectorXd zero = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
+      if (blocks == 3) {
+        EXPECT_GT((zero - ex.f).cwiseAbs().maxCoeff(), ex.f.cwiseAbs().maxCoeff()) << "N = " << n;
+      }
+      // ... and the given one is exact.
+      const Eigen::VectorXd known = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 14.0, ex.m);
+      EXPECT_LT((known - ex.f).cwiseAbs().maxCoeff(), 1e-11) << "N = " << n;
+    }
+  }
+  // Even N, or a single block, with all m lags: not identifiable, refused with the reason.
+  for (const auto& [n, blocks] : {std::pair{2, 2}, {4, 2}, {8, 3}, {1, 1}, {5, 1}, {4, 1}}) {
+    slow_samples(ex, n, 1, ticks, y, 14.0, blocks);
     EXPECT_FALSE(operating_point_cancels(n, ticks.size(), ex.m));
     try {
       exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m);
-      ADD_FAILURE() << "expected DataError for N = " << n;
+      ADD_FAILURE() << "expected DataError for N = " << n << ", " << blocks << " blocks";
     } catch (const DataError& e) {
-      EXPECT_NE(std::string(e.what()).find("does not cancel"), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("not identifiable"), std::string::npos) << e.what();
     }
-    // Taking y_op = 0 instead is wrong by far more than the response itself ...
-    const Eigen::VectorXd zero = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 0.0, ex.m);
-    EXPECT_GT((zero - ex.f).cwiseAbs().maxCoeff(), ex.f.cwiseAbs().maxCoeff()) << "N = " << n;
-    // ... and the measured one is exact.
-    const Eigen::VectorXd known = exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, 14.0, ex.m);
-    EXPECT_LT((known - ex.f).cwiseAbs().maxCoeff(), 1e-11) << "N = " << n;
   }
-  // Even N never cancels, at any length.
-  slow_samples(ex, 4, 1, ticks, y, 14.0, 2);
-  EXPECT_FALSE(operating_point_cancels(4, ticks.size(), ex.m));
-  EXPECT_THROW(exact_correlation_markov(ex.u, ex.m, 1.0, ticks, y, std::nullopt, ex.m), DataError);
+}
+
+// With fewer lags than m the constant is identifiable at every stride (Schur complement
+// 1 - L / (m (m + 1 - L)) at even N). The closed form is then exactly least squares over the same
+// instants (its Gram matrix is known exactly): the QR / normal-equation solver is the oracle.
+TEST(ExactCorrelation, TruncatedFitWithOffsetIsLeastSquaresAtEveryStride) {
+  const Experiment ex = run(11, 13);  // m = 2047, coprime to 1..8
+  const int lags = 400;               // |pole|^400 = 5e-4: the response has decayed
+  Eigen::VectorXd u_ext(ex.u.size() + 2 * ex.m);
+  u_ext << ex.u.tail(2 * ex.m), ex.u;  // the same steady state before index 0
+  for (int n : {1, 2, 3, 4, 5, 6, 7, 8}) {
+    for (int blocks : {1, 2, 3}) {
+      Eigen::VectorXi ticks;
+      Eigen::VectorXd y;
+      slow_samples(ex, n, n - 1, ticks, y, 14.0, blocks);
+      const ExactCorrelationFit fit =
+          exact_correlation_fit(ex.u, ex.m, 1.0, ticks, y, std::nullopt, lags);
+      OutputInstants in;
+      in.tick = ticks.array() + 2 * ex.m;
+      in.frac = Eigen::VectorXd::Zero(ticks.size());
+      in.y = y;
+      LeastSquaresOptions o;
+      o.first_lag = 0;
+      o.lags = lags;
+      const MarkovFit ls = least_squares_markov(u_ext, in, o);
+      ASSERT_EQ(ls.samples_used, ticks.size());
+      const std::string where = "N = " + std::to_string(n) + ", " + std::to_string(blocks);
+      EXPECT_LT((fit.f - ls.h).cwiseAbs().maxCoeff(), 1e-10) << where;
+      EXPECT_NEAR(fit.offset, ls.offset, 1e-8) << where;
+      EXPECT_NEAR(fit.offset, 14.0, 1e-3) << where;
+      EXPECT_LT((fit.f - ex.f.head(lags)).cwiseAbs().maxCoeff(), 2e-5) << where;
+      EXPECT_GT(fit.offset_schur, 0.5) << where;
+      EXPECT_LT(fit.condition, 1e4) << where;
+    }
+  }
 }
 
 TEST(LeastSquaresMarkov, ConstantTermFixesTheOffset) {

@@ -11,6 +11,7 @@
 
 #include "vvt/ident/multirate_record.hpp"
 #include "vvt/ident/residual_resonance.hpp"
+#include "vvt/ident/residual_tests.hpp"
 #include "vvt/lti/state_space.hpp"
 #include "vvt/lti/transfer_function.hpp"
 
@@ -54,6 +55,9 @@ struct IdentifyOptions {
   int impulse_length = 0;  // fast lags estimated; 0 = choose from the record length
   bool drift = false;      // add a linear drift term to the least-squares estimators
   IdentifyCovariance covariance = IdentifyCovariance::markov;
+  // Residual tests (IdentificationResult::diagnostics): confidence level and number of lags.
+  double test_confidence = 0.99;
+  int test_lags = 20;
 };
 
 // Something the caller should know about a result that was returned: a code a program can act on
@@ -64,15 +68,16 @@ enum class IdentifyWarningCode {
   // plant, noise-free: 4 % at N = 3, 7 % at N = 4; with noise 10-16 % at N = 6-8). The direct
   // method is not.
   indirect_periodic_loop,
-  // The exact deconvolution used an operating point measured on the lead-in (even N, or too few
-  // samples for whole 2m blocks): an unsettled lead-in or undithered quantisation biases it.
-  measured_operating_point,
   // The data matrix eigenvalue gap at the chosen order is small (lambda_n / lambda_n+1 < 10):
   // the order is poorly determined by the data.
   weak_order_gap,
   // The Markov estimator's condition estimate exceeds 1e4: the estimates lose that many digits
   // to the data's noise.
   ill_conditioned_estimator,
+  // The closed-loop residual is correlated with the excitation beyond the confidence level
+  // (diagnostics.cross_correlation): part of the excitation's effect on y is not in the model
+  // (bias: e.g. the periodic loop of the indirect method, or a too low order).
+  residual_correlated_with_excitation,
 };
 const char* to_string(IdentifyWarningCode code);
 
@@ -86,12 +91,26 @@ struct FitMetrics {
   double markov_nrmse = 0.0;              // model Markov parameters vs estimated ones (first q)
   double eigenvalue_gap_ratio = 0.0;      // lambda_n / lambda_{n+1} (inf printed as 0 if n = all)
   double max_pole_magnitude = 0.0;        // of the discrete open-loop model
-  std::string estimator;  // "exact-correlation" | "least-squares" | "iv-least-squares"
-  // Estimated condition number of the Markov estimator's equations (always set): exactly m + 1
-  // for the exact deconvolution (its circulant's eigenvalues a^2 (1 + 1/m) and a^2 / m), the
+  std::string estimator;  // "least-squares" (indirect) | "iv-least-squares" (direct)
+  // Estimated condition number of the Markov estimator's equations (always set): the scaled
   // regressor's for least squares, the scaled IV correlation matrix's (1 / rcond) for IV.
   double estimator_condition = 0.0;
-  std::string estimator_solver;  // "closed-form" | "normal-equations" | "qr" | "lu"
+  std::string estimator_solver;  // "normal-equations" | "qr" | "lu"
+};
+
+// Typed diagnostics of a result (the validation a system-identification user expects).
+struct IdentifyDiagnostics {
+  double confidence = 0.99;           // of the residual tests
+  double estimator_condition = 0.0;   // = fit.estimator_condition
+  std::string estimator_solver;       // = fit.estimator_solver
+  double eigenvalue_gap_ratio = 0.0;  // lambda_n / lambda_n+1 of the data matrix (0: n = all)
+  double pole_radius = 0.0;           // max |pole| of the realized discrete model (before removal)
+  double closed_loop_pole_radius = 0.0;  // max |pole| of the discrete closed loop r -> y
+  // Residual: measured y minus the closed-loop model's output driven by the excitation, at the
+  // measurement instants after the transient (residual_tests.hpp).
+  int residual_samples = 0;
+  ResidualTest whiteness;          // residual autocorrelation, measurement lags 1 .. test_lags
+  ResidualTest cross_correlation;  // residual vs the excitation, tick lags 0 .. test_lags - 1
 };
 
 struct IdentificationResult {
@@ -111,6 +130,7 @@ struct IdentificationResult {
   IdentifyCovariance covariance = IdentifyCovariance::markov;
   ResidualResonance residual_resonance;  // covariance == data only
   FitMetrics fit;
+  IdentifyDiagnostics diagnostics;
   std::vector<IdentifyWarning> warnings;
 };
 

@@ -31,21 +31,47 @@ OutputInstants place_on_grid(const Eigen::VectorXd& y_time, const Eigen::VectorX
 // True if every frac is zero and the ticks have one constant stride N; then *stride = N.
 bool uniform_on_grid(const OutputInstants& instants, int* stride);
 
-// True if the operating point cancels exactly from exact_correlation_markov over `count`
-// consecutive output instants of tick stride N: N odd (with gcd(N, m) = 1) and count a multiple
-// of 2m, so that the instants visit every residue mod 2m once and both sum_j u(k_j - tau) and
-// sum_j (-1)^k_j vanish. Over an odd number of m-sample blocks, or for even N, they do not.
+// True if the operating point cancels by itself from the correlations over `count` consecutive
+// output instants of tick stride N: N odd (with gcd(N, m) = 1) and count a multiple of 2m, so
+// that the instants visit every residue mod 2m once and both sum_j u(k_j - tau) and
+// sum_j (-1)^k_j vanish. Over an odd number of m-sample blocks, or for even N, they do not; there
+// the operating point must be estimated with the response (exact_correlation_fit does).
 bool operating_point_cancels(int stride, long count, int m);
 
-// §2.2: exact multirate correlation and deconvolution of the inverse PRBS (hold 1).
+// §2.2 exact multirate correlation and deconvolution of the inverse PRBS (hold 1), with the
+// operating point y_op either given or estimated jointly with the response.
 // excitation: the anti-periodic inverse PRBS e(k), k = 0.., with e(k + m) = -e(k) (values before
 // index 0 are its anti-periodic extension). ticks: m p consecutive output instants N j + phi
-// (steady state) with gcd(N, m) = 1; y: the outputs there. y_op: the operating point subtracted,
-// measured separately (algorithms.md §2.2); unset = unknown, allowed only where it cancels
-// (operating_point_cancels), because elsewhere an unknown y_op enters every f_tau at the size
-// y_op / (a sqrt(m)) (odd N) or y_op / a (even N): a silently wrong response. Returns the folded
-// response f_0 .. f_{lags-1}, exact for noise-free steady-state LTI data. DataError if the
-// conditions (whole periods, stride, gcd, operating point) do not hold.
+// (steady state, p >= 1 whole m-blocks, any parity) with gcd(N, m) = 1; y: the outputs there.
+// Over such instants the lagged products e(k - tau) e(k - l) are m-periodic and every residue
+// mod m is visited p times, so the correlation (Gram) matrix of the lag regressors is exactly
+// the inverse PRBS autocorrelation C(tau, l) = a^2 [(1 + 1/m) delta - (1/m) (-1)^(tau + l)],
+// known in closed form; the normal equations are then exactly those of least squares over these
+// instants (the Gram path is proven equivalent here, not estimated), and are solved in closed form:
+//  - y_op given: the full m-lag folded response f = C^-1 R(y - y_op) (no truncation assumed); the
+//    first `lags` are returned. Condition m + 1.
+//  - y_op unset: the regression y(k) = c + sum_{l < lags} f_l e(k - l) with the constant column
+//    (the bordered system [C_L u; u' 1] [f; c] = [R; mean y], u(tau) = the mean of e(k_j - tau)),
+//    by the Schur complement s = 1 - u' C_L^-1 u. It holds for any N and any number of blocks; for
+//    lags < m it assumes the response has decayed within `lags` (as least squares does). With
+//    lags = m the constant is not identifiable from one block (m equations, m + 1 unknowns) nor
+//    at even N (it equals the alternating sum of the lag regressors; s = 0): refused (DataError).
+// DataError if the conditions (whole m-blocks, constant stride, gcd) do not hold.
+struct ExactCorrelationFit {
+  Eigen::VectorXd f;    // f_0 .. f_{lags-1}
+  double offset = 0.0;  // the y_op used: given, or estimated
+  bool offset_estimated = false;
+  // 1-norm condition number of the (diagonally scaled) equations solved, computed exactly from
+  // their closed-form inverse (m + 1, the 2-norm one, when y_op is given).
+  double condition = 0.0;
+  // Schur complement s in (0, 1] of the constant (1 when y_op cancels; 0 = not identifiable).
+  double offset_schur = 1.0;
+};
+ExactCorrelationFit exact_correlation_fit(const Eigen::VectorXd& excitation, int m,
+                                          double amplitude, const Eigen::VectorXi& ticks,
+                                          const Eigen::VectorXd& y, std::optional<double> y_op,
+                                          int lags);
+// The response f of exact_correlation_fit.
 Eigen::VectorXd exact_correlation_markov(const Eigen::VectorXd& excitation, int m, double amplitude,
                                          const Eigen::VectorXi& ticks, const Eigen::VectorXd& y,
                                          std::optional<double> y_op, int lags);
