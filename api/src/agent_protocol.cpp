@@ -9,6 +9,7 @@
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/error.hpp"
+#include "vvt/ident/prbs.hpp"
 
 namespace vvt::api::agent {
 
@@ -575,6 +576,14 @@ sim::ExperimentPlan plan_from_json(const json& j, const std::string& field) {
     sim::PrbsIdPlan p;
     p.kp = number("kp", p.kp);
     p.prbs_order = integer("prbs_order", p.prbs_order);
+    // Only the orders the generator has feedback taps for; named here, not left to
+    // sim::validate, so that the field in the error is the order's.
+    if (!ident::prbs_order_supported(p.prbs_order)) {
+      throw JsonError(
+          field + ".prbs_order: PRBS order must be in " + std::to_string(ident::kMinPrbsOrder) +
+          " ... " + std::to_string(ident::kMaxPrbsOrder) +
+          " (the orders the generator has feedback taps for), got " + std::to_string(p.prbs_order));
+    }
     p.amplitude_deg = number("amplitude_deg", p.amplitude_deg);
     p.nominal_deg = number("nominal_deg", p.nominal_deg);
     p.periods = integer("periods", p.periods);

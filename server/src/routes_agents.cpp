@@ -23,6 +23,17 @@ void require_bench(AppContext& app, std::int64_t id) {
   if (!app.agents.bench(id)) throw not_found("bench " + std::to_string(id) + " does not exist");
 }
 
+// The field a JsonError names: its message begins "<prefix>.<path>: " (plan_from_json) when the
+// problem is one field's; otherwise the whole object, `prefix`.
+std::string json_error_field(const std::string& message, const std::string& prefix) {
+  const auto colon = message.find(": ");
+  if (colon == std::string::npos || message.compare(0, prefix.size() + 1, prefix + ".") != 0) {
+    return prefix;
+  }
+  const std::string path = message.substr(0, colon);
+  return path.find(' ') == std::string::npos ? path : prefix;
+}
+
 Problem not_connected(std::int64_t bench_id) {
   return Problem(409, "bench-offline", "Bench not connected",
                  "bench " + std::to_string(bench_id) + " has no agent connected", "bench_id");
@@ -116,7 +127,7 @@ void add_agent_routes(Router& router, AppContext& app) {
         try {
           plan = aa::plan_from_json(plan_json, "plan");
         } catch (const api::JsonError& e) {
-          throw unprocessable(e.what(), "plan");
+          throw unprocessable(e.what(), json_error_field(e.what(), "plan"));
         }
         if (!app.hub.connected(bench_id)) throw not_connected(bench_id);
         NewBenchExperiment e;

@@ -126,6 +126,24 @@ TEST(AgentProtocol, RefusesBadFramesNamingTheField) {
   EXPECT_THROW(operating_point_from_json(nlohmann::json{{"rpm", 100000}}), JsonError);
 }
 
+// Issue 14: a plan accepts only the PRBS orders the generator has taps for (6 .. 16; plans used to
+// accept 2 .. 20 and fail when run), and the error names the field.
+TEST(AgentProtocol, PrbsOrderOnlyWhereTheGeneratorHasTaps) {
+  for (int order : {1, 2, 5, 17, 20, 30}) {
+    try {
+      plan_from_json(nlohmann::json{{"kind", "prbs_id"}, {"prbs_order", order}}, "plan");
+      ADD_FAILURE() << "order " << order << " accepted";
+    } catch (const JsonError& e) {
+      EXPECT_EQ(std::string(e.what()).rfind("plan.prbs_order: ", 0), 0u) << e.what();
+    }
+  }
+  for (int order : {6, 11, 13, 16}) {
+    const auto plan =
+        plan_from_json(nlohmann::json{{"kind", "prbs_id"}, {"prbs_order", order}}, "plan");
+    EXPECT_EQ(std::get<sim::PrbsIdPlan>(plan.kind).prbs_order, order);
+  }
+}
+
 TEST(AgentProtocol, ChecksumDoesNotDependOnBatching) {
   SampleChecksum whole, other;
   for (int k = 0; k < 100; ++k) whole.add_tick(0.1 * k, 2.5);

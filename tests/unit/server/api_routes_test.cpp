@@ -334,5 +334,21 @@ TEST_F(ServerTest, CancelsQueuedJobsAndRefusesToCancelFinishedOnes) {
   EXPECT_EQ(body(rerun)["rerun_of"], job["id"]);
 }
 
+// Issue 14: a plan's PRBS order outside the generator's taps (6 .. 16) is a 422 naming the field,
+// before anything reaches a bench (checked with no agent connected).
+TEST_F(ServerTest, BenchExperimentPlanErrorsNameTheField) {
+  auto created = post_json("/api/v1/benches", {{"name", "rig-14"}, {"driver", "sim"}});
+  ASSERT_EQ(created.status, 201) << created.body;
+  const std::string path =
+      "/api/v1/benches/" + std::to_string(body(created)["id"].get<long>()) + "/experiments";
+  for (int order : {2, 5, 17, 20}) {
+    expect_problem(post_json(path, {{"plan", {{"kind", "prbs_id"}, {"prbs_order", order}}}}), 422,
+                   "plan.prbs_order");
+  }
+  expect_problem(post_json(path, {{"plan", {{"kind", "prbs_id"}, {"kq", 1}}}}), 422, "plan.kq");
+  // A valid order gets past the plan to the bench, which has no agent.
+  EXPECT_EQ(post_json(path, {{"plan", {{"kind", "prbs_id"}, {"prbs_order", 9}}}}).status, 409);
+}
+
 }  // namespace
 }  // namespace vvt::server::testing

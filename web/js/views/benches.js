@@ -173,7 +173,7 @@ function benchControls(b, onStarted) {
   const msg = h('div', { role: 'status', id: 'bench-msg' });
   const say = (cls, text) => msg.replaceChildren(h('p', { class: `msg ${cls}`, role: cls === 'error' ? 'alert' : null }, text));
   const n = (name, value, attrs = {}) => h('input', { name, type: 'number', step: 'any', value, size: 6, ...attrs });
-  const f = { order: n('prbs_order', '13', { step: 1, min: 2 }), amplitude: n('amplitude_deg', '12'), nominal: n('nominal_deg', '14'),
+  const f = { order: n('prbs_order', '13', { step: 1, min: 6, max: 16 }), amplitude: n('amplitude_deg', '12'), nominal: n('nominal_deg', '14'),
     kp: n('kp', '0.1'), periods: n('periods', '1', { step: 1, min: 1 }), settle: n('settle_s', '2'), seed: n('seed', '1', { step: 1, min: 0 }),
     name: h('input', { name: 'name', size: 16 }) };
   const op = { rpm: n('rpm', b.operating_point?.rpm ?? 1500), psi: n('oil_psi', b.operating_point?.oil_psi ?? 60), temp: n('oil_temp_c', b.operating_point?.oil_temp_c ?? 90) };
