@@ -9,6 +9,19 @@ namespace vvt::api {
 
 // JSON has no infinity: an unbounded gap ratio (exact rank) is written as null (finite_or_null).
 
+namespace {
+
+nlohmann::json residual_test_to_json(const ident::ResidualTest& t) {
+  return {{"lags", t.lags},
+          {"statistic", finite_or_null(t.statistic)},
+          {"threshold", finite_or_null(t.threshold)},
+          {"passed", t.passed},
+          {"max_abs_correlation", finite_or_null(t.max_abs_correlation)},
+          {"correlation_band", finite_or_null(t.correlation_band)}};
+}
+
+}  // namespace
+
 nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
   nlohmann::json j = model_to_json(r.open_loop);
   j["continuous"] = model_to_json(r.open_loop_continuous);
@@ -30,6 +43,16 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
               {"estimator", r.fit.estimator},
               {"estimator_condition", finite_or_null(r.fit.estimator_condition)},
               {"estimator_solver", r.fit.estimator_solver}};
+  const auto& d = r.diagnostics;
+  j["diagnostics"] = {{"confidence", d.confidence},
+                      {"estimator_condition", finite_or_null(d.estimator_condition)},
+                      {"estimator_solver", d.estimator_solver},
+                      {"eigenvalue_gap_ratio", finite_or_null(d.eigenvalue_gap_ratio)},
+                      {"pole_radius", finite_or_null(d.pole_radius)},
+                      {"closed_loop_pole_radius", finite_or_null(d.closed_loop_pole_radius)},
+                      {"residual_samples", d.residual_samples},
+                      {"whiteness", residual_test_to_json(d.whiteness)},
+                      {"cross_correlation", residual_test_to_json(d.cross_correlation)}};
   j["warnings"] = nlohmann::json::array();
   for (const auto& w : r.warnings) {
     j["warnings"].push_back({{"code", ident::to_string(w.code)}, {"message", w.message}});
