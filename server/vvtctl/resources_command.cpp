@@ -75,16 +75,26 @@ int benches_command(Args raw) {
 
 int experiments_command(Args raw) {
   const std::string usage =
-      "experiments list [--bench-id B] | get ID | import FILE.csv [--name N] [--bench-id B] | "
+      "experiments list [--bench-id B] [--kind import|prbs|step|open_loop] "
+      "[--status pending|running|complete|failed|stopped] [--rpm-min R] [--rpm-max R] "
+      "[--created-after DATE] [--created-before DATE] | get ID | import FILE.csv [--name N] "
+      "[--bench-id B] | "
       "export ID [--format csv|json] [--output FILE] | delete ID | "
       "start --bench B --plan PLAN.json|prbs_id|step_test [--seed S] [--name N]";
   ParsedArguments args(raw,
                        online_options({"limit", "offset", "name", "bench-id", "format", "output",
-                                       "bench", "plan", "seed"}),
+                                       "bench", "plan", "seed", "kind", "status", "rpm-min",
+                                       "rpm-max", "created-after", "created-before"}),
                        {});
   auto client = connect(args);
-  if (int rc =
-          common_action(*client, args, "/api/v1/experiments", usage, {{"bench-id", "bench_id"}});
+  if (int rc = common_action(*client, args, "/api/v1/experiments", usage,
+                             {{"bench-id", "bench_id"},
+                              {"kind", "kind"},
+                              {"status", "status"},
+                              {"rpm-min", "rpm_min"},
+                              {"rpm-max", "rpm_max"},
+                              {"created-after", "created_after"},
+                              {"created-before", "created_before"}});
       rc >= 0) {
     return rc;
   }
