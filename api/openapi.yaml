@@ -1496,6 +1496,7 @@ components:
         phase_margin_deg: {type: [number, 'null']}
         gain_crossover_rad_s: {type: [number, 'null']}
         delay_margin_s: {type: [number, 'null']}
+        margins_absent_reason: {type: string, description: 'Present when the margins are null because the loop gain is numerically zero (|L| < 1e-10 on the whole grid): the controller does not act on the plant'}
     StepMetrics:
       type: object
       description: Step-response metrics; "definitions" explains each one in words

@@ -147,15 +147,18 @@ control::Controller controller_from_json(const json& j, const std::string& field
 json loop_analysis_to_json(const control::LoopAnalysis& a) {
   json poles = json::array();
   for (const auto& p : a.closed_loop_poles) poles.push_back(json::array({p.real(), p.imag()}));
-  return {{"stable", a.stable},
-          {"closed_loop_poles", std::move(poles)},
-          {"gain_margin", finite_or_null(a.gain_margin)},
-          {"gain_margin_db", finite_or_null(a.gain_margin_db)},
-          {"phase_crossover_rad_s", finite_or_null(a.phase_crossover_rad_s)},
-          {"lower_gain_margin", a.lower_gain_margin},
-          {"phase_margin_deg", finite_or_null(a.phase_margin_deg)},
-          {"gain_crossover_rad_s", finite_or_null(a.gain_crossover_rad_s)},
-          {"delay_margin_s", finite_or_null(a.delay_margin_s)}};
+  json out = {{"stable", a.stable},
+              {"closed_loop_poles", std::move(poles)},
+              {"gain_margin", finite_or_null(a.gain_margin)},
+              {"gain_margin_db", finite_or_null(a.gain_margin_db)},
+              {"phase_crossover_rad_s", finite_or_null(a.phase_crossover_rad_s)},
+              {"lower_gain_margin", a.lower_gain_margin},
+              {"phase_margin_deg", finite_or_null(a.phase_margin_deg)},
+              {"gain_crossover_rad_s", finite_or_null(a.gain_crossover_rad_s)},
+              {"delay_margin_s", finite_or_null(a.delay_margin_s)}};
+  // Only when there is one, so that every other analysis reads as before.
+  if (!a.margins_absent_reason.empty()) out["margins_absent_reason"] = a.margins_absent_reason;
+  return out;
 }
 
 json step_metrics_to_json(const control::StepMetrics& m) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <complex>
 #include <numbers>
 #include <string>
@@ -106,6 +107,17 @@ LoopAnalysis analyze_loop(const lti::StateSpace& g, const lti::StateSpace& k) {
     }
     return std::sqrt(w0 * w1);
   };
+  double peak = 0.0;
+  for (const auto& z : l) peak = std::max(peak, std::abs(z));
+  if (!(peak > kNegligibleLoopGain)) {
+    char text[200];
+    std::snprintf(text, sizeof text,
+                  "the loop gain is numerically zero (max |L| = %.3g from %g to %.4g rad/s): no "
+                  "crossover, no margins; the controller does not act on this plant",
+                  peak, w_lo, w_hi);
+    out.margins_absent_reason = text;
+    return out;  // gain_margin_db stays infinite, like a loop without crossovers
+  }
   auto mag_minus_one = [](std::complex<double> z) { return std::abs(z) - 1.0; };
   auto imag_part = [](std::complex<double> z) { return z.imag(); };
   for (size_t i = 1; i < w.size(); ++i) {

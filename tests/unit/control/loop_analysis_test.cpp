@@ -48,6 +48,28 @@ TEST(LoopAnalysis, MarginsOfAThirdOrderLoop) {
                    .stable);
 }
 
+// The zero controller of an inactive OCC constraint, and a gain so small it is rounding noise:
+// L = k / (s + 1)^3 still crosses -180 deg at sqrt(3), but a "gain margin" of 8 / k (1.6e201 here,
+// 4322 dB in the report that found it) means nothing. The margins are absent, with the reason.
+TEST(LoopAnalysis, ANumericallyZeroLoopGainHasNoMarginsAndSaysWhy) {
+  for (const double k : {0.0, 5e-201}) {
+    const LoopAnalysis a = analyze_loop(tf({1.0}, {1, 3, 3, 1}),
+                                        vvt::lti::static_gain(Eigen::MatrixXd::Constant(1, 1, k)));
+    EXPECT_TRUE(a.stable);  // the open-loop plant is stable
+    EXPECT_FALSE(std::isfinite(a.gain_margin)) << k;
+    EXPECT_FALSE(std::isfinite(a.gain_margin_db));
+    EXPECT_TRUE(std::isnan(a.phase_crossover_rad_s));
+    EXPECT_FALSE(std::isfinite(a.phase_margin_deg));
+    EXPECT_NE(a.margins_absent_reason.find("numerically zero"), std::string::npos)
+        << a.margins_absent_reason;
+  }
+  // Just above the threshold the margins are there again (GM = 8 / k: 8e9, 199 dB).
+  const LoopAnalysis small = analyze_loop(
+      tf({1.0}, {1, 3, 3, 1}), vvt::lti::static_gain(Eigen::MatrixXd::Constant(1, 1, 1e-9)));
+  EXPECT_TRUE(small.margins_absent_reason.empty());
+  EXPECT_NEAR(small.gain_margin, 8e9, 1.0);
+}
+
 TEST(LoopAnalysis, RejectsMixedDomains) {
   const auto g = tf({1.0}, {1, 1});
   const auto gd = vvt::lti::c2d(g, 0.01);

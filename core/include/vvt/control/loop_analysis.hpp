@@ -7,6 +7,7 @@
 // command saturated around the operating point u0 (with the executor's anti-windup).
 
 #include <limits>
+#include <string>
 
 #include <Eigen/Dense>
 
@@ -29,7 +30,15 @@ struct LoopAnalysis {
   double phase_margin_deg = std::numeric_limits<double>::infinity();
   double gain_crossover_rad_s = std::numeric_limits<double>::quiet_NaN();
   double delay_margin_s = std::numeric_limits<double>::infinity();
+  // Non-empty when the margins are absent (left infinite / NaN) for a reason other than a loop
+  // without crossovers: a loop gain that is numerically zero on the whole grid (the zero
+  // controller of an OCC design whose constraint is inactive) has no crossovers to speak of,
+  // and a "gain margin" at its phase crossings would only be the reciprocal of rounding noise.
+  std::string margins_absent_reason;
 };
+
+// Below this |L| on every frequency of the grid (-200 dB), a loop gain counts as zero.
+inline constexpr double kNegligibleLoopGain = 1e-10;
 
 // Throws InvalidArgument if the pair does not fit (SISO, same domain / period), NumericalError if
 // the loop is not well posed.
