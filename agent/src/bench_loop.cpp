@@ -4,7 +4,7 @@
 #include <cmath>
 #include <limits>
 
-#include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::agent {

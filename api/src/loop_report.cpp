@@ -4,8 +4,8 @@
 #include <string>
 
 #include "vvt/api/controller_json.hpp"
+#include "vvt/control/controller.hpp"
 #include "vvt/control/loop_analysis.hpp"
-#include "vvt/control/occ_design.hpp"
 #include "vvt/control/step_metrics.hpp"
 #include "vvt/error.hpp"
 #include "vvt/lti/discretize.hpp"

@@ -9,6 +9,7 @@
 #include "vvt/api/loop_report.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/ident/identify.hpp"
 #include "vvt/lti/discretize.hpp"
 

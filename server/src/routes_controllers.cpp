@@ -138,7 +138,7 @@ void add_controller_routes(Router& router, AppContext& app) {
             if (!lti::is_stable(loop)) {
               throw unprocessable("the closed loop of this controller with model " +
                                       std::to_string(*c.model_id) + " is unstable (max |pole| = " +
-                                      std::to_string(lti::stability_margin_measure(loop)) + ")",
+                                      std::to_string(lti::spectral_bound(loop)) + ")",
                                   "model_id");
             }
           }

@@ -17,6 +17,7 @@
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/lti/transfer_function.hpp"
 #include "vvtctl_model_input.hpp"
 

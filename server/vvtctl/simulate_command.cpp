@@ -19,7 +19,7 @@
 
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/experiment_csv.hpp"
-#include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/error.hpp"
 #include "vvt/sim/control_loop.hpp"
 #include "vvt/sim/experiment_runner.hpp"

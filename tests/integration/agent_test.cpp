@@ -11,7 +11,7 @@
 #include "agent_fixture.hpp"
 #include "vvt/api/agent_protocol.hpp"
 #include "vvt/api/controller_json.hpp"
-#include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/sim/experiment_plan.hpp"
 
 namespace vvt::integration {

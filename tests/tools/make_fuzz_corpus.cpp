@@ -15,6 +15,7 @@
 #include "vvt/api/experiment_csv.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/sim/experiment_runner.hpp"
 
 namespace fs = std::filesystem;

@@ -7,6 +7,7 @@
 #include <Eigen/Eigenvalues>
 
 #include "vvt/error.hpp"
+#include "vvt/lti/discretize.hpp"
 
 namespace vvt::control {
 
@@ -70,6 +71,14 @@ void validate(const Controller& controller) {
     if (!controller.continuous.is_siso())
       throw InvalidArgument("controller: the continuous part must be SISO");
   }
+}
+
+lti::StateSpace controller_at_period(const lti::StateSpace& k, double ts) {
+  if (!(ts > 0.0) || !std::isfinite(ts))
+    throw InvalidArgument("bench period must be positive, got " + std::to_string(ts));
+  if (!k.is_discrete()) return lti::c2d(k, ts, lti::Discretization::tustin);
+  if (std::abs(k.ts - ts) <= 1e-12 * ts) return k;
+  return lti::c2d(lti::d2c(k, lti::Discretization::tustin), ts, lti::Discretization::tustin);
 }
 
 }  // namespace vvt::control

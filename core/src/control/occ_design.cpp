@@ -129,14 +129,6 @@ LqgPlant occ_design_plant(const lti::StateSpace& g, OccVariant variant) {
   return p;
 }
 
-lti::StateSpace controller_at_period(const lti::StateSpace& k, double ts) {
-  if (!(ts > 0.0) || !std::isfinite(ts))
-    throw InvalidArgument("bench period must be positive, got " + std::to_string(ts));
-  if (!k.is_discrete()) return lti::c2d(k, ts, lti::Discretization::tustin);
-  if (std::abs(k.ts - ts) <= 1e-12 * ts) return k;
-  return lti::c2d(lti::d2c(k, lti::Discretization::tustin), ts, lti::Discretization::tustin);
-}
-
 Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSpec& spec) {
   if (spec.ybar.has_value() == spec.q.has_value()) {
     throw InvalidArgument(
@@ -215,24 +207,6 @@ Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSp
     c.continuous = implemented;
     c.discrete = controller_at_period(implemented, spec.bench_ts);
   }
-  return c;
-}
-
-Controller pi_controller(double kp, double ki, double bench_ts, const Limits& limits) {
-  if (!std::isfinite(kp) || !std::isfinite(ki)) throw InvalidArgument("PI gains must be finite");
-  validate(limits);
-  Controller c;
-  c.kind = ControllerKind::pi;
-  c.limits = limits;
-  c.design.variant = "pi";
-  c.design.verdict = "given";
-  if (ki != 0.0) {
-    c.continuous = lti::StateSpace{MatrixXd::Zero(1, 1), MatrixXd::Ones(1, 1),
-                                   MatrixXd::Constant(1, 1, ki), MatrixXd::Constant(1, 1, kp), 0.0};
-  } else {
-    c.continuous = lti::static_gain(MatrixXd::Constant(1, 1, kp));
-  }
-  c.discrete = controller_at_period(c.continuous, bench_ts);
   return c;
 }
 

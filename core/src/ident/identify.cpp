@@ -278,7 +278,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   }
   if (!lti::is_stable(result.open_loop_full)) {
     throw NumericalError("identified open-loop plant is unstable (max |pole| " +
-                         std::to_string(lti::stability_margin_measure(result.open_loop_full)) +
+                         std::to_string(lti::spectral_bound(result.open_loop_full)) +
                          "); change q or the order");
   }
   result.open_loop = result.open_loop_full;
@@ -288,7 +288,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     result.open_loop = removal.reduced;
     result.removed_mode_hz = removal.removed_frequency_hz;
   }
-  result.fit.max_pole_magnitude = lti::stability_margin_measure(result.open_loop);
+  result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
   result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
   result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
 
@@ -300,8 +300,8 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   dg.estimator_condition = result.fit.estimator_condition;
   dg.estimator_solver = result.fit.estimator_solver;
   dg.eigenvalue_gap_ratio = result.fit.eigenvalue_gap_ratio;
-  dg.pole_radius = lti::stability_margin_measure(result.open_loop_full);
-  dg.closed_loop_pole_radius = lti::stability_margin_measure(result.closed_loop);
+  dg.pole_radius = lti::spectral_bound(result.open_loop_full);
+  dg.closed_loop_pole_radius = lti::spectral_bound(result.closed_loop);
   {
     std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
     if (rows.size() < 2) rows.clear();

@@ -121,7 +121,7 @@ bool is_stable(const StateSpace& sys) {
   return p.real().maxCoeff() < 0.0;
 }
 
-double stability_margin_measure(const StateSpace& sys) {
+double spectral_bound(const StateSpace& sys) {
   validate(sys);
   if (sys.order() == 0) return sys.is_discrete() ? 0.0 : -std::numeric_limits<double>::infinity();
   const Eigen::VectorXcd p = detail::eigenvalues(sys.a);

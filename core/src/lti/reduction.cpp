@@ -136,8 +136,7 @@ BalancedReduction balanced_truncation(const StateSpace& stable_sys, int order, b
   }
   if (!is_stable(sys)) {
     throw InvalidArgument(std::string("balanced_truncation: the system is not stable (largest ") +
-                          (sys.is_discrete() ? "|z| = " : "Re s = ") +
-                          num(stability_margin_measure(sys)) +
+                          (sys.is_discrete() ? "|z| = " : "Re s = ") + num(spectral_bound(sys)) +
                           "); Gramians exist only for stable systems");
   }
   BalancedReduction out;

@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::sim {

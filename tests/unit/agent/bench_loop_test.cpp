@@ -15,7 +15,7 @@
 #include "fault_injecting_driver.hpp"
 #include "outbox.hpp"
 #include "sim_driver.hpp"
-#include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/sim/experiment_runner.hpp"
 
 namespace vvt::agent {

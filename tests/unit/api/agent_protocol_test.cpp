@@ -13,6 +13,7 @@
 #include "vvt/api/agent_protocol.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 
 namespace vvt::api::agent {
 namespace {

@@ -18,6 +18,7 @@
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/experiment_csv.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 
 namespace {
 

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/control/step_metrics.hpp"
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/transfer_function.hpp"

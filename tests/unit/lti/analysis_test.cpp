@@ -148,14 +148,14 @@ TEST(Analysis, FrequencyResponseAtAPoleIsAnError) {
 TEST(Analysis, Stability) {
   const StateSpace stable = paper_ss("G1500_4");
   EXPECT_TRUE(is_stable(stable));
-  EXPECT_LT(stability_margin_measure(stable), 0.0);
+  EXPECT_LT(spectral_bound(stable), 0.0);
   const StateSpace unstable = to_state_space({vec({1}), vec({1, -0.5}), 0.0});
   EXPECT_FALSE(is_stable(unstable));
-  EXPECT_NEAR(stability_margin_measure(unstable), 0.5, 1e-15);
+  EXPECT_NEAR(spectral_bound(unstable), 0.5, 1e-15);
   const StateSpace d{mat({{0.5, 0.0}, {0.0, -0.99}}), mat({{1}, {1}}), mat({{1, 1}}), mat({{0}}),
                      0.1};
   EXPECT_TRUE(is_stable(d));
-  EXPECT_NEAR(stability_margin_measure(d), 0.99, 1e-15);
+  EXPECT_NEAR(spectral_bound(d), 0.99, 1e-15);
   const StateSpace d_unstable{mat({{1.01}}), mat({{1}}), mat({{1}}), mat({{0}}), 0.1};
   EXPECT_FALSE(is_stable(d_unstable));
   EXPECT_TRUE(is_stable(static_gain(mat({{2}}))));

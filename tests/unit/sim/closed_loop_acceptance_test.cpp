@@ -11,6 +11,7 @@
 
 #include "sim_test_support.hpp"
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/ident/identify.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/sim/control_loop.hpp"

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "vvt/control/occ_design.hpp"
+#include "vvt/control/pi_controller.hpp"
 #include "vvt/error.hpp"
 #include "vvt/lti/state_space.hpp"
 #include "vvt/sim/control_loop.hpp"

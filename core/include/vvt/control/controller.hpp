@@ -76,4 +76,8 @@ bool has_integral_action(const lti::StateSpace& controller);
 // continuous, valid limits. Throws InvalidArgument naming the problem.
 void validate(const Controller& controller);
 
+// Continuous error-form controller -> Tustin at ts; a discrete one at another period goes through
+// d2c/c2d Tustin; at the same period it is returned unchanged.
+lti::StateSpace controller_at_period(const lti::StateSpace& controller, double ts);
+
 }  // namespace vvt::control

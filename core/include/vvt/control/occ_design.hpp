@@ -5,10 +5,10 @@
 //   single      (Eq. 29): design plant = the plant; Dp = B; controller K(s).
 //   integrator  (Eq. 30): controller -> 1/s -> plant. A = [[Ap, Bp], [0, 0]], B = Dp = [0; 1],
 //                         Cy = M = [Cp, Dp_ff]; implemented as K3(s)/s.
-//   dual_input  (Eq. 31): u = u1 + integral(u2). A = [[Ap, Bp], [0, 0]], B = Dp = [[Bp, 0], [0,
-//   1]],
-//                         Cy = M = [Cp, Dp_ff], Du = [Dp_ff, 0], Wp = I2 * wp, R = diag(r1, r2);
-//                         implemented as K1(s) + K2(s)/s.
+//   dual_input  (Eq. 31): u = u1 + integral(u2). A = [[Ap, Bp], [0, 0]],
+//                         B = Dp = [[Bp, 0], [0, 1]], Cy = M = [Cp, Dp_ff], Du = [Dp_ff, 0],
+//                         Wp = I2 * wp, R = diag(r1, r2); implemented as K1(s) + K2(s)/s.
+// The PI baseline is in pi_controller.hpp.
 // A continuous plant gets a continuous design (then Tustin); a discrete plant gets the direct
 // discrete (one-step predictor) design at its own period, with Wp, V taken as discrete covariances.
 
@@ -45,12 +45,5 @@ LqgPlant occ_design_plant(const lti::StateSpace& plant, OccVariant variant);
 
 // Throws InvalidArgument (bad plant/spec), OccInfeasible, NumericalError (design impossible).
 Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSpec& spec);
-
-// PI baseline C(s) = kp + ki / s (Eq. 26: kp = 0.2, ki = 0.1), continuous + Tustin at bench_ts.
-Controller pi_controller(double kp, double ki, double bench_ts = 0.005, const Limits& limits = {});
-
-// Continuous error-form controller -> Tustin at ts; a discrete one at another period goes through
-// d2c/c2d Tustin; at the same period it is returned unchanged.
-lti::StateSpace controller_at_period(const lti::StateSpace& controller, double ts);
 
 }  // namespace vvt::control

@@ -25,8 +25,9 @@ Eigen::MatrixXd dc_gain(const StateSpace& sys);
 // Asymptotic stability: Re(p) < 0 (continuous) or |p| < 1 (discrete) for every pole.
 bool is_stable(const StateSpace& sys);
 
-// max |p| (discrete) or max Re(p) (continuous).
-double stability_margin_measure(const StateSpace& sys);
+// The quantity whose sign or size decides stability, not a margin: the spectral radius max |p|
+// (discrete; stable iff < 1) or the spectral abscissa max Re(p) (continuous; stable iff < 0).
+double spectral_bound(const StateSpace& sys);
 
 // G(jw) for continuous systems, G(e^{jwT}) for discrete ones; omega in rad/s.
 Eigen::MatrixXcd frequency_response(const StateSpace& sys, double omega_rad_s);
