@@ -21,11 +21,8 @@ AgentSession::AgentSession(beast::tcp_stream stream, AgentServices services,
     : ticket_(std::move(ticket)),
       ws_(std::move(stream)),
       services_(services),
-      hello_timer_(ws_.get_executor()) {
-  beast::error_code ec;
-  const auto peer = beast::get_lowest_layer(ws_).socket().remote_endpoint(ec);
-  client_ = ec ? std::string("unknown") : peer.address().to_string();
-}
+      hello_timer_(ws_.get_executor()),
+      client_(ticket_ ? ticket_->client() : std::string("unknown")) {}
 
 void AgentSession::start(http::request<http::string_body> upgrade) {
   std::string token;

@@ -1,7 +1,6 @@
 #include "application.hpp"
 
 #include <chrono>
-#include <nlohmann/json.hpp>
 
 #include "app_context.hpp"
 #include "database.hpp"
@@ -96,18 +95,18 @@ Response Application::error_response(const Request& request) {
   try {
     throw;
   } catch (const Problem& p) {
-    return problem_response(p, request.path);
+    return problem_response(p, request);
   } catch (const DbError& e) {
     if (e.is_busy()) {
       // Another process holds the database file's lock; nothing was written.
       Problem p(503, "database-busy", "Service Unavailable",
                 "the database is locked by another connection; retry shortly");
       p.headers.emplace_back("Retry-After", "1");
-      return problem_response(p, request.path);
+      return problem_response(p, request);
     }
     if (e.is_constraint()) {
       return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
-                              request.path);
+                              request);
     }
     log_event(LogLevel::error, "database_error",
               {{"request_id", request.id},
@@ -115,15 +114,15 @@ Response Application::error_response(const Request& request) {
                {"path", request.path},
                {"error", e.what()}});
     return problem_response(Problem(500, "internal", "Internal server error", "database error"),
-                            request.path);
+                            request);
   } catch (const api::JsonError& e) {
-    return problem_response(unprocessable(e.what()), request.path);
+    return problem_response(unprocessable(e.what()), request);
   } catch (const vvt::InvalidArgument& e) {
-    return problem_response(unprocessable(e.what()), request.path);
+    return problem_response(unprocessable(e.what()), request);
   } catch (const vvt::DataError& e) {
-    return problem_response(unprocessable(e.what()), request.path);
+    return problem_response(unprocessable(e.what()), request);
   } catch (const vvt::NumericalError& e) {
-    return problem_response(unprocessable(e.what()), request.path);
+    return problem_response(unprocessable(e.what()), request);
   } catch (const std::exception& e) {
     log_event(LogLevel::error, "internal_error",
               {{"request_id", request.id},
@@ -131,7 +130,7 @@ Response Application::error_response(const Request& request) {
                {"path", request.path},
                {"error", e.what()}});
     return problem_response(Problem(500, "internal", "Internal server error", "unexpected error"),
-                            request.path);
+                            request);
   }
 }
 
@@ -160,15 +159,7 @@ void Application::finish(const Request& request, const std::string& route_label,
                          const std::string& principal,
                          std::chrono::steady_clock::time_point started, Response& response) {
   if (request.method == "HEAD") response.body.clear();
-  response.headers.emplace_back("X-Request-Id", request.id);
-  if (response.content_type == "application/problem+json" && !response.body.empty()) {
-    // One place for every problem, whoever built it: the id lets a user quote the log line.
-    auto body = nlohmann::json::parse(response.body, nullptr, false);
-    if (body.is_object()) {
-      body["request_id"] = request.id;
-      response.body = body.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-    }
-  }
+  response.headers.emplace_back("X-Request-Id", request.id);  // problem bodies name it too
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   metrics_.record_request(route_label, request.method, response.status, seconds);
@@ -185,13 +176,13 @@ void Application::finish(const Request& request, const std::string& route_label,
 
 Response Application::refuse(const Request& request, const Admission& admission,
                              const Problem& problem) {
-  Response response = problem_response(problem, request.path);
+  Response response = problem_response(problem, request);
   finish(request, admission.route_label, admission.principal.name, admission.started, response);
   return response;
 }
 
 Response Application::refuse(const Request& request, const Problem& problem) {
-  Response response = problem_response(problem, request.path);
+  Response response = problem_response(problem, request);
   finish(request, "unmatched", "", std::chrono::steady_clock::now(), response);
   return response;
 }

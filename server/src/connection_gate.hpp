@@ -23,6 +23,7 @@ class ConnectionGate : public std::enable_shared_from_this<ConnectionGate> {
     Ticket(const Ticket&) = delete;
     Ticket& operator=(const Ticket&) = delete;
     ~Ticket() { gate_->leave(client_); }
+    const std::string& client() const { return client_; }  // the peer's address
 
    private:
     std::shared_ptr<ConnectionGate> gate_;

@@ -78,7 +78,7 @@ struct HttpListener::Impl {
       auto ticket = gate->enter(client);
       const bool admitted = ticket != nullptr;
       auto session = std::make_shared<HttpSession>(std::move(socket), app, requests, compute,
-                                                   std::move(ticket));
+                                                   client, std::move(ticket));
       if (admitted) {
         session->start();
       } else {

@@ -37,16 +37,14 @@ http::response<http::string_body> to_beast(Response&& r, unsigned version, bool 
 }  // namespace
 
 HttpSession::HttpSession(tcp::socket socket, Application& app, asio::thread_pool& requests,
-                         asio::thread_pool& compute, std::unique_ptr<ConnectionGate::Ticket> ticket)
+                         asio::thread_pool& compute, std::string client,
+                         std::unique_ptr<ConnectionGate::Ticket> ticket)
     : stream_(std::move(socket)),
       app_(app),
       requests_(requests),
       compute_(compute),
-      ticket_(std::move(ticket)) {
-  beast::error_code ec;
-  const auto peer = stream_.socket().remote_endpoint(ec);
-  client_ = ec ? std::string("unknown") : peer.address().to_string();
-}
+      ticket_(std::move(ticket)),
+      client_(std::move(client)) {}
 
 void HttpSession::start() {
   asio::dispatch(stream_.get_executor(),

@@ -29,7 +29,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
   HttpSession(boost::asio::ip::tcp::socket socket, Application& app,
               boost::asio::thread_pool& requests, boost::asio::thread_pool& compute,
-              std::unique_ptr<ConnectionGate::Ticket> ticket);
+              std::string client, std::unique_ptr<ConnectionGate::Ticket> ticket);
 
   void start();
   // Answers 503 with Retry-After and closes: the connection caps are reached.

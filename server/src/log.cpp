@@ -10,7 +10,6 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
-#include <mutex>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -90,7 +89,7 @@ void append_value(std::string& out, const LogField& field, LogFormat format) {
       field.value);
 }
 
-// One logger, made on first use: its sink writes whole lines under a mutex, so lines from the
+// A logger: its sink writes whole lines under a mutex, so lines from the
 // I/O threads, the request pool and the job workers never interleave.
 std::shared_ptr<spdlog::logger> make_logger(LogFormat format) {
   auto sink = std::make_shared<spdlog::sinks::stderr_sink_mt>();
@@ -103,14 +102,8 @@ std::shared_ptr<spdlog::logger> make_logger(LogFormat format) {
   return logger;
 }
 
-std::mutex g_logger_mutex;
-std::shared_ptr<spdlog::logger> g_logger;
-
-std::shared_ptr<spdlog::logger> logger() {
-  std::lock_guard lock(g_logger_mutex);
-  if (!g_logger) g_logger = make_logger(g_format.load());
-  return g_logger;
-}
+// Replaced whole by configure_log; read by every line without a lock of its own.
+std::atomic<std::shared_ptr<spdlog::logger>> g_logger{make_logger(LogFormat::text)};
 
 }  // namespace
 
@@ -132,8 +125,7 @@ LogFormat parse_log_format(std::string_view text) {
 void configure_log(LogLevel level, LogFormat format) {
   g_level = level;
   g_format = format;
-  std::lock_guard lock(g_logger_mutex);
-  g_logger = make_logger(format);
+  g_logger.store(make_logger(format));
 }
 
 bool log_enabled(LogLevel level) {
@@ -172,7 +164,7 @@ void log_event(LogLevel level, std::string_view event, std::initializer_list<Log
                                        : std::string(level_name(level)) + " ") +
       format_log_fields(format, event, fields);
   try {
-    logger()->log(spdlog_level(level), "{}", line);
+    g_logger.load()->log(spdlog_level(level), "{}", line);
   } catch (...) {
     // A full disk or a closed stderr must not take a request down with it.
   }

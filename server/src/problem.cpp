@@ -8,12 +8,13 @@ std::string problem_type(const std::string& slug) {
   return "https://vvtlab.dev/problems/" + slug;
 }
 
-Response problem_response(const Problem& problem, const std::string& instance) {
+Response problem_response(const Problem& problem, const Request& request) {
   nlohmann::json body = {{"type", problem_type(problem.slug())},
                          {"title", problem.title()},
                          {"status", problem.status()},
                          {"detail", problem.what()},
-                         {"instance", instance}};
+                         {"instance", request.path},
+                         {"request_id", request.id}};
   if (!problem.field().empty()) body["field"] = problem.field();
   Response r;
   r.status = problem.status();

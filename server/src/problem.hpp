@@ -39,7 +39,8 @@ class Problem : public std::runtime_error {
 // The problem type URI for a slug: "https://vvtlab.dev/problems/<slug>".
 std::string problem_type(const std::string& slug);
 
-Response problem_response(const Problem& problem, const std::string& instance);
+// The RFC 9457 body of `problem` for `request`: its path as "instance", its id as "request_id".
+Response problem_response(const Problem& problem, const Request& request);
 
 // 400: syntax or schema (malformed JSON, wrong type, unknown or missing field, bad query
 // parameter).

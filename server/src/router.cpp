@@ -55,12 +55,12 @@ void Router::accept_idempotency_key(const std::string& method, const std::string
 }
 
 void Router::add_websocket(std::string pattern, Role required_role, std::string name) {
-  add("GET", std::move(pattern), required_role, [](RouteContext&) -> Response {
+  add("GET", std::move(pattern), required_role, [](RouteContext& ctx) -> Response {
     // Reached only by a GET without an Upgrade header.
     Response r =
         problem_response(Problem(426, "upgrade-required", "Upgrade Required",
                                  "this endpoint is a WebSocket: send GET with Upgrade: websocket"),
-                         "");
+                         ctx.request);
     r.headers.emplace_back("Upgrade", "websocket");
     return r;
   });

@@ -252,7 +252,7 @@ void add_agent_routes(Router& router, AppContext& app) {
               422, "deploy-refused", "Controller refused",
               "not deployed: " + (v.failure.empty() ? std::string("validation failed") : v.failure),
               checked.models.empty() ? "family_id" : "controller");
-          Response r = problem_response(p, ctx.request.path);
+          Response r = problem_response(p, ctx.request);
           json problem = json::parse(r.body);
           problem["validation"] = v.report;
           r.body = problem.dump();
