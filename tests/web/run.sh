@@ -15,8 +15,12 @@ export VVT_CTL_BIN=${VVT_CTL_BIN:-build/release/server/vvtctl}
 [[ -x "$VVT_SERVER_BIN" ]] || { echo "tests/web: no server binary at $VVT_SERVER_BIN" >&2; exit 1; }
 [[ -x "$VVT_AGENT_BIN" ]] || { echo "tests/web: no bench agent at $VVT_AGENT_BIN (the live-bench tests need it)" >&2; exit 1; }
 command -v "${CHROMIUM:-/usr/bin/chromium}" >/dev/null || { echo "tests/web: chromium is not installed (deploy/install-deps.sh)" >&2; exit 1; }
-# node_modules from the lockfile (npm ci also copies uPlot into web/vendor/).
-if [[ ! -f node_modules/.package-lock.json || package-lock.json -nt node_modules/.package-lock.json ||
+# node_modules from the lockfile (npm ci also copies uPlot into web/vendor/). A symlinked
+# node_modules is another tree's install (a git worktree sharing it): npm ci would empty that
+# tree through the link, so it is used as it is and only web/vendor/ is refreshed from it.
+if [[ -L node_modules ]]; then
+  [[ -f web/vendor/uPlot.esm.js ]] || npm run --silent postinstall
+elif [[ ! -f node_modules/.package-lock.json || package-lock.json -nt node_modules/.package-lock.json ||
   ! -f web/vendor/uPlot.esm.js ]]; then
   npm ci --no-audit --no-fund --loglevel=error
 fi
