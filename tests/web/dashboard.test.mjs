@@ -753,18 +753,87 @@ test('experiments: CSV import and export through the UI round-trip', async () =>
   const exported = readFileSync(await dl.path(), 'utf8');
   const rest = await admin.call('GET', `experiments/${id}/samples.csv`);
   assert.equal(exported, rest.text);
-  // Filters: kind and rpm here, bench through the API. The expected rows come from the API, since
-  // earlier tests (the real campaign) leave experiments of their own.
-  const all = (await admin.get('experiments?limit=1000')).items;
-  await show(page, '#/experiments?kind=prbs');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.kind === 'prbs').length);
-  await show(page, '#/experiments?rpm=1500');
-  const at1500 = all.filter((x) => x.operating_point?.rpm === 1500).length;
-  assert.ok(at1500 >= 2);
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), at1500);
-  await show(page, '#/experiments?rpm=900');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.operating_point?.rpm === 900).length);
   assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+test('experiments: the filters are the API query (kind, status, rpm range, dates), deep-linked, and the back button restores them', async () => {
+  // Experiments at three speeds: the CSV's own 1500 rpm and copies at 900 and 2500.
+  const csv = readFileSync(csvPath, 'utf8');
+  assert.match(csv, /^# rpm: 1500$/m);
+  const made = [];
+  for (const rpm of [900, 2500]) made.push(await admin.post(`experiments?name=filter%20${rpm}`, csv.replace(/^# rpm: 1500$/m, `# rpm: ${rpm}`), 'text/csv'));
+  assert.deepEqual(made.map((e) => e.operating_point.rpm), [900, 2500]);
+  const day = made[0].created_at.slice(0, 10);
+  const next = new Date(Date.parse(day) + 86400e3).toISOString().slice(0, 10);
+  const page = await openPage();
+  const asked = [];
+  page.on('request', (r) => { const u = new URL(r.url()); if (u.pathname === '/api/v1/experiments' && r.method() === 'GET') asked.push(u.searchParams); });
+  await signIn(page, 'viewer', '#/experiments');
+  await settled(page, /^#\/experiments$/);
+  const shownIds = () => page.$$eval('#experiments tbody tr[data-id]', (r) => r.map((x) => Number(x.dataset.id)));
+  const restIds = async (query) => (await admin.get(`experiments?${query}${query ? '&' : ''}limit=1000`)).items.map((e) => e.id);
+  const everything = await restIds('');
+  assert.deepEqual(await shownIds(), everything);
+  // Each deep link: the rows shown are the REST answer to the same query, which the page sent.
+  const cases = [
+    `kind=import&rpm_min=1000&rpm_max=2000`, 'rpm_min=2000', 'rpm_max=1000', 'rpm_min=900&rpm_max=900',
+    'kind=prbs', 'status=failed', 'status=complete&rpm_min=2500',
+    `created_after=${day}`, `created_before=${day}`, `created_after=${next}`, `created_before=${next}&rpm_max=1000`,
+  ];
+  const sizes = {};
+  for (const query of cases) {
+    asked.length = 0;
+    await show(page, `#/experiments?${query}`);
+    const want = await restIds(query);
+    assert.deepEqual(await shownIds(), want, query);
+    sizes[query] = want.length;
+    const sent = asked.at(-1);
+    for (const [k, v] of new URLSearchParams(query)) assert.equal(sent?.get(k), v, `${query}: ${k} went to the API`);
+    assert.match(await page.textContent('#exp-count'), new RegExp(`^${want.length} experiments? match`));
+  }
+  // The queries do narrow, so the equality above can fail: each speed alone, and the date bounds.
+  assert.ok(sizes['rpm_min=2000'] >= 1 && sizes['rpm_min=2000'] < everything.length);
+  assert.ok(sizes['rpm_max=1000'] >= 1 && sizes['rpm_max=1000'] < everything.length);
+  assert.ok(sizes['kind=import&rpm_min=1000&rpm_max=2000'] >= 2, 'the seeded 1500 rpm imports');
+  assert.equal(sizes[`created_after=${next}`], 0);
+  assert.ok(sizes[`created_after=${day}`] >= 3);
+  // The form: a change is a new history entry with the filter in the hash; back restores the
+  // previous filter in the form and in the list.
+  await show(page, '#/experiments');
+  await page.selectOption('#exp-filters select[name=kind]', 'import');
+  await settled(page, /^#\/experiments\?kind=import$/);
+  assert.equal(await page.evaluate(() => document.activeElement?.name), 'kind', 'the changed filter keeps the focus');
+  await page.fill('#exp-filters input[name=rpm_min]', '2000');
+  await page.press('#exp-filters input[name=rpm_min]', 'Enter');
+  await settled(page, /^#\/experiments\?kind=import&rpm_min=2000$/);
+  assert.deepEqual(await shownIds(), await restIds('kind=import&rpm_min=2000'));
+  await page.fill('#exp-filters input[name=created_before]', day);
+  await page.press('#exp-filters input[name=created_before]', 'Enter');
+  await settled(page, new RegExp(`^#/experiments\\?kind=import&rpm_min=2000&created_before=${day}$`));
+  assert.deepEqual(await shownIds(), []);
+  await page.goBack();
+  await settled(page, /^#\/experiments\?kind=import&rpm_min=2000$/);
+  assert.equal(await page.inputValue('#exp-filters input[name=rpm_min]'), '2000');
+  assert.equal(await page.inputValue('#exp-filters input[name=created_before]'), '');
+  assert.deepEqual(await shownIds(), await restIds('kind=import&rpm_min=2000'));
+  await page.goBack();
+  await settled(page, /^#\/experiments\?kind=import$/);
+  assert.equal(await page.inputValue('#exp-filters select[name=kind]'), 'import');
+  assert.equal(await page.inputValue('#exp-filters input[name=rpm_min]'), '');
+  assert.deepEqual(await shownIds(), await restIds('kind=import'));
+  await page.goBack();
+  await settled(page, /^#\/experiments$/);
+  assert.deepEqual(await shownIds(), await restIds(''));
+  assert.deepEqual(page.problems, []);
+  // A filter the server refuses (rpm_min above rpm_max, 422): its reason, beside the form.
+  await show(page, '#/experiments?rpm_min=3000&rpm_max=1000');
+  const refusal = await client(server.url, tokens.viewer).call('GET', 'experiments?rpm_min=3000&rpm_max=1000');
+  assert.equal(refusal.status, 422);
+  assert.equal(await page.textContent('#exp-refused'), `Filter refused: ${refusal.body.detail} (${refusal.body.field})`);
+  assert.ok(await page.isVisible('#exp-filters input[name=rpm_max]'));
+  // The refusal is the answer asked for (Chromium logs every 4xx as a failed resource).
+  assert.deepEqual(page.problems.filter((p) => !/(HTTP 422: GET|status of 422).*rpm_min=3000&rpm_max=1000/.test(p)), []);
   await page.context().close();
 });
 

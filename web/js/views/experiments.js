@@ -1,61 +1,86 @@
 // Experiments: list with filters, one experiment (metadata, r/y and u plots), CSV import/export.
-import { h, fmt, num, date, opPoint, dl, table, field, select, status, download } from '../dom.js';
-import { get, all, post, del, request, auth } from '../api.js';
+import { h, append, fmt, num, date, opPoint, dl, table, field, select, status, download } from '../dom.js';
+import { get, all, post, del, request, auth, ApiError } from '../api.js';
 import { chart } from '../plot.js';
 
+// The list's filters, named as GET /experiments names them, so the deep link
+// (#/experiments?kind=prbs&rpm_min=1000) is the API query itself.
+const FILTERS = ['bench_id', 'kind', 'status', 'rpm_min', 'rpm_max', 'created_after', 'created_before'];
+// The filter that was changed: it has the focus again once the list is re-read (a keyboard user
+// stepping through a select stays on it).
+let refocus = null;
+
+function filterQuery(q) {
+  const out = new URLSearchParams();
+  if (q.get('bench') && !q.get('bench_id')) out.set('bench_id', q.get('bench'));  // older links
+  for (const k of FILTERS) if (q.get(k)) out.set(k, q.get(k));
+  return out;
+}
+
 export async function list(view, ctx) {
-  const q = ctx.query;
-  const [items, benches] = await Promise.all([
-    all(q.get('bench') ? `experiments?bench_id=${encodeURIComponent(q.get('bench'))}` : 'experiments'),
-    all('benches'),
-  ]);
+  const q = filterQuery(ctx.query);
+  const qs = q.toString();
+  // The server filters (the filters combine with AND); a refused filter (rpm_min > rpm_max is
+  // 422, a malformed date 400) is shown beside the form, which stays to fix it.
+  const [benches, [items, refused]] = await Promise.all([all('benches'),
+    all(qs ? `experiments?${qs}` : 'experiments').then((xs) => [xs, null], (err) => {
+      if (!(err instanceof ApiError) || ![400, 422].includes(err.status)) throw err;
+      return [[], err];
+    })]);
   if (!ctx.alive()) return;
   const benchName = Object.fromEntries(benches.map((b) => [b.id, b.name]));
+  const opts = (any, xs) => [['', any], ...xs.map((x) => [x, x])];
+  // A date filter may be a time in a deep link (the API takes both): a date input would drop it.
+  const day = (name) => h('input', { name, type: /T/.test(q.get(name) || '') ? 'text' : 'date', value: q.get(name) || '' });
   const f = {
-    bench: select('bench', [['', 'any bench'], ...benches.map((b) => [b.id, b.name])], q.get('bench')),
-    kind: select('kind', [['', 'any kind'], ['import', 'import'], ['prbs', 'prbs'], ['step', 'step']], q.get('kind')),
-    status: select('status', [['', 'any status'], ...['pending', 'running', 'complete', 'failed'].map((s) => [s, s])], q.get('status')),
-    rpm: h('input', { name: 'rpm', type: 'number', step: 'any', value: q.get('rpm') || '', size: 6 }),
-    from: h('input', { name: 'from', type: 'date', value: q.get('from') || '' }),
+    bench_id: select('bench_id', [['', 'any bench'], ...benches.map((b) => [b.id, b.name])], q.get('bench_id')),
+    kind: select('kind', opts('any kind', ['import', 'prbs', 'step', 'open_loop']), q.get('kind')),
+    status: select('status', opts('any status', ['pending', 'running', 'complete', 'failed', 'stopped']), q.get('status')),
+    rpm_min: h('input', { name: 'rpm_min', type: 'number', step: 'any', value: q.get('rpm_min') || '', size: 6 }),
+    rpm_max: h('input', { name: 'rpm_max', type: 'number', step: 'any', value: q.get('rpm_max') || '', size: 6 }),
+    created_after: day('created_after'),
+    created_before: day('created_before'),
   };
-  const tbody = h('tbody');
-  const count = h('p', { class: 'muted', id: 'exp-count' });
-  function apply() {
-    const want = { bench: f.bench.value, kind: f.kind.value, status: f.status.value, rpm: f.rpm.value, from: f.from.value };
-    ctx.setQuery(want);
-    // Kind, status, rpm and date are filtered here: the API filters experiments by bench_id only.
-    const rows = items.filter((e) =>
-      (!want.kind || e.kind === want.kind) && (!want.status || e.status === want.status) &&
-      (!want.rpm || e.operating_point?.rpm === Number(want.rpm)) &&
-      (!want.from || (e.created_at || '') >= want.from));
-    tbody.replaceChildren(...(rows.length ? rows.map((e) => h('tr', { 'data-id': e.id },
-      h('td', {}, h('a', { href: `#/experiments/${e.id}` }, String(e.id))),
-      h('td', {}, h('a', { href: `#/experiments/${e.id}` }, e.name || '(unnamed)')),
-      h('td', {}, e.kind), h('td', {}, status(e.status)),
-      h('td', {}, e.bench_id ? benchName[e.bench_id] || String(e.bench_id) : '—'),
-      h('td', {}, opPoint(e.operating_point)), h('td', {}, num(e.duration_s)),
-      h('td', {}, num(e.kp)), h('td', {}, date(e.created_at)))) :
-      [h('tr', {}, h('td', { colspan: 9, class: 'empty' }, 'no experiments match'))]));
-    count.textContent = `${rows.length} of ${items.length} experiments`;
+  // Every change is a new history entry (the back button restores the previous filter); the
+  // route then asks the server again.
+  function go(changed) {
+    const next = new URLSearchParams(FILTERS.map((k) => [k, f[k].value.trim()]).filter(([, v]) => v)).toString();
+    const target = `#/experiments${next ? '?' + next : ''}`;
+    if (next === qs || location.hash === target) return;  // Enter fires change, then submit
+    refocus = changed;
+    location.hash = target;
   }
-  // The bench filter is the API's own (?bench_id=): it reloads the list.
-  f.bench.addEventListener('change', () => {
-    const qs = new URLSearchParams({ bench: f.bench.value, kind: f.kind.value, status: f.status.value, rpm: f.rpm.value, from: f.from.value });
-    for (const [k, v] of [...qs]) if (!v) qs.delete(k);
-    location.hash = `#/experiments${qs.toString() ? '?' + qs : ''}`;
-  });
-  for (const k of ['kind', 'status', 'rpm', 'from']) f[k].addEventListener('input', apply);
+  for (const k of FILTERS) f[k].addEventListener('change', () => go(k));
+  const rows = items.map((e) => h('tr', { 'data-id': e.id },
+    h('td', {}, h('a', { href: `#/experiments/${e.id}` }, String(e.id))),
+    h('td', {}, h('a', { href: `#/experiments/${e.id}` }, e.name || '(unnamed)')),
+    h('td', {}, e.kind), h('td', {}, status(e.status)),
+    h('td', {}, e.bench_id ? benchName[e.bench_id] || String(e.bench_id) : '—'),
+    h('td', {}, opPoint(e.operating_point)), h('td', {}, num(e.duration_s)),
+    h('td', {}, num(e.kp)), h('td', {}, date(e.created_at))));
 
   view.append(h('h1', {}, 'Experiments'));
   if (auth.can('operator')) view.append(importForm(benches));
-  view.append(
-    h('form', { class: 'form filters', 'aria-label': 'Filters', onsubmit: (e) => e.preventDefault() },
-      field('Bench', f.bench), field('Kind', f.kind), field('Status', f.status), field('rpm', f.rpm), field('Created from', f.from)),
-    count,
+  append(view, [
+    h('form', { class: 'form filters', id: 'exp-filters', 'aria-label': 'Filters', onsubmit: (e) => { e.preventDefault(); go(null); } },
+      field('Bench', f.bench_id), field('Kind', f.kind), field('Status', f.status),
+      field('rpm from', f.rpm_min, 'inclusive'), field('rpm to', f.rpm_max, 'inclusive'),
+      field('Created on or after', f.created_after, 'UTC'), field('Created before', f.created_before, 'UTC, that day excluded'),
+      h('button', { type: 'submit', class: 'secondary' }, 'Apply'),
+      qs ? h('a', { href: '#/experiments', id: 'exp-clear' }, 'Clear filters') : null),
+    refused ? h('p', { class: 'msg error', role: 'alert', id: 'exp-refused' },
+      `Filter refused: ${refused.message}${refused.problem?.field ? ` (${refused.problem.field})` : ''}`) : null,
+    h('p', { class: 'muted', id: 'exp-count' }, count(items.length, qs)),
     h('div', { class: 'table-wrap' }, h('table', { id: 'experiments' },
       h('thead', {}, h('tr', {}, ['id', 'name', 'kind', 'status', 'bench', 'operating point', 'duration (s)', 'kp (V/deg)', 'created'].map((x) => h('th', { scope: 'col' }, x)))),
-      tbody)));
-  apply();
+      h('tbody', {}, rows.length ? rows : h('tr', {}, h('td', { colspan: 9, class: 'empty' }, 'no experiments match')))))]);
+  if (refocus) f[refocus].focus();
+  refocus = null;
+}
+
+function count(n, filtered) {
+  const noun = n === 1 ? 'experiment' : 'experiments';
+  return filtered ? `${n} ${noun} ${n === 1 ? 'matches' : 'match'} the filters` : `${n} ${noun}`;
 }
 
 function importForm(benches) {
