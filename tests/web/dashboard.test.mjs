@@ -876,6 +876,60 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
   await page.context().close();
 });
 
+test('deploy: the validation verdict (the server dry run) is shown before anything is sent; only a passing one can be sent; viewers see the verdict only', async () => {
+  // Which seeded controller passes is the server's answer: the test needs one of each.
+  const verdicts = {};
+  for (const id of [seed.pi, seed.occ]) verdicts[id] = await admin.post(`controllers/${id}/validate`, {});
+  const pass = [seed.pi, seed.occ].find((id) => verdicts[id].passed);
+  const fail = [seed.pi, seed.occ].find((id) => !verdicts[id].passed);
+  assert.ok(pass && fail, `one passing and one failing controller: ${JSON.stringify(verdicts)}`);
+  const page = await openPage();
+  const deploys = [];
+  page.on('request', (r) => { if (r.method() === 'POST' && /\/deploy$/.test(r.url())) deploys.push(r.url()); });
+  // The verdict table shown against the REST report, exactly (data-value holds the number).
+  const assertVerdict = async (v) => {
+    const rows = await page.$$eval('#deploy-result #validation tbody tr[data-model]', (trs) => trs.map((tr) => ({
+      id: Number(tr.dataset.model), passed: tr.dataset.passed === 'true',
+      ...Object.fromEntries([...tr.querySelectorAll('[data-metric]')].map((td) => [td.dataset.metric, Number(td.querySelector('.num').dataset.value)])),
+    })));
+    assert.deepEqual(rows, v.models.map((m) => ({ id: m.id, passed: m.passed, spectral_radius: m.spectral_radius, gain_margin_db: m.gain_margin_db, phase_margin_deg: m.phase_margin_deg })));
+  };
+  await signIn(page, 'operator', `#/controllers/${fail}`);
+  await settled(page, new RegExp(`^#/controllers/${fail}$`));
+  await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
+  await page.click('#deploy button[data-write=deploy]');
+  await page.waitForSelector('#deploy-result #validation');
+  assert.equal(await page.textContent('#deploy-result .msg'), `Refused by validation, nothing was sent: ${verdicts[fail].failure}`);
+  await assertVerdict(verdicts[fail]);
+  assert.equal(await page.$('#deploy-send'), null, 'a failing verdict cannot be sent');
+  await show(page, `#/controllers/${pass}`);
+  await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
+  await page.click('#deploy button[data-write=deploy]');
+  await page.waitForSelector('#deploy-send');
+  await assertVerdict(verdicts[pass]);
+  assert.equal(await page.evaluate(() => document.activeElement?.id), 'deploy-send', 'the confirmation has the focus');
+  assert.deepEqual(deploys, [], 'nothing was sent before the confirmation');
+  // Sent: this bench has no agent, so the server refuses with 409, and the page says why.
+  const forged = await admin.call('POST', `controllers/${pass}/deploy`, { bench_id: seed.bench });
+  assert.equal(forged.status, 409);
+  await page.click('#deploy-send');
+  await page.waitForFunction(() => /Deploy failed/.test(document.querySelector('#deploy-result')?.textContent || ''));
+  assert.equal(deploys.length, 1);
+  assert.equal(await page.textContent('#deploy-result .msg'), `Deploy failed: ${forged.body.detail}`);
+  assert.deepEqual(page.problems.filter((p) => !/409.*\/deploy/.test(p)), []);
+  await page.context().close();
+  // A viewer: the verdict on demand, no bench choice and no deploy.
+  const viewer = await openPage();
+  await signIn(viewer, 'viewer', `#/controllers/${fail}`);
+  await settled(viewer, new RegExp(`^#/controllers/${fail}$`));
+  assert.equal(await viewer.$$eval('#deploy [data-write], #deploy select', (e) => e.length), 0);
+  await viewer.click('#validate');
+  await viewer.waitForSelector('#deploy-result #validation');
+  assert.equal(await viewer.textContent('#deploy-result .msg'), `Validation failed: ${verdicts[fail].failure}`);
+  assert.deepEqual(viewer.problems, []);
+  await viewer.context().close();
+});
+
 test('deep links and the back button', async () => {
   const page = await openPage();
   // A deep link before sign-in lands on its view after it.
@@ -1145,6 +1199,11 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
   await page.selectOption('#deploy select[name=bench_id]', String(benchId));
   await page.click('#deploy button[data-write=deploy]');
   await page.waitForFunction(() => !/validating/.test(document.querySelector('#deploy-result')?.textContent || 'validating'), null, { timeout: 15000 });
+  // A passing verdict waits for the confirmation before anything is sent.
+  if (await page.$('#deploy-send')) {
+    await page.click('#deploy-send');
+    await page.waitForFunction(() => !/sending/.test(document.querySelector('#deploy-result')?.textContent || 'sending'), null, { timeout: 15000 });
+  }
   assert.match(await page.textContent('#deploy-result'), /Validated and sent|Refused by validation/);
   assert.ok(await page.$('#deploy-result table'), 'the validation table is shown');
   page.problems = page.problems.filter((p) => !/422.*\/deploy/.test(p));  // a refusal is an answer

@@ -113,7 +113,7 @@ export async function controller(view, ctx) {
         h('td', {}, (it.u || []).map((row) => row.map((x) => fmt(x)).join('  ')).join(' ; ')))), { id: 'iterations' }));
   }
 
-  if (auth.can('operator')) view.append(await deployForm(c, ctx));
+  view.append(await deploySection(c, ctx));
 
   // Analyses: stored analyze jobs of this controller, and a form for new ones.
   const section = h('section', { id: 'analyses' });
@@ -192,30 +192,57 @@ export function analysisCard(job, members = {}, nominalId) {
       h('tbody', {}, rows))));
 }
 
-// Deploy to a bench (operator). The server validates the controller on every model of the family
-// (sampled bench loop stable, margins above the minima) and answers 422 naming the failing model.
-async function deployForm(c, ctx) {
-  const benches = await all('benches');
-  const out = h('section', { class: 'card', id: 'deploy' }, h('h2', {}, 'Deploy to a bench'));
-  if (!benches.length) { out.append(h('p', { class: 'muted' }, 'No bench is registered.')); return out; }
-  const bench = select('bench_id', benches.map((b) => [b.id, `${b.id}: ${b.name} (${b.status || 'unknown'})`]), '');
+// The validation verdict (any role) and deploy to a bench (operator). POST .../validate is the
+// server's dry run of the pre-deploy checks on every model of the family (sampled bench loop
+// stable, margins above the minima). Deploy shows that verdict first and sends nothing until a
+// passing verdict is confirmed; the server checks again on deploy (422 naming the model).
+async function deploySection(c, ctx) {
+  const writer = auth.can('operator');
+  const benches = writer ? await all('benches') : [];
+  const out = h('section', { class: 'card', id: 'deploy' }, h('h2', {}, writer ? 'Validate and deploy to a bench' : 'Validation on the family'));
   const msg = h('div', { role: 'status', id: 'deploy-result' });
-  out.append(h('form', { class: 'form', onsubmit: async (e) => {
-    e.preventDefault();
-    msg.replaceChildren(h('p', { class: 'msg info' }, 'validating on every model of the family…'));
+  const say = (cls, text, ...rest) => msg.replaceChildren(h('p', { class: `msg ${cls}`, role: cls === 'error' ? 'alert' : null }, text), ...rest.filter(Boolean));
+  async function verdict() {
+    say('info', 'validating on every model of the family…');
     try {
-      const r = await post(`controllers/${c.id}/deploy`, { bench_id: Number(bench.value) });
+      const v = await post(`controllers/${c.id}/validate`, {});
+      return ctx.alive() ? v : null;
+    } catch (err) {
+      if (ctx.alive()) say('error', `Validation failed: ${err.message}`);
+      return null;
+    }
+  }
+  const check = h('button', { type: 'button', class: 'secondary', id: 'validate', onclick: async () => {
+    const v = await verdict();
+    if (v) say(v.passed ? 'ok' : 'error', v.passed ? 'Validation passed on every model of the family.' : `Validation failed: ${v.failure}`, validationTable(v));
+  } }, 'Validate on the family');
+  if (!writer || !benches.length) {
+    out.append(h('div', { class: 'actions' }, check), writer ? h('p', { class: 'muted' }, 'No bench is registered to deploy to.') : null, msg);
+    return out;
+  }
+  const bench = select('bench_id', benches.map((b) => [b.id, `${b.id}: ${b.name} (${b.status || 'unknown'})`]), '');
+  async function send(benchId) {
+    say('info', `sending to bench ${benchId}…`);
+    try {
+      const r = await post(`controllers/${c.id}/deploy`, { bench_id: benchId });
       if (!ctx.alive()) return;
-      msg.replaceChildren(h('p', { class: 'msg ok' }, `Validated and sent: deployment ${r.id} (version ${r.version}), ${r.status}.`),
-        validationTable(r.validation));
+      say('ok', `Validated and sent: deployment ${r.id} (version ${r.version}), ${r.status}.`, validationTable(r.validation));
     } catch (err) {
       if (!ctx.alive()) return;
-      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' },
-        err.status === 422 ? `Refused by validation, nothing was sent: ${err.message}` :
-        err.status === 404 || err.status === 405 ? 'This server does not offer deployment yet.' : `Deploy failed: ${err.message}`),
-      validationTable(err.problem?.validation));
+      say('error', err.status === 422 ? `Refused by validation, nothing was sent: ${err.message}` : `Deploy failed: ${err.message}`,
+        validationTable(err.problem?.validation));
     }
-  } }, field('Bench', bench), h('button', { type: 'submit', 'data-write': 'deploy' }, 'Deploy')), msg);
+  }
+  out.append(h('form', { class: 'form', onsubmit: async (e) => {
+    e.preventDefault();
+    const benchId = Number(bench.value);
+    const v = await verdict();
+    if (!v) return;
+    if (!v.passed) { say('error', `Refused by validation, nothing was sent: ${v.failure}`, validationTable(v)); return; }
+    const go = h('button', { type: 'button', id: 'deploy-send', 'data-write': 'deploy-send', onclick: () => send(benchId) }, `Send to bench ${benchId}`);
+    say('ok', `Validation passed on every model of the family. Nothing is sent yet: confirm to deploy to bench ${benchId}.`, validationTable(v), go);
+    go.focus();
+  } }, field('Bench', bench), h('button', { type: 'submit', 'data-write': 'deploy' }, 'Deploy'), check), msg);
   return out;
 }
 
@@ -224,7 +251,9 @@ function validationTable(v) {
   if (!v?.models) return null;
   return h('div', {}, h('p', {}, `Minima: gain margin ${fmt(v.minima?.gain_margin_db)} dB, phase margin ${fmt(v.minima?.phase_margin_deg)} deg.`),
     table(['model', 'rpm', 'bench loop', 'spectral radius', 'gain margin (dB)', 'phase margin (deg)', 'verdict'],
-      v.models.map((m) => h('tr', {}, h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, fmt(m.rpm)),
-        h('td', {}, m.stable ? 'stable' : 'unstable'), h('td', {}, num(m.spectral_radius)), h('td', {}, num(m.gain_margin_db)),
-        h('td', {}, num(m.phase_margin_deg)), h('td', {}, m.passed ? status('yes') : h('span', {}, status('no'), ' ', m.reason))))));
+      v.models.map((m) => h('tr', { 'data-model': m.id, 'data-passed': String(m.passed) },
+        h('td', {}, h('a', { href: `#/models/${m.id}` }, `${m.id}: ${m.name || ''}`)), h('td', {}, fmt(m.rpm)),
+        h('td', {}, m.stable ? 'stable' : 'unstable'), h('td', { 'data-metric': 'spectral_radius' }, num(m.spectral_radius)),
+        h('td', { 'data-metric': 'gain_margin_db' }, num(m.gain_margin_db)), h('td', { 'data-metric': 'phase_margin_deg' }, num(m.phase_margin_deg)),
+        h('td', {}, m.passed ? status('yes') : h('span', {}, status('no'), ' ', m.reason)))), { id: 'validation' }));
 }
