@@ -795,7 +795,7 @@ test('experiments: the filters are the API query (kind, status, rpm range, dates
   // The queries do narrow, so the equality above can fail: each speed alone, and the date bounds.
   assert.ok(sizes['rpm_min=2000'] >= 1 && sizes['rpm_min=2000'] < everything.length);
   assert.ok(sizes['rpm_max=1000'] >= 1 && sizes['rpm_max=1000'] < everything.length);
-  assert.ok(sizes['kind=import&rpm_min=1000&rpm_max=2000'] >= 2, 'the seeded 1500 rpm imports');
+  assert.ok(sizes['kind=import&rpm_min=1000&rpm_max=2000'] >= 1 && sizes['rpm_min=900&rpm_max=900'] >= 1, 'the seeded 1500 and 900 rpm imports');
   assert.equal(sizes[`created_after=${next}`], 0);
   assert.ok(sizes[`created_after=${day}`] >= 3);
   // The form: a change is a new history entry with the filter in the hash; back restores the
@@ -832,6 +832,7 @@ test('experiments: the filters are the API query (kind, status, rpm range, dates
   assert.equal(refusal.status, 422);
   assert.equal(await page.textContent('#exp-refused'), `Filter refused: ${refusal.body.detail} (${refusal.body.field})`);
   assert.ok(await page.isVisible('#exp-filters input[name=rpm_max]'));
+  await axeCheck(page, 'a refused filter');
   // The refusal is the answer asked for (Chromium logs every 4xx as a failed resource).
   assert.deepEqual(page.problems.filter((p) => !/(HTTP 422: GET|status of 422).*rpm_min=3000&rpm_max=1000/.test(p)), []);
   await page.context().close();
@@ -902,6 +903,7 @@ test('deploy: the validation verdict (the server dry run) is shown before anythi
   assert.equal(await page.textContent('#deploy-result .msg'), `Refused by validation, nothing was sent: ${verdicts[fail].failure}`);
   await assertVerdict(verdicts[fail]);
   assert.equal(await page.$('#deploy-send'), null, 'a failing verdict cannot be sent');
+  await axeCheck(page, 'a refused verdict');
   await show(page, `#/controllers/${pass}`);
   await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
   await page.click('#deploy button[data-write=deploy]');
@@ -909,6 +911,7 @@ test('deploy: the validation verdict (the server dry run) is shown before anythi
   await assertVerdict(verdicts[pass]);
   assert.equal(await page.evaluate(() => document.activeElement?.id), 'deploy-send', 'the confirmation has the focus');
   assert.deepEqual(deploys, [], 'nothing was sent before the confirmation');
+  await axeCheck(page, 'a passing verdict and its confirmation');
   // Sent: this bench has no agent, so the server refuses with 409, and the page says why.
   const forged = await admin.call('POST', `controllers/${pass}/deploy`, { bench_id: seed.bench });
   assert.equal(forged.status, 409);
@@ -1009,6 +1012,17 @@ test('jobs, benches and tokens (admin): cancel and rerun a job, register a bench
   const all = (await admin.get('jobs?limit=1000')).items;
   assert.equal(all.length, before_ + 1);
   assert.equal(all.at(-1).rerun_of, first);
+  // A filter changed in the form is a history entry: back restores the previous one.
+  await page.selectOption('#jobs-filters select[name=status]', 'cancelled');
+  await settled(page, /^#\/jobs\?status=cancelled&kind=design$/);
+  const cancelled = (await admin.get('jobs?status=cancelled&kind=design&limit=1000')).items.map((j) => j.id);
+  assert.ok(cancelled.includes(slow.id));
+  assert.deepEqual((await page.$$eval('#jobs tbody tr[data-id]', (r) => r.map((x) => Number(x.dataset.id)))).sort((a, b) => a - b), cancelled.sort((a, b) => a - b));
+  assert.equal(await page.evaluate(() => document.activeElement?.name), 'status', 'the changed filter keeps the focus');
+  await page.goBack();
+  await settled(page, /^#\/jobs\?kind=design$/);
+  assert.equal(await page.inputValue('#jobs-filters select[name=status]'), '');
+  assert.equal(await page.$$eval('#jobs tbody tr[data-id]', (r) => r.length), designs + 1);
 
   // Register a bench: its agent token is shown once and authenticates nothing else.
   await show(page, '#/benches');

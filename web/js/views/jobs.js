@@ -22,16 +22,17 @@ function actions(j, after) {
     ['succeeded', 'failed', 'cancelled'].includes(j.status) ? h('button', { type: 'button', class: 'small secondary', 'data-write': 'rerun', onclick: act(`jobs/${j.id}/rerun`) }, 'Rerun') : null);
 }
 
+let refocus = null;  // the filter just changed keeps the focus once the list is read again
+
 export async function list(view, ctx) {
   const st = select('status', [['', 'any status'], ...['queued', 'running', 'succeeded', 'failed', 'cancelled'].map((s) => [s, s])], ctx.query.get('status'));
   const kind = select('kind', [['', 'any kind'], ['identify', 'identify'], ['design', 'design'], ['analyze', 'analyze'], ['compare', 'compare']], ctx.query.get('kind'));
   const out = h('div');
-  view.append(h('h1', {}, 'Jobs'), h('form', { class: 'form filters', onsubmit: (e) => e.preventDefault() }, field('Status', st), field('Kind', kind)), out);
+  view.append(h('h1', {}, 'Jobs'), h('form', { class: 'form filters', id: 'jobs-filters', 'aria-label': 'Filters', onsubmit: (e) => e.preventDefault() }, field('Status', st), field('Kind', kind)), out);
   let timer = null;
   ctx.onLeave(() => clearTimeout(timer));
   async function load() {
     clearTimeout(timer);
-    ctx.setQuery({ status: st.value, kind: kind.value });
     const qs = new URLSearchParams();
     if (st.value) qs.set('status', st.value);
     if (kind.value) qs.set('kind', kind.value);
@@ -51,9 +52,17 @@ export async function list(view, ctx) {
     if (out.contains(document.activeElement) && document.activeElement !== document.body) { timer = setTimeout(refresh, 1000); return; }
     load();
   }
-  st.addEventListener('change', load);
-  kind.addEventListener('change', load);
+  // A filter change is a history entry (as in the experiments list): back restores the filter.
+  const go = (changed) => () => {
+    const qs = new URLSearchParams([['status', st.value], ['kind', kind.value]].filter(([, v]) => v)).toString();
+    refocus = changed;
+    location.hash = `#/jobs${qs ? '?' + qs : ''}`;
+  };
+  st.addEventListener('change', go('status'));
+  kind.addEventListener('change', go('kind'));
   await load();
+  if (refocus) (refocus === 'status' ? st : kind).focus();
+  refocus = null;
 }
 
 export async function one(view, ctx) {
