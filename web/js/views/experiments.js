@@ -6,8 +6,8 @@ import { chart } from '../plot.js';
 // The list's filters, named as GET /experiments names them, so the deep link
 // (#/experiments?kind=prbs&rpm_min=1000) is the API query itself.
 const FILTERS = ['bench_id', 'kind', 'status', 'rpm_min', 'rpm_max', 'created_after', 'created_before'];
-// The filter that was changed: it has the focus again once the list is re-read (a keyboard user
-// stepping through a select stays on it).
+// The filter that was changed and the hash it led to: that filter has the focus again once the
+// list is re-read there (a keyboard user stepping through a select stays on it).
 let refocus = null;
 
 function filterQuery(q) {
@@ -47,7 +47,7 @@ export async function list(view, ctx) {
     const next = new URLSearchParams(FILTERS.map((k) => [k, f[k].value.trim()]).filter(([, v]) => v)).toString();
     const target = `#/experiments${next ? '?' + next : ''}`;
     if (next === qs || location.hash === target) return;  // Enter fires change, then submit
-    refocus = changed;
+    refocus = changed && { name: changed, hash: target };
     location.hash = target;
   }
   for (const k of FILTERS) f[k].addEventListener('change', () => go(k));
@@ -74,7 +74,7 @@ export async function list(view, ctx) {
     h('div', { class: 'table-wrap' }, h('table', { id: 'experiments' },
       h('thead', {}, h('tr', {}, ['id', 'name', 'kind', 'status', 'bench', 'operating point', 'duration (s)', 'kp (V/deg)', 'created'].map((x) => h('th', { scope: 'col' }, x)))),
       h('tbody', {}, rows.length ? rows : h('tr', {}, h('td', { colspan: 9, class: 'empty' }, 'no experiments match')))))]);
-  if (refocus) f[refocus].focus();
+  if (refocus?.hash === location.hash) f[refocus.name].focus();
   refocus = null;
 }
 

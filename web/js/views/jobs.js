@@ -22,7 +22,7 @@ function actions(j, after) {
     ['succeeded', 'failed', 'cancelled'].includes(j.status) ? h('button', { type: 'button', class: 'small secondary', 'data-write': 'rerun', onclick: act(`jobs/${j.id}/rerun`) }, 'Rerun') : null);
 }
 
-let refocus = null;  // the filter just changed keeps the focus once the list is read again
+let refocus = null;  // {name, hash}: the filter just changed keeps the focus once its list is read
 
 export async function list(view, ctx) {
   const st = select('status', [['', 'any status'], ...['queued', 'running', 'succeeded', 'failed', 'cancelled'].map((s) => [s, s])], ctx.query.get('status'));
@@ -55,13 +55,13 @@ export async function list(view, ctx) {
   // A filter change is a history entry (as in the experiments list): back restores the filter.
   const go = (changed) => () => {
     const qs = new URLSearchParams([['status', st.value], ['kind', kind.value]].filter(([, v]) => v)).toString();
-    refocus = changed;
-    location.hash = `#/jobs${qs ? '?' + qs : ''}`;
+    refocus = { name: changed, hash: `#/jobs${qs ? '?' + qs : ''}` };
+    location.hash = refocus.hash;
   };
   st.addEventListener('change', go('status'));
   kind.addEventListener('change', go('kind'));
   await load();
-  if (refocus) (refocus === 'status' ? st : kind).focus();
+  if (refocus?.hash === location.hash) (refocus.name === 'status' ? st : kind).focus();
   refocus = null;
 }
 
