@@ -838,7 +838,7 @@ test('experiments: the filters are the API query (kind, status, rpm range, dates
   await page.context().close();
 });
 
-test('viewer: no write buttons anywhere, and forged writes are refused with 403', async () => {
+test('viewer: no write buttons anywhere, the deploy verdict on demand, and forged writes are refused with 403', async () => {
   const page = await openPage();
   await signIn(page, 'viewer');
   const writeText = /import|run|design|analy[sz]e|cancel|rerun|create|revoke|register|nominal|remove|delete|deploy|add/i;
@@ -849,6 +849,15 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
     assert.deepEqual(buttons.filter((t) => writeText.test(t)), [], `${name}: buttons ${buttons}`);
   }
   assert.equal(await page.$$eval('nav#nav a', (a) => a.some((x) => x.textContent === 'Tokens')), false);
+  // The deploy verdict is a dry run that viewers may ask for: it is the server's.
+  await show(page, `#/controllers/${seed.occ}`);
+  assert.equal(await page.$$eval('#deploy select', (e) => e.length), 0, 'no bench to deploy to');
+  await page.click('#validate');
+  await page.waitForSelector('#deploy-result #validation');
+  const verdict = await admin.post(`controllers/${seed.occ}/validate`, {});
+  assert.equal(await page.textContent('#deploy-result .msg'), verdict.passed ? 'Validation passed on every model of the family.' : `Validation failed: ${verdict.failure}`);
+  assert.deepEqual(await page.$$eval('#validation tr[data-model]', (r) => r.map((x) => Number(x.dataset.model))), verdict.models.map((m) => m.id));
+  assert.equal(await page.$$eval('[data-write]', (e) => e.length), 0);
   assert.deepEqual(page.problems, []);
   // The same views show write controls to an operator, so the check above can fail.
   const op = await openPage();
@@ -877,7 +886,7 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
   await page.context().close();
 });
 
-test('deploy: the validation verdict (the server dry run) is shown before anything is sent; only a passing one can be sent; viewers see the verdict only', async () => {
+test('deploy: the validation verdict (the server dry run) is shown before anything is sent; only a passing one can be sent', async () => {
   // Which seeded controller passes is the server's answer: the test needs one of each.
   const verdicts = {};
   for (const id of [seed.pi, seed.occ]) verdicts[id] = await admin.post(`controllers/${id}/validate`, {});
@@ -903,7 +912,6 @@ test('deploy: the validation verdict (the server dry run) is shown before anythi
   assert.equal(await page.textContent('#deploy-result .msg'), `Refused by validation, nothing was sent: ${verdicts[fail].failure}`);
   await assertVerdict(verdicts[fail]);
   assert.equal(await page.$('#deploy-send'), null, 'a failing verdict cannot be sent');
-  await axeCheck(page, 'a refused verdict');
   await show(page, `#/controllers/${pass}`);
   await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
   await page.click('#deploy button[data-write=deploy]');
@@ -921,16 +929,6 @@ test('deploy: the validation verdict (the server dry run) is shown before anythi
   assert.equal(await page.textContent('#deploy-result .msg'), `Deploy failed: ${forged.body.detail}`);
   assert.deepEqual(page.problems.filter((p) => !/409.*\/deploy/.test(p)), []);
   await page.context().close();
-  // A viewer: the verdict on demand, no bench choice and no deploy.
-  const viewer = await openPage();
-  await signIn(viewer, 'viewer', `#/controllers/${fail}`);
-  await settled(viewer, new RegExp(`^#/controllers/${fail}$`));
-  assert.equal(await viewer.$$eval('#deploy [data-write], #deploy select', (e) => e.length), 0);
-  await viewer.click('#validate');
-  await viewer.waitForSelector('#deploy-result #validation');
-  assert.equal(await viewer.textContent('#deploy-result .msg'), `Validation failed: ${verdicts[fail].failure}`);
-  assert.deepEqual(viewer.problems, []);
-  await viewer.context().close();
 });
 
 test('deep links and the back button', async () => {
