@@ -753,22 +753,92 @@ test('experiments: CSV import and export through the UI round-trip', async () =>
   const exported = readFileSync(await dl.path(), 'utf8');
   const rest = await admin.call('GET', `experiments/${id}/samples.csv`);
   assert.equal(exported, rest.text);
-  // Filters: kind and rpm here, bench through the API. The expected rows come from the API, since
-  // earlier tests (the real campaign) leave experiments of their own.
-  const all = (await admin.get('experiments?limit=1000')).items;
-  await show(page, '#/experiments?kind=prbs');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.kind === 'prbs').length);
-  await show(page, '#/experiments?rpm=1500');
-  const at1500 = all.filter((x) => x.operating_point?.rpm === 1500).length;
-  assert.ok(at1500 >= 2);
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), at1500);
-  await show(page, '#/experiments?rpm=900');
-  assert.equal(await page.$$eval('#experiments tbody tr[data-id]', (r) => r.length), all.filter((x) => x.operating_point?.rpm === 900).length);
   assert.deepEqual(page.problems, []);
   await page.context().close();
 });
 
-test('viewer: no write buttons anywhere, and forged writes are refused with 403', async () => {
+test('experiments: the filters are the API query (kind, status, rpm range, dates), deep-linked, and the back button restores them', async () => {
+  // Experiments at three speeds: the CSV's own 1500 rpm and copies at 900 and 2500.
+  const csv = readFileSync(csvPath, 'utf8');
+  assert.match(csv, /^# rpm: 1500$/m);
+  const made = [];
+  for (const rpm of [900, 2500]) made.push(await admin.post(`experiments?name=filter%20${rpm}`, csv.replace(/^# rpm: 1500$/m, `# rpm: ${rpm}`), 'text/csv'));
+  assert.deepEqual(made.map((e) => e.operating_point.rpm), [900, 2500]);
+  const day = made[0].created_at.slice(0, 10);
+  const next = new Date(Date.parse(day) + 86400e3).toISOString().slice(0, 10);
+  const page = await openPage();
+  const asked = [];
+  page.on('request', (r) => { const u = new URL(r.url()); if (u.pathname === '/api/v1/experiments' && r.method() === 'GET') asked.push(u.searchParams); });
+  await signIn(page, 'viewer', '#/experiments');
+  await settled(page, /^#\/experiments$/);
+  const shownIds = () => page.$$eval('#experiments tbody tr[data-id]', (r) => r.map((x) => Number(x.dataset.id)));
+  const restIds = async (query) => (await admin.get(`experiments?${query}${query ? '&' : ''}limit=1000`)).items.map((e) => e.id);
+  const everything = await restIds('');
+  assert.deepEqual(await shownIds(), everything);
+  // Each deep link: the rows shown are the REST answer to the same query, which the page sent.
+  const cases = [
+    `kind=import&rpm_min=1000&rpm_max=2000`, 'rpm_min=2000', 'rpm_max=1000', 'rpm_min=900&rpm_max=900',
+    'kind=prbs', 'status=failed', 'status=complete&rpm_min=2500',
+    `created_after=${day}`, `created_before=${day}`, `created_after=${next}`, `created_before=${next}&rpm_max=1000`,
+  ];
+  const sizes = {};
+  for (const query of cases) {
+    asked.length = 0;
+    await show(page, `#/experiments?${query}`);
+    const want = await restIds(query);
+    assert.deepEqual(await shownIds(), want, query);
+    sizes[query] = want.length;
+    const sent = asked.at(-1);
+    for (const [k, v] of new URLSearchParams(query)) assert.equal(sent?.get(k), v, `${query}: ${k} went to the API`);
+    assert.match(await page.textContent('#exp-count'), new RegExp(`^${want.length} experiments? match`));
+  }
+  // The queries do narrow, so the equality above can fail: each speed alone, and the date bounds.
+  assert.ok(sizes['rpm_min=2000'] >= 1 && sizes['rpm_min=2000'] < everything.length);
+  assert.ok(sizes['rpm_max=1000'] >= 1 && sizes['rpm_max=1000'] < everything.length);
+  assert.ok(sizes['kind=import&rpm_min=1000&rpm_max=2000'] >= 1 && sizes['rpm_min=900&rpm_max=900'] >= 1, 'the seeded 1500 and 900 rpm imports');
+  assert.equal(sizes[`created_after=${next}`], 0);
+  assert.ok(sizes[`created_after=${day}`] >= 3);
+  // The form: a change is a new history entry with the filter in the hash; back restores the
+  // previous filter in the form and in the list.
+  await show(page, '#/experiments');
+  await page.selectOption('#exp-filters select[name=kind]', 'import');
+  await settled(page, /^#\/experiments\?kind=import$/);
+  assert.equal(await page.evaluate(() => document.activeElement?.name), 'kind', 'the changed filter keeps the focus');
+  await page.fill('#exp-filters input[name=rpm_min]', '2000');
+  await page.press('#exp-filters input[name=rpm_min]', 'Enter');
+  await settled(page, /^#\/experiments\?kind=import&rpm_min=2000$/);
+  assert.deepEqual(await shownIds(), await restIds('kind=import&rpm_min=2000'));
+  await page.fill('#exp-filters input[name=created_before]', day);
+  await page.press('#exp-filters input[name=created_before]', 'Enter');
+  await settled(page, new RegExp(`^#/experiments\\?kind=import&rpm_min=2000&created_before=${day}$`));
+  assert.deepEqual(await shownIds(), []);
+  await page.goBack();
+  await settled(page, /^#\/experiments\?kind=import&rpm_min=2000$/);
+  assert.equal(await page.inputValue('#exp-filters input[name=rpm_min]'), '2000');
+  assert.equal(await page.inputValue('#exp-filters input[name=created_before]'), '');
+  assert.deepEqual(await shownIds(), await restIds('kind=import&rpm_min=2000'));
+  await page.goBack();
+  await settled(page, /^#\/experiments\?kind=import$/);
+  assert.equal(await page.inputValue('#exp-filters select[name=kind]'), 'import');
+  assert.equal(await page.inputValue('#exp-filters input[name=rpm_min]'), '');
+  assert.deepEqual(await shownIds(), await restIds('kind=import'));
+  await page.goBack();
+  await settled(page, /^#\/experiments$/);
+  assert.deepEqual(await shownIds(), await restIds(''));
+  assert.deepEqual(page.problems, []);
+  // A filter the server refuses (rpm_min above rpm_max, 422): its reason, beside the form.
+  await show(page, '#/experiments?rpm_min=3000&rpm_max=1000');
+  const refusal = await client(server.url, tokens.viewer).call('GET', 'experiments?rpm_min=3000&rpm_max=1000');
+  assert.equal(refusal.status, 422);
+  assert.equal(await page.textContent('#exp-refused'), `Filter refused: ${refusal.body.detail} (${refusal.body.field})`);
+  assert.ok(await page.isVisible('#exp-filters input[name=rpm_max]'));
+  await axeCheck(page, 'a refused filter');
+  // The refusal is the answer asked for (Chromium logs every 4xx as a failed resource).
+  assert.deepEqual(page.problems.filter((p) => !/(HTTP 422: GET|status of 422).*rpm_min=3000&rpm_max=1000/.test(p)), []);
+  await page.context().close();
+});
+
+test('viewer: no write buttons anywhere, the deploy verdict on demand, and forged writes are refused with 403', async () => {
   const page = await openPage();
   await signIn(page, 'viewer');
   const writeText = /import|run|design|analy[sz]e|cancel|rerun|create|revoke|register|nominal|remove|delete|deploy|add/i;
@@ -779,6 +849,15 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
     assert.deepEqual(buttons.filter((t) => writeText.test(t)), [], `${name}: buttons ${buttons}`);
   }
   assert.equal(await page.$$eval('nav#nav a', (a) => a.some((x) => x.textContent === 'Tokens')), false);
+  // The deploy verdict is a dry run that viewers may ask for: it is the server's.
+  await show(page, `#/controllers/${seed.occ}`);
+  assert.equal(await page.$$eval('#deploy select', (e) => e.length), 0, 'no bench to deploy to');
+  await page.click('#validate');
+  await page.waitForSelector('#deploy-result #validation');
+  const verdict = await admin.post(`controllers/${seed.occ}/validate`, {});
+  assert.equal(await page.textContent('#deploy-result .msg'), verdict.passed ? 'Validation passed on every model of the family.' : `Validation failed: ${verdict.failure}`);
+  assert.deepEqual(await page.$$eval('#validation tr[data-model]', (r) => r.map((x) => Number(x.dataset.model))), verdict.models.map((m) => m.id));
+  assert.equal(await page.$$eval('[data-write]', (e) => e.length), 0);
   assert.deepEqual(page.problems, []);
   // The same views show write controls to an operator, so the check above can fail.
   const op = await openPage();
@@ -804,6 +883,51 @@ test('viewer: no write buttons anywhere, and forged writes are refused with 403'
   }, { model: seed.model, controller: seed.pi, experiment: seed.experiment, family: seed.family });
   assert.deepEqual(statuses, [403, 403, 403, 403, 403]);
   assert.equal((await admin.get(`controllers/${seed.pi}`)).id, seed.pi, 'nothing was deleted');
+  await page.context().close();
+});
+
+test('deploy: the validation verdict (the server dry run) is shown before anything is sent; only a passing one can be sent', async () => {
+  // Which seeded controller passes is the server's answer: the test needs one of each.
+  const verdicts = {};
+  for (const id of [seed.pi, seed.occ]) verdicts[id] = await admin.post(`controllers/${id}/validate`, {});
+  const pass = [seed.pi, seed.occ].find((id) => verdicts[id].passed);
+  const fail = [seed.pi, seed.occ].find((id) => !verdicts[id].passed);
+  assert.ok(pass && fail, `one passing and one failing controller: ${JSON.stringify(verdicts)}`);
+  const page = await openPage();
+  const deploys = [];
+  page.on('request', (r) => { if (r.method() === 'POST' && /\/deploy$/.test(r.url())) deploys.push(r.url()); });
+  // The verdict table shown against the REST report, exactly (data-value holds the number).
+  const assertVerdict = async (v) => {
+    const rows = await page.$$eval('#deploy-result #validation tbody tr[data-model]', (trs) => trs.map((tr) => ({
+      id: Number(tr.dataset.model), passed: tr.dataset.passed === 'true',
+      ...Object.fromEntries([...tr.querySelectorAll('[data-metric]')].map((td) => [td.dataset.metric, Number(td.querySelector('.num').dataset.value)])),
+    })));
+    assert.deepEqual(rows, v.models.map((m) => ({ id: m.id, passed: m.passed, spectral_radius: m.spectral_radius, gain_margin_db: m.gain_margin_db, phase_margin_deg: m.phase_margin_deg })));
+  };
+  await signIn(page, 'operator', `#/controllers/${fail}`);
+  await settled(page, new RegExp(`^#/controllers/${fail}$`));
+  await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
+  await page.click('#deploy button[data-write=deploy]');
+  await page.waitForSelector('#deploy-result #validation');
+  assert.equal(await page.textContent('#deploy-result .msg'), `Refused by validation, nothing was sent: ${verdicts[fail].failure}`);
+  await assertVerdict(verdicts[fail]);
+  assert.equal(await page.$('#deploy-send'), null, 'a failing verdict cannot be sent');
+  await show(page, `#/controllers/${pass}`);
+  await page.selectOption('#deploy select[name=bench_id]', String(seed.bench));
+  await page.click('#deploy button[data-write=deploy]');
+  await page.waitForSelector('#deploy-send');
+  await assertVerdict(verdicts[pass]);
+  assert.equal(await page.evaluate(() => document.activeElement?.id), 'deploy-send', 'the confirmation has the focus');
+  assert.deepEqual(deploys, [], 'nothing was sent before the confirmation');
+  await axeCheck(page, 'a passing verdict and its confirmation');
+  // Sent: this bench has no agent, so the server refuses with 409, and the page says why.
+  const forged = await admin.call('POST', `controllers/${pass}/deploy`, { bench_id: seed.bench });
+  assert.equal(forged.status, 409);
+  await page.click('#deploy-send');
+  await page.waitForFunction(() => /Deploy failed/.test(document.querySelector('#deploy-result')?.textContent || ''));
+  assert.equal(deploys.length, 1);
+  assert.equal(await page.textContent('#deploy-result .msg'), `Deploy failed: ${forged.body.detail}`);
+  assert.deepEqual(page.problems.filter((p) => !/409.*\/deploy/.test(p)), []);
   await page.context().close();
 });
 
@@ -886,6 +1010,17 @@ test('jobs, benches and tokens (admin): cancel and rerun a job, register a bench
   const all = (await admin.get('jobs?limit=1000')).items;
   assert.equal(all.length, before_ + 1);
   assert.equal(all.at(-1).rerun_of, first);
+  // A filter changed in the form is a history entry: back restores the previous one.
+  await page.selectOption('#jobs-filters select[name=status]', 'cancelled');
+  await settled(page, /^#\/jobs\?status=cancelled&kind=design$/);
+  const cancelled = (await admin.get('jobs?status=cancelled&kind=design&limit=1000')).items.map((j) => j.id);
+  assert.ok(cancelled.includes(slow.id));
+  assert.deepEqual((await page.$$eval('#jobs tbody tr[data-id]', (r) => r.map((x) => Number(x.dataset.id)))).sort((a, b) => a - b), cancelled.sort((a, b) => a - b));
+  assert.equal(await page.evaluate(() => document.activeElement?.name), 'status', 'the changed filter keeps the focus');
+  await page.goBack();
+  await settled(page, /^#\/jobs\?kind=design$/);
+  assert.equal(await page.inputValue('#jobs-filters select[name=status]'), '');
+  assert.equal(await page.$$eval('#jobs tbody tr[data-id]', (r) => r.length), designs + 1);
 
   // Register a bench: its agent token is shown once and authenticates nothing else.
   await show(page, '#/benches');
@@ -1076,6 +1211,11 @@ test('live bench (a real vvt-agent, sim driver, accelerated 2): the plot follows
   await page.selectOption('#deploy select[name=bench_id]', String(benchId));
   await page.click('#deploy button[data-write=deploy]');
   await page.waitForFunction(() => !/validating/.test(document.querySelector('#deploy-result')?.textContent || 'validating'), null, { timeout: 15000 });
+  // A passing verdict waits for the confirmation before anything is sent.
+  if (await page.$('#deploy-send')) {
+    await page.click('#deploy-send');
+    await page.waitForFunction(() => !/sending/.test(document.querySelector('#deploy-result')?.textContent || 'sending'), null, { timeout: 15000 });
+  }
   assert.match(await page.textContent('#deploy-result'), /Validated and sent|Refused by validation/);
   assert.ok(await page.$('#deploy-result table'), 'the validation table is shown');
   page.problems = page.problems.filter((p) => !/422.*\/deploy/.test(p));  // a refusal is an answer
