@@ -1,6 +1,8 @@
 #include "vvt/api/controller_json.hpp"
 
 #include <cmath>
+#include <optional>
+#include <string_view>
 
 #include "vvt/error.hpp"
 
@@ -14,10 +16,11 @@ json design_to_json(const control::DesignInfo& d) {
   json j;
   j["variant"] = d.variant;
   j["domain"] = d.domain;
-  j["method"] = d.method;
-  j["verdict"] = d.verdict;
+  j["method"] = d.method ? std::string(control::to_string(*d.method)) : std::string();
+  j["verdict"] = std::string(control::to_string(d.verdict));
+  j["verdict_detail"] = std::string(control::describe(d.verdict));
   j["alpha"] = d.alpha;
-  if (!d.update.empty()) j["update"] = d.update;
+  if (d.update) j["update"] = std::string(control::to_string(*d.update));
   j["r"] = matrix_to_json(d.r);
   j["wp"] = matrix_to_json(d.wp);
   j["v"] = matrix_to_json(d.v);
@@ -37,6 +40,16 @@ json design_to_json(const control::DesignInfo& d) {
     poles.push_back(json::array({d.closed_loop_poles_re[i], d.closed_loop_poles_im[i]}));
   }
   j["closed_loop_poles"] = std::move(poles);
+  if (d.diagnostics) {
+    const control::LqgDiagnostics& g = *d.diagnostics;
+    j["diagnostics"] = {{"control_riccati_residual", g.control_residual},
+                        {"filter_riccati_residual", g.filter_residual},
+                        {"covariance_residual", g.covariance_residual},
+                        {"control_riccati_condition", g.control_condition},
+                        {"filter_riccati_condition", g.filter_condition}};
+  }
+  if (!d.continuous_absent_reason.empty())
+    j["continuous_absent_reason"] = d.continuous_absent_reason;
   return j;
 }
 
@@ -44,6 +57,20 @@ std::string optional_string(const json& j, const char* key, const std::string& f
   if (!j.contains(key) || j[key].is_null()) return {};
   if (!j[key].is_string()) throw JsonError(field + "." + key + ": expected a string");
   return j[key].get<std::string>();
+}
+
+// An enum given by its name; absent, null or "" is none. A name the parser does not know is an
+// error naming the field.
+template <typename Parse>
+auto optional_enum(const json& j, const char* key, const std::string& field, Parse parse)
+    -> std::optional<decltype(parse(std::string_view()))> {
+  const std::string name = optional_string(j, key, field);
+  if (name.empty()) return std::nullopt;
+  try {
+    return parse(name);
+  } catch (const InvalidArgument& e) {
+    throw JsonError(field + "." + key + ": " + e.what());
+  }
 }
 
 Eigen::MatrixXd optional_matrix(const json& j, const char* key, const std::string& field) {
@@ -62,10 +89,22 @@ control::DesignInfo design_from_json(const json& j, const std::string& field) {
   control::DesignInfo d;
   d.variant = optional_string(j, "variant", field);
   d.domain = optional_string(j, "domain", field);
-  d.method = optional_string(j, "method", field);
-  d.verdict = optional_string(j, "verdict", field);
+  d.method = optional_enum(j, "method", field, control::design_method_from_string);
+  d.verdict = optional_enum(j, "verdict", field, control::design_verdict_from_string)
+                  .value_or(control::DesignVerdict::given);
   if (j.contains("alpha")) d.alpha = number_from_json(j, "alpha", field);
-  d.update = optional_string(j, "update", field);
+  d.update = optional_enum(j, "update", field, control::occ_update_from_string);
+  d.continuous_absent_reason = optional_string(j, "continuous_absent_reason", field);
+  if (j.contains("diagnostics") && !j["diagnostics"].is_null()) {
+    const json& g = j["diagnostics"];
+    const std::string f = field + ".diagnostics";
+    if (!g.is_object()) throw JsonError(f + ": expected an object");
+    d.diagnostics = control::LqgDiagnostics{number_from_json(g, "control_riccati_residual", f),
+                                            number_from_json(g, "filter_riccati_residual", f),
+                                            number_from_json(g, "covariance_residual", f),
+                                            number_from_json(g, "control_riccati_condition", f),
+                                            number_from_json(g, "filter_riccati_condition", f)};
+  }
   if (j.contains("cost")) d.cost = number_from_json(j, "cost", field);
   d.r = optional_matrix(j, "r", field);
   d.wp = optional_matrix(j, "wp", field);
@@ -102,7 +141,7 @@ json controller_to_json(const control::Controller& c) {
   control::validate(c);
   json j;
   j["kind"] = std::string(control::to_string(c.kind));
-  j["continuous"] = c.has_continuous() ? model_to_json(c.continuous) : json(nullptr);
+  j["continuous"] = c.continuous ? model_to_json(*c.continuous) : json(nullptr);
   j["discrete"] = model_to_json(c.discrete);
   j["design"] = design_to_json(c.design);
   j["limits"] = {{"u_min", c.limits.u_min}, {"u_max", c.limits.u_max}};
@@ -126,12 +165,9 @@ control::Controller controller_from_json(const json& j, const std::string& field
   if (!c.discrete.is_siso()) throw JsonError(field + ".discrete: must be SISO (error -> command)");
   if (j.contains("continuous") && !j["continuous"].is_null()) {
     c.continuous = model_from_json(j["continuous"], field + ".continuous");
-    if (c.continuous.is_discrete())
+    if (c.continuous->is_discrete())
       throw JsonError(field + ".continuous: must be a continuous model");
-    if (!c.continuous.is_siso()) throw JsonError(field + ".continuous: must be SISO");
-  } else {
-    c.continuous = lti::StateSpace{Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 0),
-                                   Eigen::MatrixXd(0, 0), Eigen::MatrixXd(0, 0), 0.0};
+    if (!c.continuous->is_siso()) throw JsonError(field + ".continuous: must be SISO");
   }
   if (j.contains("design") && !j["design"].is_null())
     c.design = design_from_json(j["design"], field + ".design");

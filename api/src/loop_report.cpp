@@ -38,12 +38,12 @@ nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controll
   lti::StateSpace k;
   if (plant.is_discrete()) {
     k = control::controller_at_period(
-        controller.has_continuous() ? controller.continuous : controller.discrete, plant.ts);
+        controller.continuous ? *controller.continuous : controller.discrete, plant.ts);
   } else {
-    if (!controller.has_continuous()) {
+    if (!controller.continuous) {
       throw InvalidArgument("controller has no continuous part: analyse it with a discrete model");
     }
-    k = controller.continuous;
+    k = *controller.continuous;
   }
   const control::LoopAnalysis loop = control::analyze_loop(plant, k);
   nlohmann::json out;

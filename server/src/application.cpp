@@ -121,6 +121,10 @@ Response Application::error_response(const Request& request) {
     return problem_response(unprocessable(e.what()), request);
   } catch (const vvt::DataError& e) {
     return problem_response(unprocessable(e.what()), request);
+  } catch (const vvt::InaccurateSolution& e) {
+    // A distinct type: the computation ran but its result failed the accuracy check.
+    return problem_response(
+        Problem(422, "inaccurate-solution", "Result failed its accuracy check", e.what()), request);
   } catch (const vvt::NumericalError& e) {
     return problem_response(unprocessable(e.what()), request);
   } catch (const std::exception& e) {

@@ -111,7 +111,7 @@ void add_controller_routes(Router& router, AppContext& app) {
             throw unprocessable(field + " must have one input and one output", field);
           k.kind = control::ControllerKind::manual;
           k.design.variant = "manual";
-          k.design.verdict = "given";
+          k.design.verdict = control::DesignVerdict::given;
           k.limits = limits;
           if (sys.is_discrete()) {
             k.discrete = sys;

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace vvt {
 
@@ -18,6 +19,26 @@ class InvalidArgument : public std::invalid_argument {
 class NumericalError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+// A solver finished, but its own residual shows the answer does not satisfy its equation to the
+// accuracy the caller requires (the threshold is the caller's, relative to the data's norm). The
+// caller reports it as such, not as a result; `quantity` names the equation.
+class InaccurateSolution : public NumericalError {
+ public:
+  InaccurateSolution(std::string quantity, double residual, double limit,
+                     const std::string& message)
+      : NumericalError(message),
+        quantity_(std::move(quantity)),
+        residual_(residual),
+        limit_(limit) {}
+  const std::string& quantity() const { return quantity_; }
+  double residual() const { return residual_; }
+  double limit() const { return limit_; }
+
+ private:
+  std::string quantity_;
+  double residual_, limit_;
 };
 
 // Data that cannot support the requested estimate (no excitation, too few samples, ...).

@@ -64,11 +64,11 @@ void validate(const Controller& controller) {
     throw InvalidArgument("controller: the discrete part needs ts > 0");
   if (!controller.discrete.is_siso())
     throw InvalidArgument("controller: the discrete part must be SISO (error -> command)");
-  if (controller.has_continuous()) {
-    lti::validate(controller.continuous);
-    if (controller.continuous.is_discrete())
+  if (controller.continuous) {
+    lti::validate(*controller.continuous);
+    if (controller.continuous->is_discrete())
       throw InvalidArgument("controller: the continuous part has ts > 0");
-    if (!controller.continuous.is_siso())
+    if (!controller.continuous->is_siso())
       throw InvalidArgument("controller: the continuous part must be SISO");
   }
 }

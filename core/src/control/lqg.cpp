@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "vvt/error.hpp"
@@ -53,6 +54,18 @@ void require(const MatrixXd& m, Eigen::Index rows, Eigen::Index cols, const char
                        " design failed: " + what + " [" + e.what() + "]");
 }
 
+// The driver's check of a kernel's diagnostics: a residual above the limit is not a solution.
+void require_accurate(const char* equation, double residual, double limit, double condition) {
+  if (residual <= limit) return;  // NaN fails too
+  char buf[400];
+  std::snprintf(buf, sizeof buf,
+                "LQG: the %s has relative residual %.3g, above the accepted %.0e (condition "
+                "estimate %.3g): the plant is too close to unstabilisable / undetectable, or the "
+                "weights are too extreme, for a reliable design",
+                equation, residual, limit, condition);
+  throw InaccurateSolution(equation, residual, limit, buf);
+}
+
 }  // namespace
 
 void validate(const LqgPlant& p) {
@@ -87,14 +100,19 @@ void require_weights(const LqgPlant& plant, const LqgWeights& w) {
 linalg::RiccatiSolution solve_control(const LqgPlant& plant, const LqgWeights& w,
                                       const MatrixXd& warm_gain) {
   const MatrixXd state_weight = plant.cy.transpose() * w.q * plant.cy;
+  linalg::RiccatiSolution control;
   try {
-    return plant.ts > 0.0 ? linalg::solve_dare_warm(plant.a, plant.b, state_weight, w.r, warm_gain)
-                          : linalg::solve_care_warm(plant.a, plant.b, state_weight, w.r, warm_gain);
+    control = plant.ts > 0.0
+                  ? linalg::solve_dare_warm(plant.a, plant.b, state_weight, w.r, warm_gain)
+                  : linalg::solve_care_warm(plant.a, plant.b, state_weight, w.r, warm_gain);
   } catch (const linalg::RiccatiError& e) {
     rethrow_design(e, false);
   } catch (const InvalidArgument& e) {
     throw InvalidArgument(std::string("LQG control weights: ") + e.what());
   }
+  require_accurate("control Riccati equation", control.residual, kRiccatiResidualLimit,
+                   control.condition_estimate);
+  return control;
 }
 
 LqgFilter solve_filter(const LqgPlant& plant, const LqgWeights& w) {
@@ -113,6 +131,8 @@ LqgFilter solve_filter(const LqgPlant& plant, const LqgWeights& w) {
   out.p = filter.x;
   out.f = filter.gain.transpose();  // continuous: P M' V^-1; discrete: A P M' (V + M P M')^-1
   out.residual = filter.residual;
+  out.condition = filter.condition_estimate;
+  require_accurate("filter Riccati equation", out.residual, kRiccatiResidualLimit, out.condition);
   out.poles = filter.closed_loop_eigenvalues;  // eig(A' - M' F') = eig(A - F M)
   return out;
 }
@@ -133,6 +153,8 @@ LqgDesign assemble(const LqgPlant& plant, const LqgWeights& w, const LqgFilter& 
   d.f = filter.f;
   d.control_residual = control.residual;
   d.filter_residual = filter.residual;
+  d.control_condition = control.condition_estimate;
+  d.filter_condition = filter.condition;
   d.ac = a + b * d.g - d.f * mm - d.f * du * d.g;
 
   // Closed loop on [x; xc]: the feedthrough terms cancel (observer subtracts Du u).
@@ -156,7 +178,12 @@ LqgDesign assemble(const LqgPlant& plant, const LqgWeights& w, const LqgFilter& 
   const MatrixXd ax = d.closed_loop_a * x;
   const MatrixXd equation = discrete ? MatrixXd(ax * d.closed_loop_a.transpose() - x + noise)
                                      : MatrixXd(ax + ax.transpose() + noise);
-  d.covariance_residual = equation.norm() / std::max(1.0, noise.norm());
+  // Relative to the terms of the equation, like the Riccati residuals.
+  const double terms =
+      discrete ? (ax * d.closed_loop_a.transpose()).norm() + x.norm() : 2.0 * ax.norm();
+  d.covariance_residual = equation.norm() / std::max(terms + noise.norm(), 1e-300);
+  require_accurate("closed-loop covariance equation", d.covariance_residual,
+                   kCovarianceResidualLimit, est.condition_estimate);
   d.y = plant.cy * x.topLeftCorner(n, n) * plant.cy.transpose();
   d.u = d.g * est.x * d.g.transpose();
   d.cost = (w.r * d.u).trace();

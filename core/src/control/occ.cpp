@@ -117,22 +117,12 @@ bool satisfied(const MatrixXd& y, const VectorXd& ybar, const std::vector<bool>&
 
 }  // namespace
 
-std::string_view to_string(OccUpdate update) {
-  return update == OccUpdate::fixed ? "fixed" : "secant";
-}
-
-OccUpdate occ_update_from_string(std::string_view name) {
-  if (name == "fixed") return OccUpdate::fixed;
-  if (name == "secant") return OccUpdate::secant;
-  throw InvalidArgument("OCC: update must be fixed or secant, got '" + std::string(name) + "'");
-}
-
 OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const VectorXd& ybar,
                      const OccOptions& o) {
   check_inputs(plant, ybar, o);
   const Eigen::Index ny = ybar.size();
   OccResult out;
-  out.method = "iteration";
+  out.method = DesignMethod::iteration;
   Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd(), o.stop_requested};
   VectorXd q = o.q0.size() > 0 ? o.q0 : VectorXd(ybar.cwiseInverse());
   out.active.assign(static_cast<size_t>(ny), true);
@@ -158,8 +148,8 @@ OccResult design_occ(const LqgPlant& plant, const LqgWeights& weights, const Vec
       out.lqg = d;
       out.q = q;
       out.verdict = std::all_of(out.active.begin(), out.active.end(), [](bool a) { return a; })
-                        ? "converged"
-                        : "inactive_constraint";
+                        ? DesignVerdict::converged
+                        : DesignVerdict::inactive_constraint;
       return out;
     }
     VectorXd log_q(ny), log_ratio(ny);
@@ -216,7 +206,7 @@ OccResult design_occ_bracketing(const LqgPlant& plant, const LqgWeights& weights
   const VectorXd ybar_v = VectorXd::Constant(1, ybar);
   check_inputs(plant, ybar_v, o);
   OccResult out;
-  out.method = "bracketing";
+  out.method = DesignMethod::bracketing;
   out.active = {true};
   Evaluator eval{plant, weights, &out.iterations, std::nullopt, MatrixXd(), o.stop_requested};
   auto f_of = [&](double log_q, LqgDesign& d) {
@@ -226,7 +216,7 @@ OccResult design_occ_bracketing(const LqgPlant& plant, const LqgWeights& weights
   auto finish = [&](const LqgDesign& d, double q) {
     out.lqg = d;
     out.q = VectorXd::Constant(1, q);
-    out.verdict = "converged";
+    out.verdict = DesignVerdict::converged;
     return out;
   };
   const double tol = std::log1p(o.tolerance);
@@ -266,14 +256,14 @@ OccResult design_occ_bracketing(const LqgPlant& plant, const LqgWeights& weights
           if (d0.y(0, 0) <= ybar * (1.0 + o.tolerance)) {
             out.lqg = d0;
             out.q = VectorXd::Zero(1);
-            out.verdict = "inactive_constraint";
+            out.verdict = DesignVerdict::inactive_constraint;
             return out;
           }
         } catch (const NumericalError&) {
         }
         out.lqg = d_hi;
         out.q = VectorXd::Constant(1, std::exp(hi));
-        out.verdict = "inactive_constraint";
+        out.verdict = DesignVerdict::inactive_constraint;
         return out;
       }
       f_lo = f_of(lo, d_lo);

@@ -173,15 +173,15 @@ Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSp
       throw InvalidArgument("OCC design: Q must be >= 0");
     w.q = MatrixXd::Constant(1, 1, *spec.q);
     d = design_lqg(p, w);
-    info.method = "fixed_q";
-    info.verdict = "fixed_q";
+    info.method = DesignMethod::fixed_q;
+    info.verdict = DesignVerdict::fixed_q;
     info.q = VectorXd::Constant(1, *spec.q);
     info.iterations.push_back({info.q, d.y, d.u});
   } else {
     const OccResult occ = design_occ(p, w, VectorXd::Constant(1, *spec.ybar), spec.options);
     d = occ.lqg;
     info.method = occ.method;
-    info.update = std::string(to_string(spec.options.update));
+    info.update = spec.options.update;
     info.verdict = occ.verdict;
     info.q = occ.q;
     info.ybar = VectorXd::Constant(1, *spec.ybar);
@@ -190,6 +190,7 @@ Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSp
   info.y = d.y;
   info.u = d.u;
   info.cost = d.cost;
+  info.diagnostics = d.diagnostics();
   fill_poles(info, d.closed_loop_poles);
 
   const lti::StateSpace k = d.error_form_controller();
@@ -197,11 +198,12 @@ Controller design_occ_controller(const lti::StateSpace& plant, const OccDesignSp
       spec.variant == OccVariant::single ? k : with_output_integrator(k, dual);
   if (implemented.is_discrete()) {
     c.discrete = controller_at_period(implemented, spec.bench_ts);
+    // The continuous equivalent is for analysis and display only; a discrete design without one
+    // (a controller pole at z = -1) stays valid, and the design record says why it has none.
     try {
       c.continuous = lti::d2c(implemented, lti::Discretization::tustin);
-    } catch (const NumericalError&) {
-      c.continuous =
-          lti::StateSpace{MatrixXd(0, 0), MatrixXd(0, 0), MatrixXd(0, 0), MatrixXd(0, 0), 0.0};
+    } catch (const NumericalError& e) {
+      info.continuous_absent_reason = std::string("no continuous (Tustin) equivalent: ") + e.what();
     }
   } else {
     c.continuous = implemented;

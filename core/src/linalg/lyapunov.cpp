@@ -202,6 +202,11 @@ MatrixXd stein_triangular(const Schur& sc, const MatrixXd& f) {
 }
 
 // Smallest |lambda_i + mu_j| over the two spectra, and the pair attaining it.
+// ||equation(X)||_F over the norm of its terms: a backward error, independent of the data's scale.
+double relative_residual(const MatrixXd& equation, double terms) {
+  return equation.norm() / std::max(terms, std::numeric_limits<double>::min());
+}
+
 struct Closest {
   double distance = std::numeric_limits<double>::infinity();
   std::complex<double> lambda, mu;
@@ -251,7 +256,10 @@ LyapunovSolution solve_continuous_lyapunov(const MatrixXd& a, const MatrixXd& q)
   const MatrixXd y = lyapunov_triangular(sc, f);
   out.x = sc.u * y * sc.u.transpose();
   symmetrize_if(is_symmetric(q), out.x);
-  out.residual = (a * out.x + out.x * a.transpose() + q).norm() / std::max(1.0, q.norm());
+  {
+    const MatrixXd ax = a * out.x;
+    out.residual = relative_residual(ax + ax.transpose() + q, 2.0 * ax.norm() + q.norm());
+  }
   // Lower bounds on 1/sep: the inverse of the smallest eigenvalue of the operator, and the
   // amplification ||X|| / ||Q|| observed on this right-hand side.
   out.condition_estimate = std::max(1.0 / c.distance, q.norm() > 0 ? out.x.norm() / q.norm() : 0.0);
@@ -291,7 +299,10 @@ LyapunovSolution solve_discrete_lyapunov(const MatrixXd& a, const MatrixXd& q) {
   const MatrixXd y = stein_triangular(sc, f);
   out.x = sc.u * y * sc.u.transpose();
   symmetrize_if(is_symmetric(q), out.x);
-  out.residual = (a * out.x * a.transpose() - out.x + q).norm() / std::max(1.0, q.norm());
+  {
+    const MatrixXd axa = a * out.x * a.transpose();
+    out.residual = relative_residual(axa - out.x + q, axa.norm() + out.x.norm() + q.norm());
+  }
   out.condition_estimate = std::max(1.0 / distance, q.norm() > 0 ? out.x.norm() / q.norm() : 0.0);
   if (!out.x.allFinite()) throw NumericalError("Stein equation: solution is not finite");
   return out;

@@ -178,6 +178,19 @@ double relative_condition(double omega_inverse, const MatrixXd& q, const MatrixX
   return xn > 0.0 ? omega_inverse * perturbation / xn : omega_inverse;
 }
 
+// Lower bound on ||Omega^-1|| of the closed-loop Lyapunov / Stein operator; infinite when that
+// operator is numerically singular (the solution is then as ill-conditioned as it gets).
+double closed_loop_inverse_norm(const MatrixXd& closed_loop, bool discrete) {
+  const MatrixXd identity = MatrixXd::Identity(closed_loop.rows(), closed_loop.cols());
+  try {
+    return (discrete ? solve_discrete_lyapunov(closed_loop.transpose(), identity)
+                     : solve_continuous_lyapunov(closed_loop.transpose(), identity))
+        .condition_estimate;
+  } catch (const NumericalError&) {
+    return std::numeric_limits<double>::infinity();
+  }
+}
+
 void symmetrize(MatrixXd& x) {
   x = 0.5 * (x + x.transpose()).eval();
 }
@@ -268,9 +281,16 @@ RiccatiSolution solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd&
   if (!is_stable(ev.closed_loop.eigenvalues(), false))
     throw no_stabilising("CARE", "closed loop not stable");
   // Newton-Kleinman refinement: (A - BK)' X + X (A - BK) + Q + K' R K = 0.
+  // A refinement step is optional: a closed-loop equation too close to singular to solve ends the
+  // refinement, not the solve (the caller judges the residual it gets).
   for (int step = 0; step < 3 && ev.residual > 10 * kEps; ++step) {
-    const LyapunovSolution ly = solve_continuous_lyapunov(ev.closed_loop.transpose(),
-                                                          q + ev.gain.transpose() * r * ev.gain);
+    LyapunovSolution ly;
+    try {
+      ly = solve_continuous_lyapunov(ev.closed_loop.transpose(),
+                                     q + ev.gain.transpose() * r * ev.gain);
+    } catch (const NumericalError&) {
+      break;
+    }
     out.condition_estimate = ly.condition_estimate;
     const Evaluation trial = evaluate_care(a, b, q, r_llt, g, ly.x);
     if (!(trial.residual < ev.residual)) break;
@@ -279,9 +299,7 @@ RiccatiSolution solve_care(const MatrixXd& a, const MatrixXd& b, const MatrixXd&
     ++out.newton_steps;
   }
   if (out.condition_estimate == 0.0) {
-    out.condition_estimate =
-        solve_continuous_lyapunov(ev.closed_loop.transpose(), MatrixXd::Identity(n, n))
-            .condition_estimate;
+    out.condition_estimate = closed_loop_inverse_norm(ev.closed_loop, false);
   }
   out.condition_estimate = relative_condition(out.condition_estimate, q, a, g, x);
   out.x = x;
@@ -337,8 +355,13 @@ RiccatiSolution solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd&
     throw no_stabilising("DARE", "closed loop not stable");
   // Hewer refinement: (A - BK)' X (A - BK) - X + Q + K' R K = 0.
   for (int step = 0; step < 3 && ev.residual > 10 * kEps; ++step) {
-    const LyapunovSolution ly =
-        solve_discrete_lyapunov(ev.closed_loop.transpose(), q + ev.gain.transpose() * r * ev.gain);
+    LyapunovSolution ly;
+    try {
+      ly = solve_discrete_lyapunov(ev.closed_loop.transpose(),
+                                   q + ev.gain.transpose() * r * ev.gain);
+    } catch (const NumericalError&) {
+      break;  // as in CARE: the refinement ends, the solve does not
+    }
     out.condition_estimate = ly.condition_estimate;
     const Evaluation trial = evaluate_dare(a, b, q, r, ly.x);
     if (!(trial.residual < ev.residual)) break;
@@ -347,8 +370,7 @@ RiccatiSolution solve_dare(const MatrixXd& a, const MatrixXd& b, const MatrixXd&
     ++out.newton_steps;
   }
   if (out.condition_estimate == 0.0) {
-    out.condition_estimate =
-        solve_discrete_lyapunov(ev.closed_loop.transpose(), identity).condition_estimate;
+    out.condition_estimate = closed_loop_inverse_norm(ev.closed_loop, true);
   }
   out.condition_estimate =
       relative_condition(out.condition_estimate, q, a, b * r.llt().solve(b.transpose()), x);

@@ -154,10 +154,24 @@ BalancedReduction balanced_truncation(const StateSpace& stable_sys, int order, b
   const Eigen::MatrixXd bb = b * b.transpose();
   const Eigen::MatrixXd cc = c.transpose() * c;
   const Eigen::MatrixXd at = a.transpose();
-  const Eigen::MatrixXd wc = sys.is_discrete() ? linalg::solve_discrete_lyapunov(a, bb).x
-                                               : linalg::solve_continuous_lyapunov(a, bb).x;
-  const Eigen::MatrixXd wo = sys.is_discrete() ? linalg::solve_discrete_lyapunov(at, cc).x
-                                               : linalg::solve_continuous_lyapunov(at, cc).x;
+  // The driver checks its kernel: a Gramian that does not satisfy its equation would give wrong
+  // Hankel values, so it is an error rather than a reduction.
+  const auto gramian = [&](const Eigen::MatrixXd& m, const Eigen::MatrixXd& rhs, const char* name) {
+    const linalg::LyapunovSolution s = sys.is_discrete()
+                                           ? linalg::solve_discrete_lyapunov(m, rhs)
+                                           : linalg::solve_continuous_lyapunov(m, rhs);
+    if (!(s.residual <= linalg::kLyapunovResidualLimit)) {
+      std::ostringstream msg;
+      msg << "balanced_truncation: the " << name << " Gramian has relative residual " << s.residual
+          << ", above the accepted " << linalg::kLyapunovResidualLimit << " (condition estimate "
+          << s.condition_estimate << ")";
+      throw InaccurateSolution(std::string(name) + " Gramian", s.residual,
+                               linalg::kLyapunovResidualLimit, msg.str());
+    }
+    return s.x;
+  };
+  const Eigen::MatrixXd wc = gramian(a, bb, "controllability");
+  const Eigen::MatrixXd wo = gramian(at, cc, "observability");
 
   // Square-root factors W = L L' from the symmetric eigendecomposition (robust when W is only
   // semidefinite, where Cholesky would fail); negative rounding-level eigenvalues are clipped.

@@ -124,7 +124,6 @@ TransferFunction to_transfer_function(const StateSpace& sys) {
   tf.den = detail::characteristic_polynomial(sys.a);
   tf.num = strip_leading_zeros(d * tf.den + numerator_of_strictly_proper_part(sys));
   return tf;
-  return tf;
 }
 
 }  // namespace vvt::lti

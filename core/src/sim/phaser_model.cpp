@@ -24,14 +24,6 @@ bool finite_non_negative(double x) {
   return std::isfinite(x) && x >= 0.0;
 }
 
-// splitmix64: small, fast and the same on every platform (std distributions are not).
-std::uint64_t splitmix64(std::uint64_t& state) {
-  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
-  return z ^ (z >> 31);
-}
-
 }  // namespace
 
 void validate(const PhaserParameters& p) {
@@ -109,7 +101,7 @@ void validate(const OperatingPoint& op) {
 
 PhaserModel::PhaserModel(const PhaserParameters& params, const OperatingPoint& op,
                          std::uint64_t seed, double initial_phase_deg)
-    : params_(params), rng_state_(seed) {
+    : params_(params), rng_(seed, PortableRandom::NormalGrid::half_open) {
   validate(params_);
   if (!(std::isfinite(initial_phase_deg) && initial_phase_deg >= 0.0 &&
         initial_phase_deg <= params_.travel_deg)) {
@@ -179,18 +171,7 @@ double PhaserModel::ripple_torque_nm(double cam_angle_rad) const {
 }
 
 double PhaserModel::noise_sample() {
-  if (spare_normal_) {
-    const double v = *spare_normal_;
-    spare_normal_.reset();
-    return v;
-  }
-  // Box-Muller on two uniforms in (0, 1].
-  const double u1 = (static_cast<double>(splitmix64(rng_state_) >> 11) + 1.0) * 0x1.0p-53;
-  const double u2 = static_cast<double>(splitmix64(rng_state_) >> 11) * 0x1.0p-53;
-  const double radius = std::sqrt(-2.0 * std::log(u1));
-  const double angle = 2.0 * std::numbers::pi * u2;
-  spare_normal_ = radius * std::sin(angle);
-  return radius * std::cos(angle);
+  return rng_.normal();
 }
 
 std::optional<CamMeasurement> PhaserModel::step() {

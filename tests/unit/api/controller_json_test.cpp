@@ -41,7 +41,7 @@ TEST(ControllerJson, RoundTripKeepsEverything) {
   const auto back = controller_from_json(nlohmann::json::parse(j.dump()));
   EXPECT_EQ(back.kind, c.kind);
   EXPECT_LT((back.discrete.a - c.discrete.a).norm(), 1e-12 * c.discrete.a.norm());
-  EXPECT_LT((back.continuous.c - c.continuous.c).norm(), 1e-12 * c.continuous.c.norm());
+  EXPECT_LT((back.continuous->c - c.continuous->c).norm(), 1e-12 * c.continuous->c.norm());
   EXPECT_EQ(back.design.iterations.size(), c.design.iterations.size());
   EXPECT_DOUBLE_EQ(back.design.q(0), c.design.q(0));
   EXPECT_DOUBLE_EQ(back.design.cost, c.design.cost);
@@ -55,7 +55,7 @@ TEST(ControllerJson, MinimalManualControllerAndErrors) {
       {"discrete",
        {{"domain", "discrete"}, {"ts", 0.005}, {"tf", {{"num", {0.1}}, {"den", {1.0}}}}}}};
   const auto c = controller_from_json(j);
-  EXPECT_FALSE(c.has_continuous());
+  EXPECT_FALSE(c.continuous.has_value());
   EXPECT_EQ(c.limits.u_max, 5.0);
 
   auto message = [](const nlohmann::json& bad) {

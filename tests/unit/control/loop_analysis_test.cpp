@@ -180,7 +180,7 @@ TEST(SampledLoop, WithoutLimitsOrQuantisationItApproachesTheLinearLoop) {
   o.quant_deg = 0.0;
   o.duration_s = 3.0;
   const StepSimulation s = simulate_sampled_step(g, pi.discrete, pi.limits, o);
-  const StepSimulation lin = simulate_linear_step(g, pi.continuous, 20.0, 3.0, 0.005);
+  const StepSimulation lin = simulate_linear_step(g, pi.continuous.value(), 20.0, 3.0, 0.005);
   ASSERT_EQ(s.y.size(), lin.y.size());
   // A 5 ms loop around a ~25 rad/s crossover: close to the continuous loop but not equal.
   EXPECT_LT((s.y - lin.y).cwiseAbs().maxCoeff(), 2.0);

@@ -93,10 +93,10 @@ TEST(Occ, IterationAndBracketingAgreeOnAllVariants) {
       o.alpha = alpha;
       o.update = OccUpdate::fixed;
       const OccResult it = design_occ(p, w, VectorXd::Constant(1, c.ybar), o);
-      EXPECT_EQ(it.method, "iteration");
+      EXPECT_EQ(it.method, DesignMethod::iteration);
       EXPECT_LT(std::abs(it.lqg.y(0, 0) / c.ybar - 1.0), 1e-6);
       const OccResult br = design_occ_bracketing(p, w, c.ybar, o);
-      EXPECT_EQ(br.method, "bracketing");
+      EXPECT_EQ(br.method, DesignMethod::bracketing);
       EXPECT_NEAR(it.q(0) / br.q(0), 1.0, 1e-6) << to_string(c.v) << " alpha " << alpha;
       EXPECT_NEAR(it.lqg.cost / br.lqg.cost, 1.0, 1e-6);
       EXPECT_EQ(it.iterations.size() >= 2, true);
@@ -156,7 +156,7 @@ TEST(Occ, SecantUpdateAgreesWithBracketingOnRandomPlants) {
       }
       ++feasible;
       b = design_occ_bracketing(p, weights(0.0), ybar);
-      EXPECT_EQ(s.method, "iteration") << "n " << n << " seed " << seed;
+      EXPECT_EQ(s.method, DesignMethod::iteration) << "n " << n << " seed " << seed;
       EXPECT_LT(std::abs(s.lqg.y(0, 0) / ybar - 1.0), 1e-9) << "n " << n << " seed " << seed;
       EXPECT_NEAR(s.q(0) / b.q(0), 1.0, 1e-6) << "n " << n << " seed " << seed;
       EXPECT_LE(s.iterations.size(), 15u) << "n " << n << " seed " << seed;
@@ -212,7 +212,7 @@ TEST(Occ, InactiveConstraintOnAStablePlant) {
     const OccResult r = bracket
                             ? design_occ_bracketing(p, weights(0.0), 2.0 * open_loop)
                             : design_occ(p, weights(0.0), VectorXd::Constant(1, 2.0 * open_loop));
-    EXPECT_EQ(r.verdict, "inactive_constraint");
+    EXPECT_EQ(r.verdict, DesignVerdict::inactive_constraint);
     EXPECT_EQ(r.q(0), 0.0);
     EXPECT_NEAR(r.lqg.y(0, 0), open_loop, 1e-9 * open_loop);
     EXPECT_NEAR(r.lqg.cost, 0.0, 1e-12);
@@ -270,8 +270,9 @@ TEST(OccDesign, DirectDiscreteDesignOnA5msModel) {
     const Controller c = design_occ_controller(gd, s);
     EXPECT_EQ(c.design.domain, "discrete");
     EXPECT_LT(std::abs(c.design.y(0, 0) / *s.ybar - 1.0), 1e-6)
-        << to_string(v) << ": " << c.design.verdict << " " << c.design.method << " q "
-        << c.design.q(0) << " Y " << c.design.y(0, 0);
+        << to_string(v) << ": " << to_string(c.design.verdict) << " "
+        << to_string(c.design.method.value()) << " q " << c.design.q(0) << " Y "
+        << c.design.y(0, 0);
     EXPECT_DOUBLE_EQ(c.discrete.ts, 0.005);
     const LoopAnalysis a = analyze_loop(gd, c.discrete);
     EXPECT_TRUE(a.stable) << to_string(v);
@@ -286,7 +287,7 @@ TEST(OccDesign, TustinControllersStabiliseTheSampledPlant) {
     s.variant = v;
     s.ybar = v == OccVariant::single ? 50.0 : (v == OccVariant::integrator ? 10.0 : 200.0);
     const Controller c = design_occ_controller(vvt::testing::paper_eq27_plant(), s);
-    EXPECT_TRUE(analyze_loop(vvt::testing::paper_eq27_plant(), c.continuous).stable);
+    EXPECT_TRUE(analyze_loop(vvt::testing::paper_eq27_plant(), *c.continuous).stable);
     EXPECT_TRUE(analyze_loop(gd, c.discrete).stable) << to_string(v);
     validate(c);
   }

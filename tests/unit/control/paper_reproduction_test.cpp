@@ -26,7 +26,7 @@ const nlohmann::json& occ(const std::string& name) {
 
 // Monic transfer function of a continuous controller, both polynomials scaled by den(0).
 vvt::lti::TransferFunction tf_of(const Controller& c) {
-  return vvt::lti::normalized(vvt::lti::to_transfer_function(c.continuous));
+  return vvt::lti::normalized(vvt::lti::to_transfer_function(c.continuous.value()));
 }
 
 // Compares coefficient vectors relative to each expected coefficient; the expected numerator may
@@ -70,7 +70,7 @@ TEST(PaperReproduction, Eq29SingleInput) {
                       "eq29 num");
   expect_coefficients(tf.den, vvt::testing::to_vector(ref.at("expected").at("den")), tol,
                       "eq29 den");
-  EXPECT_EQ(c.design.verdict, "converged");
+  EXPECT_EQ(c.design.verdict, vvt::control::DesignVerdict::converged);
   // The paper's printed controller agrees within 0.5 % (algorithms.md §5.5).
   const auto printed = vvt::testing::paper_controller("OCC_eq29");
   expect_coefficients(tf.num, printed.num, 5e-3, "eq29 vs printed num");

@@ -87,14 +87,14 @@ TEST_F(ManualControllerTest, StoresAContinuousTransferFunctionAndItsTustinDiscre
   EXPECT_EQ(j["kind"], "manual");
   EXPECT_TRUE(j["model_id"].is_null());
   const control::Controller k = api::controller_from_json(j);
-  ASSERT_TRUE(k.has_continuous());
+  ASSERT_TRUE(k.continuous.has_value());
   EXPECT_DOUBLE_EQ(k.discrete.ts, 0.005);  // the default bench period
   EXPECT_EQ(k.limits.u_min, control::Limits{}.u_min);
   EXPECT_EQ(k.limits.u_max, control::Limits{}.u_max);
   for (double w : {0.3, 3.0, 30.0}) {
     const std::complex<double> s(0.0, w);
     const auto expected = tf_at(num, den, s);
-    EXPECT_LT(std::abs(lti::frequency_response_siso(k.continuous, w) - expected),
+    EXPECT_LT(std::abs(lti::frequency_response_siso(*k.continuous, w) - expected),
               1e-12 * std::abs(expected));
     // Tustin maps s' = (2/T)(z-1)/(z+1) exactly: K_d(e^{jwT}) = K(j (2/T) tan(wT/2)).
     const double t = 0.005;
@@ -109,7 +109,7 @@ TEST_F(ManualControllerTest, StoresADiscreteTransferFunctionAtItsOwnPeriod) {
       {{"transfer_function", {{"num", {0.1, -0.08}}, {"den", {1.0, -1.0}}, {"ts", 0.01}}},
        {"limits", {{"u_min", -1.0}, {"u_max", 4.0}}}});
   const control::Controller k = api::controller_from_json(j);
-  EXPECT_FALSE(k.has_continuous());
+  EXPECT_FALSE(k.continuous.has_value());
   EXPECT_DOUBLE_EQ(k.discrete.ts, 0.01);
   EXPECT_EQ(k.limits.u_min, -1.0);
   EXPECT_EQ(k.limits.u_max, 4.0);
@@ -133,7 +133,7 @@ TEST_F(ManualControllerTest, StoresAStateSpaceExactly) {
       {"domain", "continuous"}, {"a", {{0.0}}}, {"b", {{1.0}}}, {"c", {{0.4}}}, {"d", {{0.02}}}};
   const control::Controller kc =
       api::controller_from_json(store_and_read({{"state_space", cont}, {"ts", 0.002}}));
-  ASSERT_TRUE(kc.has_continuous());
+  ASSERT_TRUE(kc.continuous.has_value());
   EXPECT_DOUBLE_EQ(kc.discrete.ts, 0.002);
 }
 

@@ -43,13 +43,13 @@ TEST(ControlOnIdentifiedModels, DesignsStabiliseTheTruePlant) {
     s.variant = c.v;
     s.ybar = c.ybar_continuous;
     const Controller on_continuous = design_occ_controller(id.open_loop_continuous, s);
-    EXPECT_TRUE(analyze_loop(truth, on_continuous.continuous).stable) << to_string(c.v);
+    EXPECT_TRUE(analyze_loop(truth, on_continuous.continuous.value()).stable) << to_string(c.v);
     EXPECT_TRUE(analyze_loop(truth_5ms, on_continuous.discrete).stable) << to_string(c.v);
     s.ybar = c.ybar_discrete;
     const Controller on_discrete = design_occ_controller(id.open_loop, s);
     EXPECT_EQ(on_discrete.design.domain, "discrete");
     EXPECT_TRUE(analyze_loop(truth_5ms, on_discrete.discrete).stable) << to_string(c.v);
-    const LoopAnalysis a = analyze_loop(truth, on_continuous.continuous);
+    const LoopAnalysis a = analyze_loop(truth, on_continuous.continuous.value());
     std::cout << to_string(c.v) << " on the identified model: q = " << on_continuous.design.q(0)
               << ", true-plant PM " << a.phase_margin_deg << " deg, GM " << a.gain_margin_db
               << " dB\n";

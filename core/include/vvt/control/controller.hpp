@@ -12,6 +12,7 @@
 
 #include <Eigen/Dense>
 
+#include "vvt/control/design_info.hpp"
 #include "vvt/lti/state_space.hpp"
 
 namespace vvt::control {
@@ -29,43 +30,14 @@ struct Limits {
 // Throws InvalidArgument unless u_min < u_max, both finite.
 void validate(const Limits& limits);
 
-// One OCC iteration: the weight used and what it achieved.
-struct OccIteration {
-  Eigen::VectorXd q;  // diagonal of Q (output weights)
-  Eigen::MatrixXd y;  // output covariance Y (ny x ny)
-  Eigen::MatrixXd u;  // control covariance U (nu x nu)
-};
-
-// How the controller was obtained. Fields that do not apply to a kind stay empty (e.g. PI has no
-// covariances). All covariances are of the design model (deg^2, V^2 or design-input units).
-struct DesignInfo {
-  std::string variant;   // "single" | "integrator" | "dual_input" | "pi" | "manual"
-  std::string domain;    // "continuous" | "discrete": where the LQG design was made
-  std::string method;    // "iteration" | "bracketing" | "fixed_q" | "" (PI/manual)
-  std::string verdict;   // "converged" | "inactive_constraint" | "fixed_q" | "given"
-  double alpha = 1.0;    // OCC update exponent
-  std::string update;    // OCC weight update: "fixed" | "secant" | "" (not an iteration)
-  Eigen::MatrixXd r;     // control weight R
-  Eigen::MatrixXd wp;    // process-noise intensity Wp
-  Eigen::MatrixXd v;     // measurement-noise intensity V
-  Eigen::VectorXd ybar;  // output variance bounds (empty with a fixed Q)
-  Eigen::VectorXd q;     // final output weights
-  Eigen::MatrixXd y;     // achieved output covariance
-  Eigen::MatrixXd u;     // achieved control covariance
-  double cost = 0.0;     // tr(R U)
-  std::vector<OccIteration> iterations;
-  std::vector<double> closed_loop_poles_re, closed_loop_poles_im;  // of the design loop
-};
-
 struct Controller {
   ControllerKind kind = ControllerKind::manual;
-  lti::StateSpace
-      continuous;  // ts == 0; may be empty (order 0, no channels) for a discrete-only design
+  // ts == 0; absent for a discrete design with no continuous equivalent (a manual discrete
+  // controller, or design.continuous_absent_reason says why).
+  std::optional<lti::StateSpace> continuous;
   lti::StateSpace discrete;  // ts == bench period (Tustin of `continuous` or a direct design)
   DesignInfo design;
   Limits limits;
-
-  bool has_continuous() const { return continuous.b.cols() > 0; }
 };
 
 // True if the (continuous or discrete) SISO controller has a pole at s = 0 / z = 1, i.e. integral

@@ -9,18 +9,16 @@
 // violation) and the error still drives the integral that way; the other modes of the controller
 // run on. For a PI controller this is classic integrator clamping. The integrator mode is the
 // coordinate w'x / w'v (v, w the right and left null vectors of I - A); if the pole at 1 is not
-// simple, the whole state is held instead. Why only that mode, and the error condition: holding
-// the whole state of a multi-state controller can lock it at the limit, C (A - I) x keeping its
-// sign whatever the error does. The Eq. 30 integrator design on the sampled 20 ms bench loop did
-// that (50-89 deg overshoot, never settled; now 6-7 deg, settled in 0.5-0.7 s), and the Eq. 31
-// design on the simulated bench now settles in 0.4-1.1 s instead of 1.4-1.9 s.
+// simple, the whole state is held instead. Only that mode, and only while the error pushes the
+// same way, because holding the whole state of a multi-state controller can lock it at the limit:
+// C (A - I) x then keeps its sign whatever the error does.
 //
 // Observer form (AntiWindup::observer, opt-in): x+ = A x + B e + L (u - u0 - C x - D e) with L the
 // Kalman predictor gain of (A, C) with unit weights: the state follows the command actually
 // applied, through the stable A - L C, so nothing winds up. It is the linear controller inside the
-// limits, but it discards integral: on the simulated bench the Eq. 31 dual-input design then rose
-// in ~2.7 s instead of 0.15 s, so it is not the default. Falls back to the conditional update if
-// (C, A) is not detectable.
+// limits, but it also bleeds off the integral it needs after a saturated transient (a much slower
+// rise), so it is not the default. Falls back to the conditional update if (C, A) is not
+// detectable.
 //
 // Bumpless initialisation: initialize_bumpless(u) sets the state so that, with zero error, the
 // output equals the absolute command u now and stays there (an equilibrium x = A x with C x = u -

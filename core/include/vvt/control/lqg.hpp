@@ -16,6 +16,8 @@
 
 #include <Eigen/Dense>
 
+#include "vvt/control/design_info.hpp"
+#include "vvt/linalg/lyapunov.hpp"
 #include "vvt/lti/state_space.hpp"
 
 namespace vvt::control {
@@ -44,16 +46,31 @@ struct LqgDesign {
   Eigen::MatrixXd y, u;                    // output and control covariances
   double cost = 0.0;                       // tr(R U)
   Eigen::VectorXcd closed_loop_poles;
+  // Relative residuals of the control / filter Riccati equations and of the closed-loop
+  // covariance equation, and the Riccati condition estimates (riccati.hpp).
   double control_residual = 0.0, filter_residual = 0.0, covariance_residual = 0.0;
+  double control_condition = 0.0, filter_condition = 0.0;
   double ts = 0.0;
+
+  LqgDiagnostics diagnostics() const {
+    return {control_residual, filter_residual, covariance_residual, control_condition,
+            filter_condition};
+  }
 
   // (Ac, F, -G, 0) at ts: maps the error e = r - z to u.
   lti::StateSpace error_form_controller() const;
 };
 
+// The driver's acceptance thresholds on its kernels' residuals (all relative backward errors; a
+// good solve gives ~1e-15). Above them the "solution" does not satisfy its equation to half the
+// digits of a double (sqrt(eps) ~ 1.5e-8), and the design throws InaccurateSolution instead of
+// returning it: typically a nearly unstabilisable plant or a very cheap control weight.
+inline constexpr double kRiccatiResidualLimit = 1e-8;
+inline constexpr double kCovarianceResidualLimit = linalg::kLyapunovResidualLimit;
+
 // Throws InvalidArgument on shape errors, NumericalError with the reason (phrased for the design:
 // "(A, B) not stabilisable", "(A, M) not detectable", ...) when a Riccati equation has no
-// stabilising solution.
+// stabilising solution, InaccurateSolution when a residual is above its limit.
 LqgDesign design_lqg(const LqgPlant& plant, const LqgWeights& weights);
 
 // The filter half of the design; it does not depend on Q, so a sequence of designs on the same
@@ -62,6 +79,7 @@ struct LqgFilter {
   Eigen::MatrixXd p, f;    // filter Riccati solution and gain
   Eigen::VectorXcd poles;  // eig(A - F M)
   double residual = 0.0;
+  double condition = 0.0;
 };
 LqgFilter design_lqg_filter(const LqgPlant& plant, const LqgWeights& weights);
 

@@ -20,16 +20,13 @@
 namespace vvt::control {
 
 // How the weight update picks its exponent.
+// (OccUpdate is declared in design_info.hpp.)
 //  fixed:  q_i <- q_i (Y_ii / Ybar_i)^alpha every iteration (the paper's iteration).
 //  secant: the first step uses alpha; later steps use the exponent -1 / s_i, with s_i the
 //          secant slope d log Y_ii / d log q_i of the last two iterates (Newton on log Y = log
 //          Ybar), limited to two decades per step. If a secant step makes the largest |log(Y/Ybar)|
 //          grow, the rest of the run falls back to `fixed`. Converges in a handful of LQG solves
 //          where alpha = 1 can need hundreds (weakly sensitive outputs).
-enum class OccUpdate { fixed, secant };
-std::string_view to_string(OccUpdate update);
-OccUpdate occ_update_from_string(
-    std::string_view name);  // "fixed" | "secant"; else InvalidArgument
 
 struct OccOptions {
   double alpha = 1.0;  // update exponent (> 0)
@@ -48,9 +45,9 @@ struct OccResult {
   LqgDesign lqg;      // the final design
   Eigen::VectorXd q;  // final weights (0 for inactive constraints)
   std::vector<bool> active;
-  std::vector<OccIteration> iterations;  // every LQG solve, in order
-  std::string method;                    // "iteration" | "bracketing"
-  std::string verdict;                   // "converged" | "inactive_constraint"
+  std::vector<OccIteration> iterations;              // every LQG solve, in order
+  DesignMethod method = DesignMethod::iteration;     // iteration | bracketing
+  DesignVerdict verdict = DesignVerdict::converged;  // converged | inactive_constraint
 };
 
 // Ybar is below the achievable minimum for output `output`.

@@ -1,15 +1,19 @@
 #pragma once
 // Algebraic Riccati equations for LQR / Kalman filter design.
 //
-//   CARE:  A'X + X A - X B R^-1 B' X + Q = 0,         K = R^-1 B' X,               closed loop A -
-//   B K DARE:  X = A'X A - A'X B (R + B'X B)^-1 B'X A + Q, K = (R + B'X B)^-1 B'X A,   closed loop
-//   A - B K
+//   CARE:  A'X + X A - X B R^-1 B' X + Q = 0,            K = R^-1 B' X
+//   DARE:  X = A'X A - A'X B (R + B'X B)^-1 B'X A + Q,   K = (R + B'X B)^-1 B'X A
+// with the closed loop A - B K in both.
 //
 // The stabilising solution is returned (closed loop Hurwitz / Schur). Methods: CARE by the matrix
 // sign function of the Hamiltonian (Byers' determinant scaling, Roberts' formula for the stable
 // invariant subspace); DARE by the structure-preserving doubling algorithm (SDA). Both are followed
 // by Newton refinement steps (Kleinman / Hewer) on the Lyapunov / Stein solver, kept while they
-// lower the residual. For the filter equations use the dual: solve_care(A', M', D W D', V).
+// lower the residual (a refinement step that cannot be solved ends the refinement). For the filter
+// equations use the dual: solve_care(A', M', D W D', V).
+//
+// The solvers return the residual and condition estimate they reach; they do not judge them. The
+// caller (e.g. the LQG driver, lqg.hpp) applies its acceptance threshold.
 //
 // Hypotheses checked before solving (each failure throws RiccatiError with its reason):
 //   R symmetric positive definite; (A, B) stabilisable; (A, Q) detectable; no uncontrollable or

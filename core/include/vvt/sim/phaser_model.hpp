@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <optional>
 
+#include "vvt/portable_random.hpp"
 #include "vvt/sim/phaser_parameters.hpp"
 
 namespace vvt::sim {
@@ -83,8 +84,7 @@ class PhaserModel {
   double crank_deg_ = 0.0;       // crank angle since start, unwrapped
   double next_event_deg_ = 0.0;  // sensor angle of the next cam event
   std::uint64_t step_count_ = 0;
-  std::uint64_t rng_state_ = 0;
-  std::optional<double> spare_normal_;
+  PortableRandom rng_;  // sensor noise
 };
 
 }  // namespace vvt::sim
