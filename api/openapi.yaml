@@ -1316,8 +1316,42 @@ components:
             - {type: 'null'}
             - {$ref: '#/components/schemas/ModelJson'}
         discrete: {$ref: '#/components/schemas/ModelJson'}
-        design: {type: object}
+        design: {$ref: '#/components/schemas/DesignInfo'}
         limits: {$ref: '#/components/schemas/Limits'}
+    DesignInfo:
+      type: object
+      description: How the controller was obtained (covariances of the design model)
+      properties:
+        variant: {type: string, enum: [single, integrator, dual_input, pi, manual]}
+        domain: {type: string, enum: [continuous, discrete, '']}
+        method: {type: string, enum: [iteration, bracketing, fixed_q, ''], description: 'empty for PI / manual'}
+        verdict: {type: string, enum: [converged, inactive_constraint, fixed_q, given]}
+        verdict_detail: {type: string, description: 'The verdict in words; for inactive_constraint, that no control is needed on that output at that bound'}
+        alpha: {type: number}
+        update: {type: string, enum: [fixed, secant], description: 'present when an OCC iteration ran'}
+        r: {type: array}
+        wp: {type: array}
+        v: {type: array}
+        ybar: {type: [array, 'null']}
+        q: {type: array}
+        y: {type: array}
+        u: {type: array}
+        cost: {type: number}
+        iterations: {type: array, items: {type: object, properties: {q: {type: array}, y: {type: array}, u: {type: array}}}}
+        closed_loop_poles: {type: array, items: {type: array, items: {type: number}, minItems: 2, maxItems: 2}}
+        diagnostics:
+          type: object
+          description: >-
+            The accuracy of the final LQG design as its driver checked it: relative residuals of the
+            Riccati and closed-loop covariance equations (a design above 1e-8 is refused as
+            inaccurate_solution) and the Riccati condition estimates
+          properties:
+            control_riccati_residual: {type: number}
+            filter_riccati_residual: {type: number}
+            covariance_residual: {type: number}
+            control_riccati_condition: {type: number}
+            filter_riccati_condition: {type: number}
+        continuous_absent_reason: {type: string, description: 'Present when a discrete design has no continuous equivalent (continuous is then null), and why'}
     Controller:
       allOf:
         - {$ref: '#/components/schemas/ControllerJson'}
@@ -1342,8 +1376,9 @@ components:
         dual_input|pi; occ, occ_integrator, occ_dual_input also accepted), wp, v, r (1 or 2
         entries), ybar or q, bench_ts, alpha, update
         (secant, the default, or fixed: the paper's q <- q (Y/Ybar)^alpha), max_iterations, limits {u_min, u_max}, kp and ki
-        (pi), domain (discrete: the stored model as is, the default; continuous: its continuous
-        form). Result {"controller_id"}.
+        (pi), domain (continuous, the default: the model's continuous form, the paper's design,
+        discretised by Tustin at bench_ts; discrete: the stored model as is, the direct discrete
+        design). Result {"controller_id"}.
         analyze: model_id, controller_id; params as vvtctl analyze: step, duration, band, sampled,
         ratio, quant, u0, umin, umax. Result {"model_id", "controller_id", "analysis": the vvtctl
         analyze JSON}. With sampled, analysis.sampled.loop is the loop measured every tick and
@@ -1395,6 +1430,13 @@ components:
             - {$ref: '#/components/schemas/AnalyzeResult'}
             - {$ref: '#/components/schemas/CompareResult'}
         error: {type: [string, 'null']}
+        error_code:
+          type: [string, 'null']
+          enum: [invalid_input, data, numerical, inaccurate_solution, infeasible, internal, null]
+          description: >-
+            Why a failed job failed (null unless failed): inaccurate_solution when a Riccati or
+            Lyapunov residual is above its acceptance limit, infeasible when an OCC bound is below
+            the achievable variance
         rerun_of: {type: [integer, 'null']}
         created_at: {type: string}
         started_at: {type: [string, 'null']}

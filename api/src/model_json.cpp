@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "vvt/error.hpp"
+#include "vvt/lti/discretize.hpp"
 
 namespace vvt::api {
 
@@ -207,6 +208,26 @@ lti::StateSpace model_from_json(const json& j, const std::string& field) {
     throw JsonError(field + ": " + e.what());
   }
   return sys;
+}
+
+DesignDomain design_domain_from_string(std::string_view name) {
+  if (name == "continuous") return DesignDomain::continuous;
+  if (name == "discrete") return DesignDomain::discrete;
+  throw InvalidArgument("domain must be continuous or discrete, got '" + std::string(name) + "'");
+}
+
+lti::StateSpace design_plant_from_json(const json& model, DesignDomain domain,
+                                       const std::string& field) {
+  if (domain == DesignDomain::continuous && model.is_object() && model.contains("continuous") &&
+      !model["continuous"].is_null()) {
+    return model_from_json(model["continuous"], field + ".continuous");
+  }
+  return plant_in_domain(model_from_json(model, field), domain);
+}
+
+lti::StateSpace plant_in_domain(const lti::StateSpace& plant, DesignDomain domain) {
+  if (domain == DesignDomain::continuous && plant.is_discrete()) return lti::d2c(plant);
+  return plant;
 }
 
 }  // namespace vvt::api

@@ -45,13 +45,7 @@ JobCommit run_design_job(Store& store, const JobInput& job) {
   const json body = store.read([&](Database& db) { return select_model_body(db, model_id); });
   DesignParams params = design_params(job.request.at("params"));
   params.occ.options.stop_requested = job.stop_callback();  // a cancel stops the weight iteration
-  lti::StateSpace plant;
-  if (params.continuous && body.contains("continuous")) {
-    plant = api::model_from_json(body["continuous"], "model.continuous");
-  } else {
-    plant = api::model_from_json(body, "model");
-    if (params.continuous && plant.is_discrete()) plant = lti::d2c(plant);
-  }
+  const lti::StateSpace plant = api::design_plant_from_json(body, params.domain);
   job.set_progress(0.2);
   const control::Controller k =
       params.pi

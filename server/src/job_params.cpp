@@ -107,7 +107,7 @@ DesignParams design_params(const json& params) {
     if (*domain != "continuous" && *domain != "discrete") {
       throw unprocessable("params.domain must be continuous or discrete", "params.domain");
     }
-    d.continuous = *domain == "continuous";
+    d.domain = api::design_domain_from_string(*domain);
   }
   d.occ.limits = read_limits(in);
   if (variant == "pi") {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "vvt/api/loop_report.hpp"
+#include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/ident/identify.hpp"
 
@@ -21,7 +22,9 @@ ident::IdentifyOptions identify_options(const nlohmann::json& params,
 
 // params of a design job.
 struct DesignParams {
-  bool continuous = false;  // design on the model's continuous form (its "continuous" member)
+  // The paper's design on the model's continuous form by default: the direct discrete design on
+  // the 5 ms model ignores the multirate measurement and overshoots more than the PI on the bench.
+  api::DesignDomain domain = api::DesignDomain::continuous;
   bool pi = false;
   double kp = 0.2, ki = 0.1;  // PI baseline (Eq. 26)
   control::OccDesignSpec occ;

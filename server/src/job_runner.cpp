@@ -6,9 +6,26 @@
 #include "clock.hpp"
 #include "log.hpp"
 #include "thread_priority.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/control/occ.hpp"
 #include "vvt/error.hpp"
 
 namespace vvt::server {
+
+namespace {
+
+// The code of a failed job (migration 0006): what kind of failure, for scripts to branch on.
+const char* job_error_code(const std::exception& e) {
+  if (dynamic_cast<const control::OccInfeasible*>(&e)) return "infeasible";
+  if (dynamic_cast<const InaccurateSolution*>(&e)) return "inaccurate_solution";
+  if (dynamic_cast<const NumericalError*>(&e)) return "numerical";
+  if (dynamic_cast<const DataError*>(&e)) return "data";
+  if (dynamic_cast<const InvalidArgument*>(&e) || dynamic_cast<const api::JsonError*>(&e))
+    return "invalid_input";
+  return "internal";
+}
+
+}  // namespace
 
 namespace {
 
@@ -298,13 +315,16 @@ void JobRunner::run_job(std::int64_t job_id) {
     outcome = "failed";
     const std::string message = e.what();
     error_text = message;
+    const char* code = job_error_code(e);
     store_.write([&](Database& db) {
       db.prepare(
             "UPDATE jobs SET status = CASE cancel_requested WHEN 0 THEN 'failed' ELSE "
-            "'cancelled' END, error = ?, finished_at = ? WHERE id = ?")
+            "'cancelled' END, error = ?, error_code = CASE cancel_requested WHEN 0 THEN ? ELSE "
+            "NULL END, finished_at = ? WHERE id = ?")
           ->bind(1, message)
-          .bind(2, now_iso8601())
-          .bind(3, job_id)
+          .bind(2, std::string(code))
+          .bind(3, now_iso8601())
+          .bind(4, job_id)
           .run();
     });
   }

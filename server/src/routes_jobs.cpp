@@ -15,7 +15,7 @@ namespace {
 
 constexpr const char* kJobColumns =
     "id, kind, status, progress, request, result, error, rerun_of, created_at, started_at, "
-    "finished_at, cancel_requested";
+    "finished_at, cancel_requested, error_code";
 
 json job_json(Statement& s) {
   const auto id = s.int64(0);
@@ -37,6 +37,7 @@ json job_json(Statement& s) {
               {"request", stored_json(s.text(4))},
               {"result", result},
               {"error", s.is_null(6) ? json(nullptr) : json(s.text(6))},
+              {"error_code", s.is_null(12) ? json(nullptr) : json(s.text(12))},
               {"rerun_of", optional_id_json(s.optional_int64(7))},
               {"created_at", s.text(8)},
               {"started_at", s.is_null(9) ? json(nullptr) : json(s.text(9))},

@@ -9,6 +9,7 @@
 #include "campaign_runner.hpp"
 #include "commands.hpp"
 #include "online.hpp"
+#include "usage.hpp"
 
 namespace vvtctl {
 
@@ -16,9 +17,7 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kCampaignUsage =
-    "campaign [--name N | --resume ID] [--points all|RPM:PSI,...] [--benches ID,...] "
-    "[--hold S] [--timeout S] [--report DIR] [--json]";
+const std::string kCampaignUsage = synopsis("campaign");
 
 std::string default_name() {
   const std::time_t now = std::time(nullptr);

@@ -1,11 +1,6 @@
-// vvtctl design (--model M.json | --num b0,b1,.. --den a0,a1,.. [--model-ts T])
-//               --variant single|integrator|dual_input|pi
-//               [--wp 1] [--v 0.01] [--r 1[,20]] (--ybar Y | --q Q) [--ts 0.005] [--alpha A]
-//               [--update secant|fixed]
-//               [--kp 0.2 --ki 0.1]   (variant pi)
-// Prints Controller JSON (design.md §3) on success; a one-line reason on stderr and nothing on
-// stdout otherwise. A continuous model gets a continuous design (Tustin at --ts for the bench); a
-// discrete model (e.g. the output of `vvtctl identify`) gets the direct discrete design.
+// vvtctl design: an OCC controller or the PI baseline as Controller JSON (design.md §3) on stdout;
+// a one-line reason on stderr and nothing on stdout otherwise. Options: usage.cpp. The plant
+// comes from the model in --domain (api::design_plant_from_json, the same rule as the REST job).
 
 #include <fstream>
 #include <iostream>
@@ -14,6 +9,7 @@
 
 #include "arguments.hpp"
 #include "commands.hpp"
+#include "usage.hpp"
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
@@ -24,14 +20,21 @@
 namespace vvtctl {
 
 int design_command(Args args) {
-  const ParsedArguments parsed(args,
-                               {"model", "num", "den", "model-ts", "variant", "wp", "v", "r",
-                                "ybar", "q", "ts", "alpha", "update", "kp", "ki", "umin", "umax"},
-                               {});
+  const ParsedArguments parsed(
+      args,
+      {"model", "num", "den", "model-ts", "variant", "domain", "wp", "v", "r", "ybar", "q", "ts",
+       "alpha", "update", "kp", "ki", "umin", "umax"},
+      {});
   if (!parsed.positional().empty())
     throw UsageError("unexpected argument '" + parsed.positional()[0] + "'");
   const auto variant = parsed.value("variant");
-  if (!variant) throw UsageError("--variant single|integrator|dual_input|pi is required");
+  if (!variant) throw UsageError("--variant is required; usage: " + synopsis("design"));
+  vvt::api::DesignDomain domain = vvt::api::DesignDomain::continuous;
+  if (auto d = parsed.value("domain")) {
+    if (*d != "continuous" && *d != "discrete")
+      throw UsageError("--domain must be continuous or discrete, got '" + *d + "'");
+    domain = vvt::api::design_domain_from_string(*d);
+  }
   const double ts = parsed.number("ts").value_or(0.005);
   if (!(ts > 0.0)) throw UsageError("--ts must be positive");
   vvt::control::Limits limits;
@@ -41,7 +44,7 @@ int design_command(Args args) {
 
   vvt::control::Controller controller;
   if (*variant == "pi") {
-    for (const char* bad : {"ybar", "q", "r", "alpha", "update"}) {
+    for (const char* bad : {"ybar", "q", "r", "alpha", "update", "domain"}) {
       if (parsed.has(bad))
         throw UsageError(std::string("--") + bad + " does not apply to --variant pi");
     }
@@ -66,7 +69,7 @@ int design_command(Args args) {
     if (auto a = parsed.number("alpha")) spec.options.alpha = *a;
     if (auto s = parsed.value("update"))
       spec.options.update = vvt::control::occ_update_from_string(*s);
-    const vvt::lti::StateSpace plant = read_model_input(parsed);
+    const vvt::lti::StateSpace plant = read_model_input(parsed, domain);
     controller = vvt::control::design_occ_controller(plant, spec);
   }
   const nlohmann::json out = vvt::api::controller_to_json(controller);

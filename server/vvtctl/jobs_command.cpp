@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "online.hpp"
+#include "usage.hpp"
 
 namespace vvtctl {
 
@@ -14,11 +15,7 @@ using nlohmann::json;
 
 namespace {
 
-const std::string kUsage =
-    "jobs list [--status S] [--kind K] | get ID | submit --kind identify|design|analyze|compare "
-    "[--experiment E] [--model M] [--controller C] [--family F] [--campaign C] [--name N] "
-    "[--params JSON] [--time-limit S] [--idempotency-key K] "
-    "[--wait] | wait ID [--timeout S] | cancel ID | rerun ID";
+const std::string kUsage = synopsis("jobs");
 
 // Polls until the job has finished; prints the final job JSON. Exit 0 only if it succeeded.
 int wait_for(vvt::client::HttpClient& client, const std::string& id, double timeout_s) {

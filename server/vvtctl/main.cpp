@@ -7,6 +7,7 @@
 
 #include "arguments.hpp"
 #include "commands.hpp"
+#include "usage.hpp"
 
 namespace {
 
@@ -42,8 +43,16 @@ constexpr Verb kVerbs[] = {
 };
 
 void print_usage(std::ostream& out) {
-  out << "usage: vvtctl <verb> [options]\n\nverbs:\n";
+  out << "usage: vvtctl <verb> [options]   (vvtctl <verb> --help for its options)\n\nverbs:\n";
   for (const auto& verb : kVerbs) out << "  " << verb.summary << "\n";
+}
+
+// `vvtctl VERB ... --help`: the verb's help on stdout, and nothing else is done.
+bool asks_for_help(vvtctl::Args args) {
+  for (const auto& a : args) {
+    if (a == "--help" || a == "-h") return true;
+  }
+  return false;
 }
 
 }  // namespace
@@ -56,6 +65,11 @@ int main(int argc, char** argv) {
   }
   for (const auto& verb : kVerbs) {
     if (verb.name != args[0]) continue;
+    if (asks_for_help(vvtctl::Args(args).subspan(1))) {
+      std::cout << vvtctl::verb_help(verb.name);
+      if (vvtctl::is_online_verb(verb.name)) std::cout << vvtctl::online_options_help();
+      return 0;
+    }
     try {
       return verb.run(vvtctl::Args(args).subspan(1));
     } catch (const vvtctl::UsageError& e) {

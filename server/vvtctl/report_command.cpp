@@ -12,12 +12,13 @@
 #include "arguments.hpp"
 #include "campaign_report.hpp"
 #include "commands.hpp"
+#include "usage.hpp"
 #include "vvtctl_model_input.hpp"
 
 namespace vvtctl {
 
 int report_command(Args args) {
-  static const std::string usage = "usage: report render REPORT.json --out DIR | table REPORT.json";
+  static const std::string usage = "usage: " + synopsis("report");
   const ParsedArguments parsed(args, {"out"}, {});
   const auto& positional = parsed.positional();
   if (positional.size() != 2) throw UsageError(usage);

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "online.hpp"
+#include "usage.hpp"
 
 namespace vvtctl {
 
@@ -39,9 +40,7 @@ int unknown(const std::string& action, const std::string& usage) {
 }  // namespace
 
 int benches_command(Args raw) {
-  const std::string usage =
-      "benches list | get ID | create --name N [--driver sim|udp|replay|real] [--description T] | "
-      "delete ID | stop ID | faults ID | operating-point ID --rpm R --oil-psi P [--oil-temp T]";
+  const std::string usage = synopsis("benches");
   ParsedArguments args(raw,
                        online_options({"limit", "offset", "name", "driver", "description", "rpm",
                                        "oil-psi", "oil-temp"}),
@@ -74,13 +73,7 @@ int benches_command(Args raw) {
 }
 
 int experiments_command(Args raw) {
-  const std::string usage =
-      "experiments list [--bench-id B] [--kind import|prbs|step|open_loop] "
-      "[--status pending|running|complete|failed|stopped] [--rpm-min R] [--rpm-max R] "
-      "[--created-after DATE] [--created-before DATE] | get ID | import FILE.csv [--name N] "
-      "[--bench-id B] | "
-      "export ID [--format csv|json] [--output FILE] | delete ID | "
-      "start --bench B --plan PLAN.json|prbs_id|step_test [--seed S] [--name N]";
+  const std::string usage = synopsis("experiments");
   ParsedArguments args(raw,
                        online_options({"limit", "offset", "name", "bench-id", "format", "output",
                                        "bench", "plan", "seed", "kind", "status", "rpm-min",
@@ -141,9 +134,7 @@ int experiments_command(Args raw) {
 }
 
 int models_command(Args raw) {
-  const std::string usage =
-      "models list [--family-id F] [--experiment-id E] | get ID | create MODEL.json [--name N] "
-      "[--kind open|closed] [--family-id F] | delete ID";
+  const std::string usage = synopsis("models");
   ParsedArguments args(
       raw, online_options({"limit", "offset", "family-id", "experiment-id", "name", "kind"}), {});
   auto client = connect(args);
@@ -167,10 +158,7 @@ int models_command(Args raw) {
 }
 
 int families_command(Args raw) {
-  const std::string usage =
-      "families list | get ID | create --name N [--description D] | add-model ID --model M | "
-      "remove-model ID --model M | nominal ID --model M | bode ID [--f-lo-hz F] [--f-hi-hz F] "
-      "[--points N] | delete ID";
+  const std::string usage = synopsis("families");
   ParsedArguments args(raw,
                        online_options({"limit", "offset", "name", "description", "model", "f-lo-hz",
                                        "f-hi-hz", "points"}),
@@ -210,11 +198,7 @@ int families_command(Args raw) {
 }
 
 int controllers_command(Args raw) {
-  const std::string usage =
-      "controllers list [--model-id M] | get ID | create BODY.json | delete ID | "
-      "deploy ID --bench B [--family F]   (BODY: "
-      "{\"transfer_function\":{...}} | {\"state_space\":{...}} | {\"controller\":{...}}, see "
-      "api/openapi.yaml)";
+  const std::string usage = synopsis("controllers");
   ParsedArguments args(raw, online_options({"limit", "offset", "model-id", "bench", "family"}), {});
   auto client = connect(args);
   if (action_of(args, usage) == "deploy") {
@@ -240,8 +224,7 @@ int controllers_command(Args raw) {
 }
 
 int tokens_command(Args raw) {
-  const std::string usage =
-      "tokens list | get ID | create --name N --role viewer|operator|admin | revoke ID";
+  const std::string usage = synopsis("tokens");
   ParsedArguments args(raw, online_options({"limit", "offset", "name", "role"}), {});
   auto client = connect(args);
   const std::string action = action_of(args, usage);

@@ -13,6 +13,7 @@
 
 #include "commands.hpp"
 #include "online.hpp"
+#include "usage.hpp"
 #include "websocket_client.hpp"
 
 namespace vvtctl {
@@ -82,8 +83,7 @@ bool print_ticks(const json& frame, std::int64_t bench, const Limits& limits, st
 }  // namespace
 
 int stream_command(Args raw) {
-  const std::string usage =
-      "stream --bench B [--experiment E] [--count N] [--duration S] (one JSON object per tick)";
+  const std::string usage = synopsis("stream");
   ParsedArguments args(raw, online_options({"bench", "experiment", "count", "duration"}), {});
   if (!args.positional().empty()) {
     throw UsageError("unexpected argument '" + args.positional()[0] + "'; usage: " + usage);

@@ -4,6 +4,7 @@
 // --model-ts T is given). Throws UsageError / runtime errors with a one-line reason.
 
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 
@@ -25,14 +26,19 @@ inline nlohmann::json read_json_file(const std::string& path, const std::string&
   }
 }
 
-inline vvt::lti::StateSpace read_model_input(const ParsedArguments& parsed) {
+// With a domain (vvtctl design), a --model file gives the plant of that domain
+// (api::design_plant_from_json) and a --num/--den plant is converted to it likewise.
+inline vvt::lti::StateSpace read_model_input(
+    const ParsedArguments& parsed, std::optional<vvt::api::DesignDomain> domain = std::nullopt) {
   const bool file = parsed.has("model");
   const bool tf = parsed.has("num") || parsed.has("den");
   if (file == tf) throw UsageError("give the plant as --model M.json or as --num ... --den ...");
   if (file) {
     const std::string path = *parsed.value("model");
     try {
-      return vvt::api::model_from_json(read_json_file(path, "model"), "model");
+      const nlohmann::json j = read_json_file(path, "model");
+      return domain ? vvt::api::design_plant_from_json(j, *domain, "model")
+                    : vvt::api::model_from_json(j, "model");
     } catch (const vvt::api::JsonError& e) {
       throw std::runtime_error(path + ": " + e.what());
     }
@@ -43,7 +49,8 @@ inline vvt::lti::StateSpace read_model_input(const ParsedArguments& parsed) {
   g.num = Eigen::Map<const Eigen::VectorXd>(num->data(), static_cast<Eigen::Index>(num->size()));
   g.den = Eigen::Map<const Eigen::VectorXd>(den->data(), static_cast<Eigen::Index>(den->size()));
   g.ts = parsed.number("model-ts").value_or(0.0);
-  return vvt::lti::to_state_space(g);
+  const vvt::lti::StateSpace plant = vvt::lti::to_state_space(g);
+  return domain ? vvt::api::plant_in_domain(plant, *domain) : plant;
 }
 
 }  // namespace vvtctl

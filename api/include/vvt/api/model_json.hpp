@@ -6,6 +6,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include <Eigen/Dense>
 #include <nlohmann/json.hpp>
@@ -34,5 +35,18 @@ double number_from_json(const nlohmann::json& j, const std::string& key, const s
 nlohmann::json model_to_json(const lti::StateSpace& sys);
 // `field` prefixes error messages (e.g. "model" or "controller.discrete").
 lti::StateSpace model_from_json(const nlohmann::json& j, const std::string& field = "model");
+
+// Where a controller design is made (the `domain` of a design job and of `vvtctl design`).
+enum class DesignDomain { continuous, discrete };
+// "continuous" | "discrete"; InvalidArgument otherwise.
+DesignDomain design_domain_from_string(std::string_view name);
+
+// The plant a design in `domain` uses from a Model JSON. continuous: the model's continuous form
+// (the "continuous" member an identified model carries, else the d2c of a discrete model, else
+// the model itself). discrete: the model as it is (a continuous model stays continuous).
+// The same for a plant without a stored continuous form: continuous: d2c of a discrete plant.
+lti::StateSpace plant_in_domain(const lti::StateSpace& plant, DesignDomain domain);
+lti::StateSpace design_plant_from_json(const nlohmann::json& model, DesignDomain domain,
+                                       const std::string& field = "model");
 
 }  // namespace vvt::api
