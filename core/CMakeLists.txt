@@ -17,17 +17,19 @@ endfunction()
 
 vvt_core_area(linalg)
 vvt_core_area(lti)
+vvt_core_area(loop)
 vvt_core_area(ident)
 vvt_core_area(control)
 vvt_core_area(sim)
 
 target_link_libraries(vvt_lti PUBLIC vvt_linalg)
-target_link_libraries(vvt_ident PUBLIC vvt_lti)
-target_link_libraries(vvt_control PUBLIC vvt_lti)
-target_link_libraries(vvt_sim PUBLIC vvt_lti vvt_control vvt_ident)
+target_link_libraries(vvt_loop PUBLIC vvt_lti)
+target_link_libraries(vvt_ident PUBLIC vvt_lti vvt_loop)
+target_link_libraries(vvt_control PUBLIC vvt_lti vvt_loop)
+target_link_libraries(vvt_sim PUBLIC vvt_lti vvt_loop vvt_control vvt_ident)
 
 add_library(vvt_core INTERFACE)
-target_link_libraries(vvt_core INTERFACE vvt_linalg vvt_lti vvt_ident vvt_control vvt_sim)
+target_link_libraries(vvt_core INTERFACE vvt_linalg vvt_lti vvt_loop vvt_ident vvt_control vvt_sim)
 
 vvt_pch(vvt_linalg HEADERS <Eigen/Dense> <string> <vector>
-        REUSERS vvt_lti vvt_ident vvt_control vvt_sim)
+        REUSERS vvt_lti vvt_loop vvt_ident vvt_control vvt_sim)

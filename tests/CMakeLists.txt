@@ -57,6 +57,7 @@ set_source_files_properties(unit/control/allocation_counter.cpp PROPERTIES SKIP_
 
 vvt_unit_test_area(linalg vvt_linalg)
 vvt_unit_test_area(lti vvt_lti)
+vvt_unit_test_area(loop vvt_loop)
 vvt_unit_test_area(ident vvt_ident)
 vvt_unit_test_area(control vvt_control)
 vvt_unit_test_area(sim vvt_sim vvt_ident)

@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "vvt/error.hpp"
+#include "vvt/loop/linear_plant.hpp"
+#include "vvt/loop/loop_simulation.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/interconnect.hpp"
@@ -211,6 +213,22 @@ MultirateStability analyze_multirate_loop(const lti::StateSpace& g, const lti::S
   return out;
 }
 
+namespace {
+
+// The bench's controller as a law of the loop engine: the executor on the held measurement.
+class ExecutorLaw final : public loop::Law {
+ public:
+  explicit ExecutorLaw(ControllerExecutor& executor) : executor_(executor) {}
+  double command(double reference, double held, long) override {
+    return executor_.step(reference - held);
+  }
+
+ private:
+  ControllerExecutor& executor_;
+};
+
+}  // namespace
+
 StepSimulation simulate_sampled_step(const lti::StateSpace& plant, const lti::StateSpace& k,
                                      const Limits& limits, const SampledLoopOptions& o) {
   lti::validate(plant);
@@ -235,37 +253,25 @@ StepSimulation simulate_sampled_step(const lti::StateSpace& plant, const lti::St
     gd = lti::c2d(plant, ts, lti::Discretization::zoh);
   }
   const int ticks = static_cast<int>(std::floor(o.duration_s / ts + 1e-9)) + 1;
+  // Measured every `ratio` ticks, at the tick (before its command), quantised in absolute terms.
+  std::vector<double> times;
+  for (int i = 0; i < ticks; i += o.ratio) times.push_back(i * ts);
+  const loop::Sensor sensor{o.quant_deg, o.y_offset_deg, 0.0, 1};
+  loop::LinearPlant bench(gd, ts, times, sensor, o.u0, Eigen::VectorXd::Zero(gd.order()),
+                          std::clamp(o.u0, limits.u_min, limits.u_max));
+  ExecutorLaw law(exec);
+  Eigen::VectorXd reference(ticks);
+  for (int i = 0; i < ticks; ++i) reference(i) = i * ts + 1e-12 >= o.t_step_s ? o.step_deg : 0.0;
+  loop::RunOptions run;
+  run.period_s = ts;
+  const loop::Trace trace = loop::run(bench, law, reference, run);
   StepSimulation s;
   s.t.resize(ticks);
-  s.r.resize(ticks);
-  s.y.resize(ticks);
-  s.u.resize(ticks);
-  s.y_measured.resize(ticks);
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(gd.order());
-  double held = 0.0;
-  double u_prev = std::clamp(o.u0, limits.u_min, limits.u_max);
-  for (int i = 0; i < ticks; ++i) {
-    const double t = i * ts;
-    const double r = t + 1e-12 >= o.t_step_s ? o.step_deg : 0.0;
-    // Output at this tick, with the command held over the previous period (direct feedthrough uses
-    // the command that is being applied, which is the previous one: the new command is computed
-    // from this measurement).
-    const double y = (gd.c * x)(0) + gd.d(0, 0) * (u_prev - o.u0);
-    if (i % o.ratio == 0) {
-      const double absolute = y + o.y_offset_deg;
-      const double q =
-          o.quant_deg > 0.0 ? o.quant_deg * std::round(absolute / o.quant_deg) : absolute;
-      held = q - o.y_offset_deg;
-    }
-    const double u = exec.step(r - held);
-    x = gd.a * x + gd.b * (u - o.u0);
-    s.t(i) = t;
-    s.r(i) = r;
-    s.y(i) = y;
-    s.u(i) = u;
-    s.y_measured(i) = held;
-    u_prev = u;
-  }
+  for (int i = 0; i < ticks; ++i) s.t(i) = i * ts;
+  s.r = trace.r;
+  s.y = trace.y;
+  s.u = trace.u;
+  s.y_measured = trace.held;
   return s;
 }
 

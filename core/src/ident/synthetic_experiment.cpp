@@ -1,34 +1,14 @@
 #include "vvt/ident/synthetic_experiment.hpp"
 
 #include <cmath>
-#include <map>
+#include <vector>
 
 #include "vvt/error.hpp"
+#include "vvt/loop/linear_plant.hpp"
+#include "vvt/loop/loop_simulation.hpp"
 #include "vvt/lti/analysis.hpp"
-#include "vvt/lti/discretize.hpp"
 
 namespace vvt::ident {
-
-namespace {
-
-// Exact ZOH propagation over dt, cached per distinct step (off-grid instants repeat a few steps).
-class Propagator {
- public:
-  explicit Propagator(const lti::StateSpace& plant) : plant_(plant) {}
-  void step(Eigen::VectorXd& x, double u, double dt) {
-    if (dt <= 0.0) return;
-    const long long key = std::llround(dt * 1e12);
-    auto it = cache_.find(key);
-    if (it == cache_.end()) it = cache_.emplace(key, lti::c2d(plant_, dt)).first;
-    x = it->second.a * x + it->second.b * u;
-  }
-
- private:
-  const lti::StateSpace& plant_;
-  std::map<long long, lti::StateSpace> cache_;
-};
-
-}  // namespace
 
 SyntheticExperiment simulate_prbs_experiment(const lti::StateSpace& plant,
                                              const SyntheticExperimentOptions& o) {
@@ -57,66 +37,45 @@ SyntheticExperiment simulate_prbs_experiment(const lti::StateSpace& plant,
   if (plant.order() > 0) {
     x = -plant.a.fullPivLu().solve(plant.b * (u_ff - u0));
   }
-  const double d = plant.d(0, 0);
-  auto output = [&](const Eigen::VectorXd& state, double u) {
-    return (plant.c * state)(0, 0) + d * (u - u0);
-  };
-
-  PortableRandom rng(o.seed);
-  auto measure = [&](double y_true) {
-    double y = y_true + (o.noise_std_deg > 0.0 ? o.noise_std_deg * rng.normal() : 0.0);
-    if (o.quantization_deg > 0.0) y = o.quantization_deg * std::round(y / o.quantization_deg);
-    return y;
-  };
-
   SyntheticExperiment out;
   MultirateRecord& rec = out.record;
   rec.input_period_s = T;
-  rec.r.resize(ticks);
-  rec.u.resize(ticks);
   const double t_end = static_cast<double>(ticks) * T;
   const auto count =
       static_cast<Eigen::Index>(std::floor((t_end - o.output_phase_s) / Ty - 1e-9)) + 1;
-  rec.y_time.resize(std::max<Eigen::Index>(count, 0));
-  rec.y.resize(rec.y_time.size());
-  out.y_true.resize(rec.y_time.size());
-  for (Eigen::Index j = 0; j < rec.y_time.size(); ++j) {
+  std::vector<double> times;
+  for (Eigen::Index j = 0; j < std::max<Eigen::Index>(count, 0); ++j) {
     // Snap to the tick grid when within rounding of a tick, so on-grid experiments stay on it.
     double t = o.output_phase_s + static_cast<double>(j) * Ty;
     const double k = std::round(t / T);
     if (std::abs(t - k * T) < 1e-9 * T) t = k * T;
-    rec.y_time(j) = t;
+    times.push_back(t);
   }
 
-  Propagator propagate(plant);
-  double u_prev = u_ff;
-  double y_held = output(x, u_ff);
-  Eigen::Index next = 0;
-  for (Eigen::Index k = 0; k < ticks; ++k) {
-    const double t_k = static_cast<double>(k) * T;
-    // A measurement exactly at the tick sees the state before the new command.
-    while (next < rec.y_time.size() && rec.y_time(next) <= t_k) {
-      out.y_true(next) = output(x, u_prev);
-      rec.y(next) = measure(out.y_true(next));
-      y_held = rec.y(next);
-      ++next;
-    }
-    rec.r(k) = o.reference_nominal_deg + (k >= lead ? prbs(k - lead) : 0.0);
-    const double u = u_ff + o.kp * (rec.r(k) - y_held);
-    rec.u(k) = u;
-    double t = t_k;
-    const double t_next = t_k + T;
-    while (next < rec.y_time.size() && rec.y_time(next) < t_next) {
-      propagate.step(x, u - u0, rec.y_time(next) - t);
-      t = rec.y_time(next);
-      out.y_true(next) = output(x, u);
-      rec.y(next) = measure(out.y_true(next));
-      // Used from the next tick on (it arrives between ticks).
-      y_held = rec.y(next);
-      ++next;
-    }
-    propagate.step(x, u - u0, t_next - t);
-    u_prev = u;
+  Eigen::VectorXd reference(ticks);
+  for (Eigen::Index k = 0; k < ticks; ++k)
+    reference(k) = o.reference_nominal_deg + (k >= lead ? prbs(k - lead) : 0.0);
+  const loop::Sensor sensor{o.quantization_deg, 0.0, o.noise_std_deg, o.seed};
+  loop::LinearPlant bench(plant, T, times, sensor, u0, x, u_ff);
+  loop::ProportionalLaw law(o.kp, u_ff);
+  loop::RunOptions run;
+  run.period_s = T;
+  run.initial_held = bench.output();  // the loop starts in steady state, its output held
+  const loop::Trace trace = loop::run(bench, law, reference, run);
+
+  rec.r = trace.r;
+  rec.u = trace.u;
+  const auto events = static_cast<Eigen::Index>(trace.measurements.size());
+  if (events != static_cast<Eigen::Index>(times.size()))
+    throw NumericalError("synthetic experiment: a measurement instant fell outside the record");
+  rec.y_time.resize(events);
+  rec.y.resize(events);
+  out.y_true.resize(events);
+  for (Eigen::Index j = 0; j < events; ++j) {
+    const loop::Measurement& m = trace.measurements[static_cast<std::size_t>(j)];
+    rec.y_time(j) = m.t;
+    rec.y(j) = m.measured;
+    out.y_true(j) = m.truth;
   }
   return out;
 }

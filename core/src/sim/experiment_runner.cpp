@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "vvt/error.hpp"
+#include "vvt/loop/loop_simulation.hpp"
 #include "vvt/lti/state_space.hpp"
 #include "vvt/sim/phaser_model.hpp"
 
@@ -18,6 +19,38 @@ lti::StateSpace plan_controller(const ExperimentPlan& plan, double period_s) {
   }
   return std::get<StepTestPlan>(plan.kind).controller.discrete;
 }
+
+// The simulated phaser as a plant of the loop engine: each control period is a whole number of
+// its internal steps; its cam events are the measurements (already quantised and noisy).
+class PhaserPlant final : public loop::Plant {
+ public:
+  PhaserPlant(PhaserModel& phaser, long substeps) : phaser_(phaser), substeps_(substeps) {}
+  double time() const override { return phaser_.time_s(); }
+  double output() const override { return phaser_.phase_deg(); }
+  void measure_at_tick(std::vector<loop::Measurement>&) override {}
+  void advance(double command, std::vector<loop::Measurement>& out) override {
+    phaser_.set_command(command);
+    for (long i = 0; i < substeps_; ++i) {
+      if (auto m = phaser_.step()) out.push_back({m->time_s, m->phase_deg, phaser_.phase_deg()});
+    }
+  }
+
+ private:
+  PhaserModel& phaser_;
+  long substeps_;
+};
+
+// The bench's guarded loop (controller, PI fallback) as a law of the engine.
+class GuardedLaw final : public loop::Law {
+ public:
+  explicit GuardedLaw(ControlLoop& loop) : loop_(loop) {}
+  double command(double reference, double held, long age_ticks) override {
+    return loop_.tick(reference, held, age_ticks);
+  }
+
+ private:
+  ControlLoop& loop_;
+};
 
 }  // namespace
 
@@ -35,7 +68,6 @@ ExperimentResult run_experiment(const ExperimentPlan& plan, const SimulationSetu
   }
 
   const Eigen::VectorXd schedule = plan_schedule(plan, setup.period_s);
-  const long n = schedule.size();
   const bool open_loop = std::holds_alternative<OpenLoopPlan>(plan.kind);
 
   ExperimentResult result;
@@ -45,14 +77,8 @@ ExperimentResult run_experiment(const ExperimentPlan& plan, const SimulationSetu
   result.seed = setup.seed;
   if (const auto* p = std::get_if<PrbsIdPlan>(&plan.kind)) result.kp = p->kp;
   result.record.input_period_s = setup.period_s;
-  result.record.r.resize(n);
-  result.record.u.resize(n);
-  result.true_phase_deg.resize(n);
-  std::vector<double> y_time, y;
-  y_time.reserve(static_cast<std::size_t>(n));
-  y.reserve(static_cast<std::size_t>(n));
 
-  std::optional<ControlLoop> loop;
+  std::optional<ControlLoop> control;
   if (!open_loop) {
     ControlLoopOptions options;
     options.period_s = setup.period_s;
@@ -60,68 +86,55 @@ ExperimentResult run_experiment(const ExperimentPlan& plan, const SimulationSetu
     options.saturation_limit_s = setup.saturation_limit_s;
     if (const auto* s = std::get_if<StepTestPlan>(&plan.kind))
       options.limits = s->controller.limits;
-    loop.emplace(plan_controller(plan, setup.period_s), options);
+    control.emplace(plan_controller(plan, setup.period_s), options);
   }
+  PhaserPlant bench(phaser, substeps);
+  loop::OpenLoopLaw schedule_law;
+  std::optional<GuardedLaw> guarded;
+  if (control) guarded.emplace(*control);
+  loop::Law& law = guarded ? static_cast<loop::Law&>(*guarded) : schedule_law;
 
-  // Held measurement: the sensor reading of the initial phase until the first cam event.
-  const double resolution = setup.parameters.sensor_resolution_deg;
-  double held = resolution * std::floor(setup.initial_phase_deg / resolution + 0.5);
-  bool recording = false;
-  double record_start_s = 0.0;
   const double period = setup.period_s;
-  auto on_measurement = [&](const CamMeasurement& m) {
-    held = m.phase_deg;
-    if (recording) {
-      const double t = m.time_s - record_start_s;
-      // Keep measurements strictly inside the record and strictly increasing.
-      if (t >= 0.0 && t < static_cast<double>(n) * period &&
-          (y_time.empty() || t > y_time.back())) {
-        y_time.push_back(t);
-        y.push_back(m.phase_deg);
-      }
-    }
+  const double resolution = setup.parameters.sensor_resolution_deg;
+  loop::RunOptions run;
+  run.period_s = period;
+  run.settle_ticks = std::lround(settle_duration_s(plan) / period);
+  run.settle_reference = settle_reference(plan);
+  // Held measurement: the sensor reading of the initial phase until the first cam event.
+  run.initial_held = resolution * std::floor(setup.initial_phase_deg / resolution + 0.5);
+  long fallback_ticks_before = 0;
+  bool fallback_before = false;
+  run.on_record_start = [&] {
+    if (!control) return;
+    fallback_ticks_before = control->ticks();
+    fallback_before = control->fallback_active();
   };
-  auto run_tick = [&](double value) {
-    const double command = open_loop ? value : loop->tick(value, held);
-    phaser.set_command(command);
-    for (long i = 0; i < substeps; ++i) {
-      if (auto m = phaser.step()) on_measurement(*m);
-    }
-    return command;
-  };
+  const loop::Trace trace = loop::run(bench, law, schedule, run);
 
-  const long settle_ticks = std::lround(settle_duration_s(plan) / period);
-  const double settle_value = settle_reference(plan);
-  for (long k = 0; k < settle_ticks; ++k) run_tick(settle_value);
-
-  recording = true;
-  record_start_s = phaser.time_s();
-  const long fallback_ticks_before = loop ? loop->ticks() : 0;
-  const bool fallback_before = loop && loop->fallback_active();
-  for (long k = 0; k < n; ++k) {
-    result.record.r(k) = schedule(k);
-    result.true_phase_deg(k) = phaser.phase_deg();
-    result.record.u(k) = run_tick(schedule(k));
-  }
+  result.record.r = trace.r;
+  result.record.u = trace.u;
+  result.true_phase_deg = trace.y;
   if (open_loop) result.record.r.setZero();  // no reference in open loop; u holds the schedule
-
-  result.record.y_time =
-      Eigen::Map<const Eigen::VectorXd>(y_time.data(), static_cast<Eigen::Index>(y_time.size()));
-  result.record.y =
-      Eigen::Map<const Eigen::VectorXd>(y.data(), static_cast<Eigen::Index>(y.size()));
+  const auto events = static_cast<Eigen::Index>(trace.measurements.size());
+  result.record.y_time.resize(events);
+  result.record.y.resize(events);
+  for (Eigen::Index j = 0; j < events; ++j) {
+    result.record.y_time(j) = trace.measurements[static_cast<std::size_t>(j)].t;
+    result.record.y(j) = trace.measurements[static_cast<std::size_t>(j)].measured;
+  }
   result.measurements_on_grid = true;
-  for (double t : y_time) {
+  for (double t : result.record.y_time) {
     const double k = std::round(t / period);
     if (std::abs(t - k * period) > 1e-9) {
       result.measurements_on_grid = false;
       break;
     }
   }
-  if (loop && loop->fallback_active()) {
-    result.fallback = loop->fallback_reason();
-    if (!fallback_before && loop->fallback_tick()) {
+  if (control && control->fallback_active()) {
+    result.fallback = control->fallback_reason();
+    if (!fallback_before && control->fallback_tick()) {
       result.fallback_time_s =
-          static_cast<double>(*loop->fallback_tick() - fallback_ticks_before) * period;
+          static_cast<double>(*control->fallback_tick() - fallback_ticks_before) * period;
     } else {
       result.fallback_time_s = 0.0;
     }
