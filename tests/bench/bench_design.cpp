@@ -41,14 +41,20 @@ void BM_PaperDualInputEq31(benchmark::State& st) {
   run(st, vvt::testing::paper_eq27_plant(), s);
 }
 
-// Random plants: Ybar = half the open-loop output variance, so the constraint is active.
+// Random plants: Ybar halfway between the open-loop output variance and the cheap-control limit
+// (the variance of a fixed-Q design with a very large weight), so the constraint is active and
+// feasible by construction. (Half the open-loop variance, used before, is below that limit for
+// the 2nd-order plant that random_stable_plant draws since it uses PortableRandom.)
 void BM_RandomPlant(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const auto g = vvt::test::random_stable_plant(n, 7u + static_cast<unsigned>(n));
   const double open_loop =
       (g.c * vvt::linalg::solve_continuous_lyapunov(g.a, g.b * g.b.transpose()).x *
        g.c.transpose())(0, 0);
-  run(st, g, spec(OccVariant::single, 0.5 * open_loop));
+  OccDesignSpec cheap;
+  cheap.q = 1e6;
+  const double limit = design_occ_controller(g, cheap).design.y(0, 0);
+  run(st, g, spec(OccVariant::single, 0.5 * (open_loop + limit)));
 }
 
 }  // namespace

@@ -8,6 +8,7 @@
 
 #include "vvt/error.hpp"
 #include "vvt/lti/discretize.hpp"
+#include "vvt/name_table.hpp"
 
 namespace vvt::control {
 
@@ -22,18 +23,11 @@ constexpr std::pair<ControllerKind, std::string_view> kKindNames[] = {
 }  // namespace
 
 std::string_view to_string(ControllerKind kind) {
-  for (const auto& [k, name] : kKindNames) {
-    if (k == kind) return name;
-  }
-  return "manual";
+  return name_of(kKindNames, kind);
 }
 
 ControllerKind controller_kind_from_string(std::string_view name) {
-  for (const auto& [k, n] : kKindNames) {
-    if (n == name) return k;
-  }
-  throw InvalidArgument("unknown controller kind '" + std::string(name) +
-                        "' (expected pi, occ, occ_integrator, occ_dual_input or manual)");
+  return value_named(kKindNames, name, "controller kind");
 }
 
 void validate(const Limits& limits) {

@@ -3,31 +3,11 @@
 #include <string>
 #include <utility>
 
-#include "vvt/error.hpp"
+#include "vvt/name_table.hpp"
 
 namespace vvt::control {
 
 namespace {
-
-// Name tables: to_string and the parser read the same list, so they cannot drift apart.
-template <typename E, std::size_t N>
-std::string_view name_of(const std::pair<E, std::string_view> (&names)[N], E value) {
-  for (const auto& [v, name] : names) {
-    if (v == value) return name;
-  }
-  return names[0].second;
-}
-
-template <typename E, std::size_t N>
-E parse(const std::pair<E, std::string_view> (&names)[N], std::string_view name, const char* what) {
-  std::string valid;
-  for (const auto& [v, n] : names) {
-    if (n == name) return v;
-    valid += (valid.empty() ? "" : ", ") + std::string(n);
-  }
-  throw InvalidArgument(std::string("unknown ") + what + " '" + std::string(name) + "' (expected " +
-                        valid + ")");
-}
 
 constexpr std::pair<OccUpdate, std::string_view> kUpdateNames[] = {
     {OccUpdate::fixed, "fixed"},
@@ -51,21 +31,21 @@ std::string_view to_string(OccUpdate update) {
   return name_of(kUpdateNames, update);
 }
 OccUpdate occ_update_from_string(std::string_view name) {
-  return parse(kUpdateNames, name, "OCC update");
+  return value_named(kUpdateNames, name, "OCC update");
 }
 
 std::string_view to_string(DesignMethod method) {
   return name_of(kMethodNames, method);
 }
 DesignMethod design_method_from_string(std::string_view name) {
-  return parse(kMethodNames, name, "design method");
+  return value_named(kMethodNames, name, "design method");
 }
 
 std::string_view to_string(DesignVerdict verdict) {
   return name_of(kVerdictNames, verdict);
 }
 DesignVerdict design_verdict_from_string(std::string_view name) {
-  return parse(kVerdictNames, name, "design verdict");
+  return value_named(kVerdictNames, name, "design verdict");
 }
 
 std::string_view describe(DesignVerdict verdict) {

@@ -5,6 +5,7 @@
 
 #include "vvt/error.hpp"
 #include "vvt/lti/discretize.hpp"
+#include "vvt/name_table.hpp"
 
 namespace vvt::control {
 
@@ -72,18 +73,11 @@ void fill_poles(DesignInfo& info, const Eigen::VectorXcd& poles) {
 }  // namespace
 
 std::string_view to_string(OccVariant variant) {
-  for (const auto& [v, name] : kVariantNames) {
-    if (v == variant) return name;
-  }
-  return "single";
+  return name_of(kVariantNames, variant);
 }
 
 OccVariant occ_variant_from_string(std::string_view name) {
-  for (const auto& [v, n] : kVariantNames) {
-    if (n == name) return v;
-  }
-  throw InvalidArgument("unknown OCC variant '" + std::string(name) +
-                        "' (expected single, integrator or dual_input)");
+  return value_named(kVariantNames, name, "OCC variant");
 }
 
 LqgPlant occ_design_plant(const lti::StateSpace& g, OccVariant variant) {
