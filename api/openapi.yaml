@@ -735,6 +735,46 @@ paths:
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/models/{id}/validation:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      x-required-role: viewer
+      summary: The model in an experiment's closed loop against the measured output (paper Figs. 11-12)
+      description: >-
+        Runs the model's continuous form in the experiment's own loop: the P controller of gain kp
+        on the held measurement, the experiment's reference (from its first tick, at rest) and its
+        measurement instants. The output operating point is fitted as the mean difference after
+        settle_s, and nrmse = ||y_measured - y_model|| / ||y_measured - mean|| over those instants.
+      parameters:
+        - {name: experiment_id, in: query, schema: {type: integer, minimum: 1}, description: 'default: the experiment the model was identified from'}
+        - {name: kp, in: query, schema: {type: number}, description: "default: the experiment's kp metadata"}
+        - {name: settle_s, in: query, schema: {type: number, minimum: 0, default: 2}, description: 'instants before it are not compared'}
+      responses:
+        '200':
+          description: The simulated and measured outputs at the measurement instants
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content:
+            application/json:
+              schema:
+                type: object
+                required: [model_id, experiment_id, kp, nrmse, y_time, y_measured, y_model]
+                properties:
+                  model_id: {type: integer}
+                  experiment_id: {type: integer}
+                  kp: {type: number}
+                  settle_s: {type: number}
+                  output_offset: {type: number, description: 'the fitted output operating point (deg)'}
+                  nrmse: {type: number}
+                  compared: {type: integer}
+                  y_time: {type: array, items: {type: number}}
+                  r: {type: array, items: {type: number}}
+                  y_measured: {type: array, items: {type: number}}
+                  y_model: {type: array, items: {type: number}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
 
   /api/v1/families:
     get:

@@ -33,6 +33,7 @@ void add_system_routes(Router& router, AppContext& app);
 void add_bench_routes(Router& router, AppContext& app);
 void add_experiment_routes(Router& router, AppContext& app);
 void add_model_routes(Router& router, AppContext& app);
+void add_model_validation_routes(Router& router, AppContext& app);  // routes_model_validation.cpp
 void add_family_routes(Router& router, AppContext& app);
 void add_controller_routes(Router& router, AppContext& app);
 void add_job_routes(Router& router, AppContext& app);

@@ -31,6 +31,7 @@ Application::Application(const ServerConfig& config)
   add_bench_routes(router_, *context_);
   add_experiment_routes(router_, *context_);
   add_model_routes(router_, *context_);
+  add_model_validation_routes(router_, *context_);
   add_family_routes(router_, *context_);
   add_controller_routes(router_, *context_);
   add_job_routes(router_, *context_);

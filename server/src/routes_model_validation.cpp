@@ -1,0 +1,86 @@
+// GET /api/v1/models/{id}/validation: the model run in an experiment's closed loop against the
+// measured output (paper Figs. 11-12; ident::validate_closed_loop), for the dashboard and scripts.
+
+#include "app_context.hpp"
+#include "experiment_records.hpp"
+#include "model_records.hpp"
+#include "problem.hpp"
+#include "routes_common.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/error.hpp"
+#include "vvt/ident/closed_loop_validation.hpp"
+
+namespace vvt::server {
+
+using nlohmann::json;
+
+void add_model_validation_routes(Router& router, AppContext& app) {
+  // Offloaded: it simulates the whole record (16k ticks for the paper's experiment).
+  router.add_offloaded(
+      "GET", "/api/v1/models/{id}/validation", Role::viewer, [&app](RouteContext& ctx) {
+        check_query(ctx.request, {"experiment_id", "kp", "settle_s"});
+        const auto id = path_id(ctx);
+        const auto asked_experiment = query_id(ctx.request, "experiment_id");
+        const auto asked_kp = query_number(ctx.request, "kp");
+        const double settle = query_number(ctx.request, "settle_s").value_or(2.0);
+        if (!(settle >= 0.0)) throw unprocessable("settle_s must be >= 0", "settle_s");
+        struct Loaded {
+          json body;
+          StoredExperiment experiment;
+        };
+        const Loaded in = app.store.read([&](Database& db) {
+          Loaded l;
+          l.body = select_model_body(db, id);  // 404 if absent
+          std::optional<std::int64_t> experiment_id = asked_experiment;
+          if (!experiment_id) {
+            auto s = db.prepare("SELECT experiment_id FROM models WHERE id = ?");
+            s->bind(1, id);
+            if (s->step()) experiment_id = s->optional_int64(0);
+          }
+          if (!experiment_id) {
+            throw unprocessable("model " + std::to_string(id) +
+                                    " was not identified from an experiment: give experiment_id",
+                                "experiment_id");
+          }
+          l.experiment = load_experiment(db, *experiment_id);  // 404 if absent
+          return l;
+        });
+        const std::optional<double> kp = asked_kp ? asked_kp : in.experiment.metadata.kp;
+        if (!kp) {
+          throw unprocessable("experiment " + std::to_string(in.experiment.id) +
+                                  " has no P gain (kp) in its metadata: give kp",
+                              "kp");
+        }
+        const ident::MultirateRecord& record = in.experiment.record;
+        const double duration = static_cast<double>(record.r.size()) * record.input_period_s;
+        if (settle >= duration) {
+          throw unprocessable(
+              "settle_s must be shorter than the experiment (" + std::to_string(duration) + " s)",
+              "settle_s");
+        }
+        // The continuous form measures anywhere between ticks; a discrete model without one (no
+        // real logarithm) is used as it is, on-grid experiments only.
+        lti::StateSpace plant;
+        try {
+          plant = api::design_plant_from_json(in.body, api::DesignDomain::continuous, "model");
+        } catch (const vvt::NumericalError&) {
+          plant = api::design_plant_from_json(in.body, api::DesignDomain::discrete, "model");
+        }
+        const ident::ClosedLoopValidation v =
+            ident::validate_closed_loop(plant, record, *kp, settle);
+        json out = {{"model_id", id},
+                    {"experiment_id", in.experiment.id},
+                    {"kp", *kp},
+                    {"settle_s", settle},
+                    {"output_offset", v.output_offset},
+                    {"nrmse", v.nrmse},
+                    {"compared", v.compared},
+                    {"y_time", api::vector_to_json(v.y_time)},
+                    {"r", api::vector_to_json(v.r)},
+                    {"y_measured", api::vector_to_json(v.y_measured)},
+                    {"y_model", api::vector_to_json(v.y_model)}};
+        return json_response(200, out);
+      });
+}
+
+}  // namespace vvt::server
