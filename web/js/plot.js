@@ -85,7 +85,10 @@ export function chart(ctx, opts) {
     if (u.width !== w) u.setSize({ width: w, height: uopts.height });
   });
   ro.observe(holder);
-  ctx.onLeave(() => { ro.disconnect(); u?.destroy(); });
+  // A chart replaced while its view stays (new data for the same id) is destroyed at once.
+  const destroy = () => { ro.disconnect(); u?.destroy(); u = null; };
+  ctx.onLeave(destroy);
+  fig.destroy = destroy;
 
   function exportPng() {
     if (!u) return;

@@ -1,8 +1,9 @@
 // Identification: run an identify job with its parameters and watch it; one model's results
 // (Markov parameters against the model's, Fig. 6; data-matrix eigenvalues with the order, Fig. 7;
-// the family's Bode, Figs. 8/10/13; the engine-cycle mode and its removal).
+// the family's Bode, Figs. 8/10/13; the engine-cycle mode and its removal; the closed-loop validation
+// against an experiment, Figs. 11-12).
 import { h, fmt, num, date, opPoint, dl, table, field, select, poly } from '../dom.js';
-import { get, all, auth } from '../api.js';
+import { get, all, auth, ApiError } from '../api.js';
 import { chart } from '../plot.js';
 import { jobPanel, runJob } from '../jobui.js';
 import { bodeCharts } from './families.js';
@@ -113,6 +114,8 @@ export async function model(view, ctx) {
       series: [{ label: m.eigenvalues ? 'eigenvalue' : 'singular value', points: true }], data: [k, ev.map((v) => (v > 0 ? v : null))],
       markers: m.order ? [{ x: m.order + 0.5, label: `order ${m.order}` }] : [] }));
   }
+  await validation(view, ctx, m);
+  if (!ctx.alive()) return;
   if (m.family_id) {
     const bode = await get(`families/${m.family_id}/bode?f_lo_hz=0.1&f_hi_hz=50&points=200`);
     if (!ctx.alive()) return;
@@ -122,6 +125,83 @@ export async function model(view, ctx) {
   } else {
     view.append(h('p', { class: 'muted' }, 'Bode: add the model to a family to see it (the API serves Bode data per family only).'));
   }
+}
+
+// Closed-loop validation (Figs. 11-12): the server simulates the model in an experiment's own
+// P-controlled loop (GET /models/{id}/validation) and this draws it against what was measured. The
+// form asks again for another experiment, settle time or kp (also kept in the hash, so the view
+// deep-links); a refusal (4xx) is the server's reason beside the form, which stays to fix it.
+const VALIDATION = ['experiment_id', 'settle_s', 'kp'];
+
+async function validation(view, ctx, m) {
+  const experiments = await all('experiments');
+  if (!ctx.alive()) return;
+  const q = ctx.query;
+  const f = {
+    experiment_id: select('experiment_id', [...(m.experiment_id ? [] : [['', 'choose an experiment']]),
+      ...experiments.map((e) => [e.id, `${e.id}: ${e.name || '(unnamed)'} (${opPoint(e.operating_point)}, ${fmt(e.duration_s)} s)`])],
+    q.get('experiment_id') || m.experiment_id || ''),
+    settle_s: h('input', { name: 'settle_s', type: 'number', step: 'any', min: 0, size: 6, placeholder: '2', value: q.get('settle_s') || '' }),
+    kp: h('input', { name: 'kp', type: 'number', step: 'any', size: 8, placeholder: "the experiment's", value: q.get('kp') || '' }),
+  };
+  const msg = h('div', { id: 'validation-msg', role: 'status' });
+  const result = h('div', { id: 'validation-result', 'data-state': 'none' });
+  let fig = null;
+  let asked = 0;  // a newer request wins over an older one still on its way
+  async function load(params) {
+    const qs = params.toString();
+    const mine = ++asked;
+    result.dataset.state = 'loading';
+    result.setAttribute('aria-busy', 'true');
+    let v = null, err = null;
+    try { v = await get(`models/${m.id}/validation${qs ? '?' + qs : ''}`); } catch (e) { err = e; }
+    if (!ctx.alive() || mine !== asked) return;
+    result.removeAttribute('aria-busy');
+    result.dataset.query = qs;
+    fig?.destroy();
+    fig = null;
+    if (err) {
+      result.replaceChildren();
+      result.dataset.state = 'refused';
+      const refused = err instanceof ApiError && err.status >= 400 && err.status < 500;
+      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert', id: 'validation-refused' },
+        `${refused ? 'Validation refused' : 'Validation failed'}: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`));
+      return;
+    }
+    msg.replaceChildren();
+    const t0 = v.y_time[0], t1 = v.y_time[v.y_time.length - 1];
+    const settleAt = t0 + v.settle_s;
+    fig = chart(ctx, { id: 'plot-validation', title: `Closed-loop validation on experiment ${v.experiment_id} (Figs. 11-12)`,
+      x: { label: 'time (s)' }, y: { label: 'cam phase (deg)' }, height: 300,
+      series: [{ label: 'reference r', color: '#566573', width: 1 }, { label: 'measured y', color: '#1f5fbf' }, { label: 'model y', color: '#c0392b', width: 2 }],
+      data: [v.y_time, v.r, v.y_measured, v.y_model],
+      markers: settleAt > t0 && settleAt < t1 ? [{ x: settleAt, label: `settle ${fmt(v.settle_s)} s` }] : [] });
+    result.replaceChildren(dl([
+      ['experiment', h('a', { href: `#/experiments/${v.experiment_id}`, id: 'validation-experiment' }, String(v.experiment_id))],
+      ['P gain kp (V/deg)', h('span', { id: 'validation-kp' }, num(v.kp))],
+      ['settle time (s)', h('span', { id: 'validation-settle' }, num(v.settle_s))],
+      ['output NRMSE after the settle time', h('span', { id: 'validation-nrmse' }, num(v.nrmse))],
+      ['output offset (deg)', h('span', { id: 'validation-offset' }, num(v.output_offset))],
+      ['samples compared', h('span', { id: 'validation-compared' }, num(v.compared))],
+    ]), fig);
+    result.dataset.state = 'shown';
+    result.dataset.experiment = String(v.experiment_id);
+  }
+  const form = h('form', { class: 'form', id: 'validation-form', 'aria-label': 'Validation parameters', onsubmit: (e) => {
+    e.preventDefault();
+    const params = new URLSearchParams(VALIDATION.map((k) => [k, f[k].value.trim()]).filter(([, x]) => x));
+    ctx.setQuery(Object.fromEntries(params));
+    load(params);
+  } }, field('Experiment', f.experiment_id), field('Settle time (s)', f.settle_s, 'not compared before; 2 s if empty'),
+  field('P gain kp (V/deg)', f.kp, "empty: the experiment's"), h('button', { type: 'submit', class: 'secondary' }, 'Compare'));
+  view.append(h('section', { class: 'card', id: 'model-validation' },
+    h('h2', {}, 'Closed-loop validation (Figs. 11-12)'),
+    h('p', { class: 'muted' }, "The model in the experiment's own P-controlled loop, simulated by the server, against the measured output."),
+    form, msg, result));
+  // The deep link's parameters, else the server's defaults (the model's own experiment).
+  const initial = new URLSearchParams(VALIDATION.filter((k) => q.get(k)).map((k) => [k, q.get(k)]));
+  if (initial.get('experiment_id') || m.experiment_id) await load(initial);
+  else msg.replaceChildren(h('p', { class: 'muted' }, 'This model has no experiment of its own: choose one to compare it with.'));
 }
 
 // The identify job that produced a model (the model does not link back to its job).
