@@ -351,6 +351,99 @@ test('OCC design and its analysis from the UI: the numbers shown are the REST re
   await page.context().close();
 });
 
+test('model view: the closed-loop validation (Figs. 11-12) is the REST one; another experiment and the settle time from the form, a refusal beside it', async () => {
+  // The REST answers, asked with a viewer's token (the endpoint's role).
+  const api = client(server.url, tokens.viewer);
+  const path = `models/${seed.model}/validation`;
+  const rest = await api.get(path);
+  const n = rest.y_time.length;
+  assert.ok(n > 100, `${n} samples`);
+  for (const k of ['r', 'y_measured', 'y_model']) assert.equal(rest[k].length, n, `${k} has one value per y_time`);
+  assert.equal(rest.model_id, seed.model);
+  assert.equal(rest.experiment_id, seed.experiment, "the model's own experiment by default");
+  assert.ok(Number.isFinite(rest.nrmse), `nrmse ${rest.nrmse}`);
+  // Another experiment: the first 40 s of the same CSV, so its series differ and its duration is
+  // one a settle time can exceed.
+  const lines = readFileSync(csvPath, 'utf8').split('\n');
+  const head = lines.findIndex((l) => l.startsWith('t,'));
+  const short = lines.filter((l, i) => i <= head || (l && Number(l.split(',')[0]) < 40)).join('\n') + '\n';
+  const exp2 = await admin.post('experiments?name=PRBS%201500%20rpm%2C%20first%2040%20s', short, 'text/csv');
+  const rest2 = await api.get(`${path}?experiment_id=${exp2.id}`);
+  assert.equal(rest2.experiment_id, exp2.id);
+  assert.notEqual(rest2.y_time.length, n, 'the other experiment has other series (so the re-render check can fail)');
+  const tooLong = Math.ceil(exp2.duration_s) + 10;
+  const refusal = await api.call('GET', `${path}?experiment_id=${exp2.id}&settle_s=${tooLong}`);
+  assert.equal(refusal.status, 422, refusal.text);
+  assert.equal(refusal.body.field, 'settle_s');
+  const rest3 = await api.get(`${path}?experiment_id=${exp2.id}&settle_s=1`);
+  assert.notEqual(rest3.nrmse, rest2.nrmse, 'the settle time changes the NRMSE');
+
+  const page = await openPage();
+  const asked = [];
+  page.on('request', (r) => { const u = new URL(r.url()); if (u.pathname === `/api/v1/${path}`) asked.push(u.search); });
+  await signIn(page, 'viewer', `#/models/${seed.model}`);
+  await settled(page, new RegExp(`^#/models/${seed.model}$`));
+  // The uPlot data itself, and the numbers (data-value is the API's exact value).
+  const plotted = () => page.$eval('#plot-validation', (f) => ({ data: f.uplot.data, labels: f.uplot.series.slice(1).map((s) => s.label) }));
+  const value = (id) => page.$eval(`#${id} .num`, (e) => e.dataset.value);
+  const assertShown = async (v, what) => {
+    const p = await plotted();
+    assert.deepEqual(p.labels, ['reference r', 'measured y', 'model y'], what);
+    assert.deepEqual(p.data, [v.y_time, v.r, v.y_measured, v.y_model], `${what}: the plotted series are the REST ones`);
+    assert.equal(await value('validation-nrmse'), String(v.nrmse), `${what}: nrmse`);
+    close(await page.textContent('#validation-nrmse'), v.nrmse, `${what}: nrmse shown`);
+    assert.equal(await value('validation-offset'), String(v.output_offset), `${what}: output offset`);
+    assert.equal(await value('validation-compared'), String(v.compared), `${what}: compared`);
+    assert.equal(await value('validation-settle'), String(v.settle_s), `${what}: settle time`);
+    assert.equal(await page.textContent('#validation-experiment'), String(v.experiment_id), `${what}: experiment`);
+  };
+  await assertShown(rest, 'default');
+  assert.deepEqual(asked, [''], 'the first request is the default one');
+  assert.equal(await page.inputValue('#validation-form select[name=experiment_id]'), String(seed.experiment));
+  metrics.axe_model_validation = await axeCheck(page, 'the model validation');
+  await page.screenshot({ path: join(artifacts, 'model-validation.png'), fullPage: true });
+
+  // Another experiment from the form: the request carries it, the chart is drawn again.
+  const redrawn = (query) => page.waitForFunction((q) => {
+    const r = document.querySelector('#validation-result');
+    return r?.dataset.state === 'shown' && r.dataset.query === q && document.querySelector('#plot-validation')?.uplot;
+  }, query, { timeout: 15000 }).catch(async (e) => {
+    const r = await page.$eval('#validation-result', (x) => ({ ...x.dataset }));
+    throw new Error(`the validation for ${query} was not drawn: ${JSON.stringify(r)}, asked ${asked.join(' ')}`, { cause: e });
+  });
+  await page.selectOption('#validation-form select[name=experiment_id]', String(exp2.id));
+  await page.click('#validation-form button[type=submit]');
+  await redrawn(`experiment_id=${exp2.id}`);
+  assert.equal(asked.at(-1), `?experiment_id=${exp2.id}`);
+  assert.equal(await page.$$eval('#plot-validation', (f) => f.length), 1, 'one chart, replaced');
+  await assertShown(rest2, `experiment ${exp2.id}`);
+  // The parameters are in the hash: a reload shows the same.
+  assert.equal(await page.evaluate(() => location.hash), `#/models/${seed.model}?experiment_id=${exp2.id}`);
+  await page.reload();
+  await settled(page, new RegExp(`^#/models/${seed.model}\\?experiment_id=${exp2.id}$`));
+  await assertShown(rest2, `experiment ${exp2.id} after a reload`);
+  assert.equal(await page.inputValue('#validation-form select[name=experiment_id]'), String(exp2.id));
+
+  // A settle time past the experiment's end: the server's 422, beside the form, which stays.
+  await page.fill('#validation-form input[name=settle_s]', String(tooLong));
+  await page.click('#validation-form button[type=submit]');
+  await page.waitForSelector('#validation-refused', { timeout: 15000 });
+  assert.equal(asked.at(-1), `?experiment_id=${exp2.id}&settle_s=${tooLong}`);
+  assert.equal(await page.textContent('#validation-refused'), `Validation refused: ${refusal.body.detail || refusal.body.title} (settle_s)`);
+  assert.equal(await page.$('#plot-validation'), null, 'no chart for the refused parameters');
+  assert.ok(await page.isEnabled('#validation-form button[type=submit]') && await page.isEditable('#validation-form input[name=settle_s]'), 'the form stays usable');
+  await axeCheck(page, 'a refused validation');
+  await page.screenshot({ path: join(artifacts, 'model-validation-refused.png'), fullPage: true });
+  await page.fill('#validation-form input[name=settle_s]', '1');
+  await page.click('#validation-form button[type=submit]');
+  await redrawn(`experiment_id=${exp2.id}&settle_s=1`);
+  assert.equal(await page.$('#validation-refused'), null, 'the refusal is gone');
+  await assertShown(rest3, `experiment ${exp2.id}, settle 1 s`);
+  // The refusal is the answer asked for (Chromium logs every 4xx as a failed resource).
+  assert.deepEqual(page.problems.filter((p) => !new RegExp(`(HTTP 422: GET|status of 422).*settle_s=${tooLong}`).test(p)), []);
+  await page.context().close();
+});
+
 test('engine-cycle mode: removed with one click from the model view', { skip: !existsSync(ctlBin) && `no vvtctl at ${ctlBin}` }, async () => {
   // A closed-loop PRBS experiment on the simulated phaser (its cam-torque ripple at rpm/120 Hz), and
   // the 4th-order model with output covariances from the data that carries that mode.
