@@ -173,7 +173,7 @@ async function validation(view, ctx, m) {
     const settleAt = t0 + v.settle_s;
     fig = chart(ctx, { id: 'plot-validation', title: `Closed-loop validation on experiment ${v.experiment_id} (Figs. 11-12)`,
       x: { label: 'time (s)' }, y: { label: 'cam phase (deg)' }, height: 300,
-      series: [{ label: 'reference r', color: '#566573', width: 1 }, { label: 'measured y', color: '#1f5fbf' }, { label: 'model y', color: '#c0392b', width: 2 }],
+      series: [{ label: 'reference r', color: '#b8bfc6', width: 1 }, { label: 'measured y', color: '#1f5fbf' }, { label: 'model y', color: '#c0392b', width: 2 }],
       data: [v.y_time, v.r, v.y_measured, v.y_model],
       markers: settleAt > t0 && settleAt < t1 ? [{ x: settleAt, label: `settle ${fmt(v.settle_s)} s` }] : [] });
     result.replaceChildren(dl([
@@ -196,7 +196,7 @@ async function validation(view, ctx, m) {
   field('P gain kp (V/deg)', f.kp, "empty: the experiment's"), h('button', { type: 'submit', class: 'secondary' }, 'Compare'));
   view.append(h('section', { class: 'card', id: 'model-validation' },
     h('h2', {}, 'Closed-loop validation (Figs. 11-12)'),
-    h('p', { class: 'muted' }, "The model in the experiment's own P-controlled loop, simulated by the server, against the measured output."),
+    h('p', { class: 'muted' }, "The model in the experiment's own P-controlled loop, simulated by the server, against the measured output. Drag across the chart to zoom in on a stretch of it."),
     form, msg, result));
   // The deep link's parameters, else the server's defaults (the model's own experiment).
   const initial = new URLSearchParams(VALIDATION.filter((k) => q.get(k)).map((k) => [k, q.get(k)]));
