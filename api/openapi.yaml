@@ -749,6 +749,7 @@ paths:
         - {name: experiment_id, in: query, schema: {type: integer, minimum: 1}, description: 'default: the experiment the model was identified from'}
         - {name: kp, in: query, schema: {type: number}, description: "default: the experiment's kp metadata"}
         - {name: settle_s, in: query, schema: {type: number, minimum: 0, default: 2}, description: 'instants before it are not compared'}
+        - {name: reference_nominal, in: query, schema: {type: number}, description: "the reference the loop rested at before the record; default the experiment's nominal_deg metadata, else its first reference"}
       responses:
         '200':
           description: The simulated and measured outputs at the measurement instants
@@ -763,6 +764,7 @@ paths:
                   experiment_id: {type: integer}
                   kp: {type: number}
                   settle_s: {type: number}
+                  reference_nominal: {type: number, description: 'the reference at rest used'}
                   output_offset: {type: number, description: 'the fitted output operating point (deg)'}
                   nrmse: {type: number}
                   compared: {type: integer}

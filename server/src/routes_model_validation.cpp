@@ -1,6 +1,10 @@
 // GET /api/v1/models/{id}/validation: the model run in an experiment's closed loop against the
 // measured output (paper Figs. 11-12; ident::validate_closed_loop), for the dashboard and scripts.
 
+#include <cstdio>
+#include <optional>
+#include <string>
+
 #include "app_context.hpp"
 #include "experiment_records.hpp"
 #include "model_records.hpp"
@@ -18,7 +22,7 @@ void add_model_validation_routes(Router& router, AppContext& app) {
   // Offloaded: it simulates the whole record (16k ticks for the paper's experiment).
   router.add_offloaded(
       "GET", "/api/v1/models/{id}/validation", Role::viewer, [&app](RouteContext& ctx) {
-        check_query(ctx.request, {"experiment_id", "kp", "settle_s"});
+        check_query(ctx.request, {"experiment_id", "kp", "settle_s", "reference_nominal"});
         const auto id = path_id(ctx);
         const auto asked_experiment = query_id(ctx.request, "experiment_id");
         const auto asked_kp = query_number(ctx.request, "kp");
@@ -54,9 +58,10 @@ void add_model_validation_routes(Router& router, AppContext& app) {
         const ident::MultirateRecord& record = in.experiment.record;
         const double duration = static_cast<double>(record.r.size()) * record.input_period_s;
         if (settle >= duration) {
-          throw unprocessable(
-              "settle_s must be shorter than the experiment (" + std::to_string(duration) + " s)",
-              "settle_s");
+          char text[96];
+          std::snprintf(text, sizeof text, "settle_s must be shorter than the experiment (%g s)",
+                        duration);
+          throw unprocessable(text, "settle_s");
         }
         // The continuous form measures anywhere between ticks; a discrete model without one (no
         // real logarithm) is used as it is, on-grid experiments only.
@@ -66,9 +71,23 @@ void add_model_validation_routes(Router& router, AppContext& app) {
         } catch (const vvt::NumericalError&) {
           plant = api::design_plant_from_json(in.body, api::DesignDomain::discrete, "model");
         }
+        // The reference the loop rested at before the record: given, else the plan's nominal in
+        // the experiment's metadata, else its first reference.
+        std::optional<double> rest = query_number(ctx.request, "reference_nominal");
+        if (!rest) {
+          const auto it = in.experiment.metadata.other.find("nominal_deg");
+          if (it != in.experiment.metadata.other.end()) {
+            try {
+              rest = std::stod(it->second);
+            } catch (const std::exception&) {
+              rest.reset();  // not a number: the first reference, as for a CSV without it
+            }
+          }
+        }
         const ident::ClosedLoopValidation v =
-            ident::validate_closed_loop(plant, record, *kp, settle);
+            ident::validate_closed_loop(plant, record, *kp, settle, rest);
         json out = {{"model_id", id},
+                    {"reference_nominal", rest ? *rest : record.r(0)},
                     {"experiment_id", in.experiment.id},
                     {"kp", *kp},
                     {"settle_s", settle},

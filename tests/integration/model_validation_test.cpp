@@ -42,6 +42,14 @@ TEST(ModelValidation, TheIdentifiedModelFitsItsExperimentAndAWrongOneDoesNot) {
   EXPECT_EQ(v["r"].size(), n);
   // The identification's own closed-loop fit scores the same data in the same units.
   EXPECT_LT(v["nrmse"].get<double>(), 0.5) << v["nrmse"];
+  // The example CSV has no nominal_deg: the loop is taken at rest at its first reference (2 deg).
+  EXPECT_EQ(v["reference_nominal"], 2.0) << v.dump().substr(0, 300);
+  // It was made around 14 deg (tests/tools/make_example_csv.cpp): compared from the first
+  // instant, that start fits better than the first reference does.
+  const json from_first = c.get(path + "?settle_s=0").json();
+  const json at_rest = c.get(path + "?settle_s=0&reference_nominal=14").json();
+  EXPECT_EQ(at_rest["reference_nominal"], 14.0);
+  EXPECT_LT(at_rest["nrmse"].get<double>(), from_first["nrmse"].get<double>());
 
   // The same continuous model with three times the gain, entered by hand.
   json wrong = c.get("/api/v1/models/" + std::to_string(model_id)).json()["continuous"];

@@ -11,8 +11,8 @@
 namespace vvt::ident {
 
 ClosedLoopValidation validate_closed_loop(const lti::StateSpace& plant,
-                                          const MultirateRecord& record, double kp,
-                                          double settle_s) {
+                                          const MultirateRecord& record, double kp, double settle_s,
+                                          std::optional<double> reference_at_rest) {
   validate(record);
   lti::validate(plant);
   if (!plant.is_siso()) throw InvalidArgument("closed-loop validation: the plant must be SISO");
@@ -30,7 +30,9 @@ ClosedLoopValidation validate_closed_loop(const lti::StateSpace& plant,
   loop::ProportionalLaw law(kp, 0.0);
   loop::RunOptions run;
   run.period_s = ts;
-  const Eigen::VectorXd reference = record.r.array() - record.r(0);
+  if (reference_at_rest && !std::isfinite(*reference_at_rest))
+    throw InvalidArgument("closed-loop validation: the reference at rest must be finite");
+  const Eigen::VectorXd reference = record.r.array() - reference_at_rest.value_or(record.r(0));
   const loop::Trace trace = loop::run(model, law, reference, run);
   if (trace.measurements.size() != times.size())
     throw DataError("closed-loop validation: a measurement instant lies outside the record");

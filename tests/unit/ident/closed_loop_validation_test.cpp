@@ -71,6 +71,19 @@ TEST(ClosedLoopValidation, QuantisedDataFitsWithinItsResolutionAndAWrongGainDoes
   }
 }
 
+TEST(ClosedLoopValidation, TheReferenceAtRestMakesARecordWithoutLeadInExactFromItsStart) {
+  // The inverse PRBS from the first tick: r(0) = 14 +- 12, but the loop rested at the nominal 14.
+  const auto e = experiment(0.0, 4, 0.0);
+  const auto g = vvt::testing::paper_eq27_plant();
+  const auto at_rest = ident::validate_closed_loop(g, e.record, 0.1, 0.0, 14.0);
+  EXPECT_LT(at_rest.nrmse, 1e-9);
+  EXPECT_NEAR(at_rest.output_offset, 14.0, 1e-7);
+  // Starting from r(0) instead leaves a start-up transient in the comparison.
+  const auto from_first = ident::validate_closed_loop(g, e.record, 0.1, 0.0);
+  EXPECT_GT(from_first.nrmse, 1e-3);
+  EXPECT_THROW(ident::validate_closed_loop(g, e.record, 0.1, 0.0, std::nan("")), InvalidArgument);
+}
+
 TEST(ClosedLoopValidation, BadInputIsRefused) {
   const auto e = experiment(1.0, 4);
   const auto g = vvt::testing::paper_eq27_plant();

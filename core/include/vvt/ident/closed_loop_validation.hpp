@@ -2,10 +2,13 @@
 // An identified plant validated against a closed-loop experiment (the paper's Figs. 11-12): the
 // model is run in the experiment's own loop (the P controller of gain kp on the held measurement,
 // the experiment's reference, its measurement instants) by the loop engine, and its output is
-// compared with the measured one. The model is linear about an operating point: the loop starts
-// at rest, driven by r - r(0), and the output operating point is fitted as the mean difference
-// over the instants after `settle_s`. A record that does not start settled at r(0) (an inverse
-// PRBS from its first tick) is compared after a settle long enough for that start to die out.
+// compared with the measured one. The model is linear about an operating point: its loop starts
+// at rest, driven by r - r_rest, with r_rest the reference the bench loop rested at before the
+// record (the PRBS nominal; default r(0)), and the output operating point is fitted as the mean
+// difference over the instants after `settle_s`. With a wrong r_rest the start differs by a
+// transient that a long enough settle leaves out.
+
+#include <optional>
 
 #include <Eigen/Dense>
 
@@ -31,6 +34,7 @@ struct ClosedLoopValidation {
 // used, or fewer than 2 instants after settle).
 ClosedLoopValidation validate_closed_loop(const lti::StateSpace& plant,
                                           const MultirateRecord& record, double kp,
-                                          double settle_s = 0.0);
+                                          double settle_s = 0.0,
+                                          std::optional<double> reference_at_rest = std::nullopt);
 
 }  // namespace vvt::ident
