@@ -18,7 +18,8 @@ Application::Application(const ServerConfig& config)
       store_(config.db),
       agents_(make_sqlite_agent_repository(store_)),
       campaigns_(make_sqlite_campaign_repository(store_)),
-      idempotency_(make_sqlite_idempotency_repository(store_)),
+      idempotency_(
+          make_sqlite_idempotency_repository(store_, config.test_crash_before_idempotent_commit)),
       auth_(store_, config.admin_token),
       jobs_(store_, metrics_,
             {config.workers, config.job_time_limit_s, config.test_hold_ms, config.replica_id,

@@ -130,6 +130,9 @@ ServerConfig parse_config(const std::vector<std::string>& args,
   if (const char* v = getenv_fn("VVT_TEST_HOLD_MS")) {
     c.test_hold_ms = static_cast<int>(parse_int(v, "VVT_TEST_HOLD_MS", 0, 600000));
   }
+  if (const char* v = getenv_fn("VVT_TEST_CRASH_BEFORE_IDEMPOTENT_COMMIT")) {
+    c.test_crash_before_idempotent_commit = std::string(v) == "1";
+  }
 #endif
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& arg = args[i];

@@ -49,6 +49,9 @@ struct ServerConfig {
   // this long (a wait that cancel, the time limit and a drain end), so that tests can act at
   // those moments.
   int test_hold_ms = 0;
+  // Test hook (VVT_TEST_CRASH_BEFORE_IDEMPOTENT_COMMIT=1, same builds): an idempotent POST ends
+  // the process just before its transaction commits, as a crash there would.
+  bool test_crash_before_idempotent_commit = false;
 };
 
 class ConfigError : public std::runtime_error {

@@ -2,6 +2,10 @@
 
 #include <sqlite3.h>
 
+#include <atomic>
+#include <cstdint>
+#include <string>
+
 namespace vvt::server {
 
 namespace {
@@ -188,19 +192,30 @@ int Database::changes() const {
 }
 
 Transaction::Transaction(Database& db) : db_(db) {
-  db_.exec("BEGIN IMMEDIATE");
+  if (sqlite3_get_autocommit(db_.raw()) != 0) {
+    db_.exec("BEGIN IMMEDIATE");
+    return;
+  }
+  static std::atomic<std::uint64_t> next{0};
+  savepoint_ = "nested_" + std::to_string(++next);
+  db_.exec("SAVEPOINT " + savepoint_);
 }
 Transaction::~Transaction() {
   if (!done_) {
     try {
-      db_.exec("ROLLBACK");
+      if (savepoint_.empty()) {
+        db_.exec("ROLLBACK");
+      } else {
+        db_.exec("ROLLBACK TO " + savepoint_);
+        db_.exec("RELEASE " + savepoint_);
+      }
     } catch (...) {
       // The transaction may already have been rolled back by SQLite itself.
     }
   }
 }
 void Transaction::commit() {
-  db_.exec("COMMIT");
+  db_.exec(savepoint_.empty() ? std::string("COMMIT") : "RELEASE " + savepoint_);
   done_ = true;
 }
 

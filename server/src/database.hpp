@@ -115,6 +115,8 @@ class Database {
 };
 
 // BEGIN IMMEDIATE ... COMMIT; rolls back in the destructor unless commit() ran.
+// BEGIN IMMEDIATE ... COMMIT; inside another transaction on the same connection, a savepoint
+// (commit releases it into the outer one, destruction without commit rolls back to it).
 class Transaction {
  public:
   explicit Transaction(Database& db);
@@ -126,6 +128,7 @@ class Transaction {
  private:
   Database& db_;
   bool done_ = false;
+  std::string savepoint_;  // empty: the outermost transaction
 };
 
 }  // namespace vvt::server

@@ -52,38 +52,37 @@ Response respond_idempotently(IdempotencyRepository& repository, const Idempoten
   const std::int64_t now = std::chrono::duration_cast<std::chrono::seconds>(
                                std::chrono::system_clock::now().time_since_epoch())
                                .count();
-  auto claim = repository.claim(scope, key, fingerprint, now, policy.expiry_s, policy.stale_s);
-  switch (claim.claim) {
-    case IdempotencyRepository::Claim::replay: {
-      Response r = std::move(*claim.response);
-      r.headers.emplace_back("Idempotent-Replayed", "true");
-      return r;
+  // One transaction: the claim, the request's own writes and its stored answer (see atomically).
+  return repository.atomically([&](bool& commit) {
+    auto claim = repository.claim(scope, key, fingerprint, now, policy.expiry_s, policy.stale_s);
+    switch (claim.claim) {
+      case IdempotencyRepository::Claim::replay: {
+        Response r = std::move(*claim.response);
+        r.headers.emplace_back("Idempotent-Replayed", "true");
+        commit = true;  // the expiry clean-up of the claim
+        return r;
+      }
+      case IdempotencyRepository::Claim::in_flight: {
+        Problem p(409, "idempotency-key-in-use", "Request in progress",
+                  "the first request with this Idempotency-Key is still running; retry later",
+                  kField);
+        p.headers.emplace_back("Retry-After", "1");
+        throw p;
+      }
+      case IdempotencyRepository::Claim::mismatch:
+        throw unprocessable("this Idempotency-Key was used for a different request", kField);
+      case IdempotencyRepository::Claim::claimed:
+        break;
     }
-    case IdempotencyRepository::Claim::in_flight: {
-      Problem p(409, "idempotency-key-in-use", "Request in progress",
-                "the first request with this Idempotency-Key is still running; retry later",
-                kField);
-      p.headers.emplace_back("Retry-After", "1");
-      throw p;
+    Response response = run();
+    // A refusal changes nothing: rolling back also forgets the claim, so a corrected retry may
+    // use the key.
+    if (response.status >= 200 && response.status < 300) {
+      repository.complete(scope, key, response);
+      commit = true;
     }
-    case IdempotencyRepository::Claim::mismatch:
-      throw unprocessable("this Idempotency-Key was used for a different request", kField);
-    case IdempotencyRepository::Claim::claimed:
-      break;
-  }
-  Response response;
-  try {
-    response = run();
-  } catch (...) {
-    repository.release(scope, key);
-    throw;
-  }
-  if (response.status >= 200 && response.status < 300) {
-    repository.complete(scope, key, response);
-  } else {
-    repository.release(scope, key);
-  }
-  return response;
+    return response;
+  });
 }
 
 }  // namespace vvt::server

@@ -1,5 +1,7 @@
 #include "idempotency_repository.hpp"
 
+#include <cstdlib>
+
 #include <nlohmann/json.hpp>
 
 #include "database.hpp"
@@ -22,7 +24,8 @@ Response response_from_json(int status, const std::string& text) {
 
 class SqliteIdempotencyRepository final : public IdempotencyRepository {
  public:
-  explicit SqliteIdempotencyRepository(Store& store) : store_(store) {}
+  SqliteIdempotencyRepository(Store& store, bool crash_before_commit)
+      : store_(store), crash_before_commit_(crash_before_commit) {}
 
   ClaimResult claim(const std::string& scope, const std::string& key,
                     const std::string& fingerprint, std::int64_t now_s, std::int64_t expiry_s,
@@ -84,6 +87,19 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
     });
   }
 
+  Response atomically(const std::function<Response(bool& commit)>& fn) override {
+    return store_.write([&](Database& db) {
+      Transaction tx(db);
+      bool commit = false;
+      Response r = fn(commit);
+      if (commit) {
+        if (crash_before_commit_) std::_Exit(70);  // test hook: the crash this guards against
+        tx.commit();
+      }
+      return r;
+    });
+  }
+
   void release(const std::string& scope, const std::string& key) override {
     store_.write([&](Database& db) {
       db.prepare("DELETE FROM idempotency_keys WHERE scope = ? AND key = ? AND status IS NULL")
@@ -95,12 +111,14 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
 
  private:
   Store& store_;
+  bool crash_before_commit_;
 };
 
 }  // namespace
 
-std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(Store& store) {
-  return std::make_unique<SqliteIdempotencyRepository>(store);
+std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(
+    Store& store, bool crash_before_commit) {
+  return std::make_unique<SqliteIdempotencyRepository>(store, crash_before_commit);
 }
 
 }  // namespace vvt::server

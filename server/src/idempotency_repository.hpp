@@ -4,6 +4,7 @@
 // free of SQLite types; each call is one transaction.
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -36,8 +37,16 @@ class IdempotencyRepository {
                         const Response& response) = 0;
   // Forgets a claim whose request failed, so that a corrected retry may use the key.
   virtual void release(const std::string& scope, const std::string& key) = 0;
+  // Runs fn, with everything it writes through any repository, as one transaction: committed if
+  // fn sets `commit`, rolled back otherwise or if it throws. The claim, the resource a request
+  // creates and its stored answer then commit together or not at all, so a crash in between
+  // cannot leave a created resource that a retry with the same key would create again.
+  virtual Response atomically(const std::function<Response(bool& commit)>& fn) = 0;
 };
 
-std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(Store& store);
+// crash_before_commit: test hook (VVT_TEST_CRASH_BEFORE_IDEMPOTENT_COMMIT) that ends the process
+// where a crash between creating a resource and storing its answer would happen.
+std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(
+    Store& store, bool crash_before_commit = false);
 
 }  // namespace vvt::server

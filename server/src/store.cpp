@@ -8,6 +8,8 @@
 
 namespace vvt::server {
 
+thread_local Store* Store::holding_writer_ = nullptr;
+
 Store::Store(const std::string& path, int readers) : path_(path), writer_(path) {
   version_ = apply_migrations(writer_, embedded_migrations());
   // Opened after the migrations, so that no reader ever sees an older schema.

@@ -4,6 +4,10 @@
 // so a long import (one write transaction) does not hold up /health or the GETs. Every change, and
 // every read whose answer decides a following write, runs on the writer in one transaction.
 // Neither runs on an I/O thread (io_thread.hpp): that is a logic_error.
+//
+// write() nests: on the thread that holds the writer, write() and read() run on the writer
+// connection, so they see its uncommitted changes, and a nested Transaction is a savepoint. That
+// lets one caller make several repositories' changes one transaction (the idempotent POSTs).
 
 #include <condition_variable>
 #include <cstdint>
@@ -30,6 +34,7 @@ class Store {
   auto write(F&& fn) {
     refuse_io_thread();
     std::lock_guard lock(writer_mutex_);
+    const Holder holder(*this);
     return fn(writer_);
   }
 
@@ -38,6 +43,7 @@ class Store {
   template <class F>
   auto read(F&& fn) {
     refuse_io_thread();
+    if (holding_writer_ == this) return fn(writer_);  // inside write(): read what it wrote
     Lease lease(*this);
     return fn(*lease.db);
   }
@@ -58,12 +64,22 @@ class Store {
     Store& store;
     Database* db;
   };
+  // Marks the writer as held by this thread for the scope (nested holders restore the outer).
+  struct Holder {
+    explicit Holder(Store& s) : previous(holding_writer_) { holding_writer_ = &s; }
+    ~Holder() { holding_writer_ = previous; }
+    Holder(const Holder&) = delete;
+    Holder& operator=(const Holder&) = delete;
+    Store* previous;
+  };
+  static thread_local Store* holding_writer_;
+
   static void refuse_io_thread() {
     if (on_io_thread()) throw std::logic_error("SQL on an I/O thread");
   }
 
   std::string path_;
-  std::mutex writer_mutex_;
+  std::recursive_mutex writer_mutex_;
   Database writer_;
   int version_ = 0;
   std::vector<std::unique_ptr<Database>> readers_;

@@ -51,7 +51,7 @@ TEST_F(IdempotencyTest, ARetriedJobPostCreatesOneJobAndGetsTheFirstAnswer) {
   EXPECT_EQ(first.headers.count("idempotent-replayed"), 0u);
   auto again = post(c, "/api/v1/jobs", kJob, "job-7f3a");
   ASSERT_EQ(again.status, 202) << again.body;
-  EXPECT_EQ(again.headers["idempotent-replayed"], "true");
+  EXPECT_EQ(again.headers.at("idempotent-replayed"), "true");
   EXPECT_EQ(again.body, first.body) << "the replay is the first answer, byte for byte";
   EXPECT_EQ(total(c, "jobs"), 1);
 
@@ -170,6 +170,43 @@ TEST_F(IdempotencyTest, RetriesOfAnImportInFlightWaitThenReplayAndConcurrentRetr
   EXPECT_EQ(fresh, 1) << "exactly one of the concurrent retries ran";
   EXPECT_EQ(locations.size(), 1u);
   EXPECT_EQ(total(c, "experiments"), 2);
+  EXPECT_EQ(server.terminate(), 0);
+}
+
+// The crash window: the server dies after a keyed POST created its resource but before the answer
+// was stored. The claim, the resource and the answer are one transaction, so nothing of it
+// survives, and the retry after the restart creates the resource once (it used to find the job
+// created and the key still "in flight" for 5 minutes, then create a second one).
+TEST_F(IdempotencyTest, ACrashBeforeTheAnswerIsStoredLeavesNothingAndTheRetryCreatesOne) {
+  const std::string db = (dir_ / "crash.db").string();
+  {
+    ServerProcess server(db);
+    auto c = server.client();
+    ASSERT_EQ(c.post_csv("/api/v1/experiments", synthetic_experiment_csv(9)).status, 201);
+    ASSERT_EQ(server.terminate(), 0);
+  }
+  {
+    ServerProcess server(db, {{"VVT_TEST_CRASH_BEFORE_IDEMPOTENT_COMMIT", "1"}});
+    auto c = server.client();
+    int status = 0;
+    try {
+      status = post(c, "/api/v1/jobs", kJob, "crash-1").status;
+    } catch (const std::exception&) {
+      status = -1;  // the process ended before answering
+    }
+    EXPECT_EQ(status, -1);
+    EXPECT_EQ(server.wait_exit(std::chrono::seconds(30)), 70);
+  }
+  ServerProcess server(db);
+  auto c = server.client();
+  EXPECT_EQ(total(c, "jobs"), 0) << "the job of the crashed request was committed";
+  const auto retried = post(c, "/api/v1/jobs", kJob, "crash-1");
+  ASSERT_EQ(retried.status, 202) << retried.body;
+  EXPECT_EQ(retried.headers.count("idempotent-replayed"), 0u);
+  const auto again = post(c, "/api/v1/jobs", kJob, "crash-1");
+  EXPECT_EQ(again.status, 202);
+  EXPECT_EQ(again.headers.at("idempotent-replayed"), "true");
+  EXPECT_EQ(total(c, "jobs"), 1);
   EXPECT_EQ(server.terminate(), 0);
 }
 

@@ -122,6 +122,10 @@ class ServerProcess {
     waitpid(pid_, &status, 0);
     pid_ = -1;
   }
+  // Waits for the server to end by itself: its exit code, or nullopt if it still runs.
+  std::optional<int> wait_exit(std::chrono::milliseconds timeout) {
+    return wait_for_exit(pid_, timeout, std::chrono::milliseconds(20));
+  }
   // SIGTERM and wait; returns the exit status (or -1 if it had to be killed).
   int terminate(std::chrono::seconds timeout = std::chrono::seconds(120)) {
     ::kill(pid_, SIGTERM);
