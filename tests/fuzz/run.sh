@@ -11,7 +11,7 @@ set -euo pipefail
 seconds=${1:-60}
 root=$(cd "$(dirname "$0")/../.." && pwd)
 build=${VVT_FUZZ_BUILD_DIR:-$root/build/fuzz}
-targets=(agent_message udp_frame json_body experiment_csv)
+targets=(agent_message udp_frame json_body experiment_csv http_request)
 
 if ! command -v clang++ >/dev/null ||
   ! compgen -G "/usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a" >/dev/null; then

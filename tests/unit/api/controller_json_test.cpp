@@ -49,6 +49,29 @@ TEST(ControllerJson, RoundTripKeepsEverything) {
   EXPECT_EQ(controller_to_json(back).dump(), j.dump());
 }
 
+TEST(ControllerJson, DesignStatusIsTypedDiagnosedAndUnknownNamesAreRefused) {
+  const nlohmann::json j = controller_to_json(designed());
+  const auto& d = j.at("design");
+  EXPECT_EQ(d.at("method"), "iteration");
+  EXPECT_EQ(d.at("update"), "secant");
+  EXPECT_FALSE(d.at("verdict_detail").get<std::string>().empty());
+  EXPECT_LT(d.at("diagnostics").at("control_riccati_residual").get<double>(), 1e-12);
+  EXPECT_GE(d.at("diagnostics").at("filter_riccati_condition").get<double>(), 1.0);
+  EXPECT_FALSE(d.contains("continuous_absent_reason"));
+  for (const char* key : {"verdict", "method", "update"}) {
+    nlohmann::json bad = j;
+    bad["design"][key] = "sideways";
+    try {
+      (void)controller_from_json(bad);
+      FAIL() << key << ": an unknown name was accepted";
+    } catch (const JsonError& e) {
+      EXPECT_NE(std::string(e.what()).find(std::string("controller.design.") + key),
+                std::string::npos)
+          << e.what();
+    }
+  }
+}
+
 TEST(ControllerJson, MinimalManualControllerAndErrors) {
   nlohmann::json j = {
       {"kind", "manual"},
