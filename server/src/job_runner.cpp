@@ -300,13 +300,14 @@ void JobRunner::run_job(std::int64_t job_id) {
       return std::string("succeeded");
     });
   } catch (const JobStopped& e) {
-    const auto [status, error] = stopped_status(e);
-    outcome = status;
-    error_text = error;
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
+    const std::pair<std::string, std::string> stopped = stopped_status(e);
+    outcome = stopped.first;
+    error_text = stopped.second;
     store_.write([&](Database& db) {
       db.prepare("UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ?")
-          ->bind(1, status)
-          .bind(2, error)
+          ->bind(1, stopped.first)
+          .bind(2, stopped.second)
           .bind(3, now_iso8601())
           .bind(4, job_id)
           .run();
