@@ -100,15 +100,6 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
     });
   }
 
-  void release(const std::string& scope, const std::string& key) override {
-    store_.write([&](Database& db) {
-      db.prepare("DELETE FROM idempotency_keys WHERE scope = ? AND key = ? AND status IS NULL")
-          ->bind(1, scope)
-          .bind(2, key)
-          .run();
-    });
-  }
-
  private:
   Store& store_;
   bool crash_before_commit_;

@@ -35,8 +35,6 @@ class IdempotencyRepository {
                             std::int64_t expiry_s, std::int64_t stale_s) = 0;
   virtual void complete(const std::string& scope, const std::string& key,
                         const Response& response) = 0;
-  // Forgets a claim whose request failed, so that a corrected retry may use the key.
-  virtual void release(const std::string& scope, const std::string& key) = 0;
   // Runs fn, with everything it writes through any repository, as one transaction: committed if
   // fn sets `commit`, rolled back otherwise or if it throws. The claim, the resource a request
   // creates and its stored answer then commit together or not at all, so a crash in between

@@ -104,10 +104,11 @@ DesignParams design_params(const json& params) {
   if (variant == "occ_dual_input") variant = "dual_input";
   d.occ.bench_ts = positive(in, "bench_ts", 0.005);
   if (auto domain = in.optional_string("domain", 20)) {
-    if (*domain != "continuous" && *domain != "discrete") {
+    try {
+      d.domain = api::design_domain_from_string(*domain);
+    } catch (const InvalidArgument&) {
       throw unprocessable("params.domain must be continuous or discrete", "params.domain");
     }
-    d.domain = api::design_domain_from_string(*domain);
   }
   d.occ.limits = read_limits(in);
   if (variant == "pi") {

@@ -34,13 +34,10 @@ void add_model_validation_routes(Router& router, AppContext& app) {
         };
         const Loaded in = app.store.read([&](Database& db) {
           Loaded l;
-          l.body = select_model_body(db, id);  // 404 if absent
+          l.body = select_model(db, id);  // 404 if absent; the Model JSON plus experiment_id
           std::optional<std::int64_t> experiment_id = asked_experiment;
-          if (!experiment_id) {
-            auto s = db.prepare("SELECT experiment_id FROM models WHERE id = ?");
-            s->bind(1, id);
-            if (s->step()) experiment_id = s->optional_int64(0);
-          }
+          if (!experiment_id && l.body["experiment_id"].is_number_integer())
+            experiment_id = l.body["experiment_id"].get<std::int64_t>();
           if (!experiment_id) {
             throw unprocessable("model " + std::to_string(id) +
                                     " was not identified from an experiment: give experiment_id",

@@ -14,6 +14,7 @@
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/occ_design.hpp"
 #include "vvt/control/pi_controller.hpp"
+#include "vvt/error.hpp"
 #include "vvt/lti/transfer_function.hpp"
 #include "vvtctl_model_input.hpp"
 
@@ -31,9 +32,11 @@ int design_command(Args args) {
   if (!variant) throw UsageError("--variant is required; usage: " + synopsis("design"));
   vvt::api::DesignDomain domain = vvt::api::DesignDomain::continuous;
   if (auto d = parsed.value("domain")) {
-    if (*d != "continuous" && *d != "discrete")
+    try {
+      domain = vvt::api::design_domain_from_string(*d);
+    } catch (const vvt::InvalidArgument&) {
       throw UsageError("--domain must be continuous or discrete, got '" + *d + "'");
-    domain = vvt::api::design_domain_from_string(*d);
+    }
   }
   const double ts = parsed.number("ts").value_or(0.005);
   if (!(ts > 0.0)) throw UsageError("--ts must be positive");

@@ -18,16 +18,9 @@ TEST(JobErrorCode, AnInfeasibleDesignFailsWithItsCodeAndASucceededJobHasNone) {
   const auto dir = temp_dir();
   ServerProcess server((dir / "codes.db").string());
   auto c = server.client();
-  auto e = c.post_csv("/api/v1/experiments", read_file(kExampleCsvPath));
-  ASSERT_EQ(e.status, 201) << e.body;
-  auto identify = c.post_json("/api/v1/jobs", {{"kind", "identify"},
-                                               {"experiment_id", e.json()["id"]},
-                                               {"params", {{"markov", 40}, {"order", 2}}}});
-  ASSERT_EQ(identify.status, 202) << identify.body;
-  const json identified = wait_for_job(c, identify.json()["id"]);
-  ASSERT_EQ(identified["status"], "succeeded") << identified.dump();
-  EXPECT_TRUE(identified["error_code"].is_null()) << identified.dump();
-  const auto model_id = identified["result"]["model_id"].get<std::int64_t>();
+  const IdentifiedExample identified = identify_example(c);
+  EXPECT_TRUE(identified.job["error_code"].is_null()) << identified.job.dump();
+  const auto model_id = identified.model_id();
 
   // A variance bound far below what any controller achieves on this plant.
   auto design = c.post_json("/api/v1/jobs", {{"kind", "design"},

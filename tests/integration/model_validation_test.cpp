@@ -19,16 +19,9 @@ TEST(ModelValidation, TheIdentifiedModelFitsItsExperimentAndAWrongOneDoesNot) {
   const auto dir = temp_dir();
   ServerProcess server((dir / "validation.db").string());
   auto c = server.client();
-  auto e = c.post_csv("/api/v1/experiments", read_file(kExampleCsvPath));
-  ASSERT_EQ(e.status, 201) << e.body;
-  const auto experiment_id = e.json()["id"].get<std::int64_t>();
-  auto submitted = c.post_json("/api/v1/jobs", {{"kind", "identify"},
-                                                {"experiment_id", experiment_id},
-                                                {"params", {{"markov", 40}, {"order", 2}}}});
-  ASSERT_EQ(submitted.status, 202) << submitted.body;
-  const json job = wait_for_job(c, submitted.json()["id"]);
-  ASSERT_EQ(job["status"], "succeeded") << job.dump();
-  const auto model_id = job["result"]["model_id"].get<std::int64_t>();
+  const IdentifiedExample identified = identify_example(c);
+  const auto experiment_id = identified.experiment_id;
+  const auto model_id = identified.model_id();
   const std::string path = "/api/v1/models/" + std::to_string(model_id) + "/validation";
 
   auto good = c.get(path);

@@ -49,10 +49,6 @@ LinearPlant::LinearPlant(const lti::StateSpace& plant, double period_s,
 
 void LinearPlant::propagate(double input, double dt) {
   if (dt <= 0.0) return;
-  if (plant_.is_discrete()) {
-    x_ = plant_.a * x_ + plant_.b * input;
-    return;
-  }
   const long long key = std::llround(dt * 1e12);
   auto it = zoh_.find(key);
   if (it == zoh_.end()) it = zoh_.emplace(key, lti::c2d(plant_, dt)).first;

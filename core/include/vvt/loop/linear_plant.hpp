@@ -40,7 +40,7 @@ class LinearPlant final : public Plant {
   double output_with(double command) const {
     return (plant_.c * x_)(0, 0) + plant_.d(0, 0) * (command - u0_);
   }
-  void propagate(double input, double dt);
+  void propagate(double input, double dt);  // continuous plants: exact ZOH over dt
   Measurement measure(double t, double truth);
 
   lti::StateSpace plant_;
