@@ -233,6 +233,10 @@ components:
         properties:
           type: {const: subscribe}
           benches: {type: array, items: {type: integer}, maxItems: 256}
+          telemetry:
+            type: boolean
+            default: true
+            description: false subscribes to the benches' bench_status only (no telemetry frames); subscribing again changes it
     unsubscribe:
       payload:
         type: object

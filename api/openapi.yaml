@@ -735,6 +735,41 @@ paths:
         '404': {$ref: '#/components/responses/Problem'}
         '409': {$ref: '#/components/responses/Problem'}
         '503': {$ref: '#/components/responses/Unavailable'}
+  /api/v1/models/{id}/bode:
+    parameters: [{$ref: '#/components/parameters/id'}]
+    get:
+      x-required-role: viewer
+      summary: Bode magnitude (dB) and unwrapped phase (deg) of one model
+      description: >-
+        The stored model as it is (an identified model is discrete, at its output period), or
+        with domain=continuous its continuous form (the "continuous" member of an identified
+        model, else the d2c of a discrete one), as a design job's params.domain chooses it.
+      parameters:
+        - {name: f_lo_hz, in: query, schema: {type: number, exclusiveMinimum: 0, default: 0.1}}
+        - {name: f_hi_hz, in: query, description: 'Above f_lo_hz, and at most the Nyquist frequency of a discrete model (422)', schema: {type: number, default: 50}}
+        - {name: points, in: query, schema: {type: integer, minimum: 2, maximum: 5000, default: 200}}
+        - {name: domain, in: query, schema: {type: string, enum: [discrete, continuous]}}
+      responses:
+        '200':
+          description: Bode data
+          headers: {X-Request-Id: {$ref: '#/components/headers/X-Request-Id'}}
+          content:
+            application/json:
+              schema:
+                type: object
+                properties:
+                  model_id: {type: integer}
+                  domain: {type: string, enum: [discrete, continuous]}
+                  operating_point: {$ref: '#/components/schemas/OperatingPoint'}
+                  frequencies_hz: {type: array, items: {type: number}}
+                  magnitude_db: {type: array, items: {type: number}}
+                  phase_deg: {type: array, items: {type: number}}
+        '400': {$ref: '#/components/responses/Problem'}
+        '401': {$ref: '#/components/responses/Unauthorized'}
+        '404': {$ref: '#/components/responses/Problem'}
+        '422': {$ref: '#/components/responses/Problem'}
+        '503': {$ref: '#/components/responses/Unavailable'}
+
   /api/v1/models/{id}/validation:
     parameters: [{$ref: '#/components/parameters/id'}]
     get:
@@ -1321,6 +1356,7 @@ components:
             source: {type: string, enum: [identified, entered]}
             experiment_id: {type: [integer, 'null']}
             family_id: {type: [integer, 'null']}
+            job_id: {type: [integer, 'null'], description: The identify job that made it (null for an entered model)}
             operating_point: {$ref: '#/components/schemas/OperatingPoint'}
             created_at: {type: string}
     ModelRef:
@@ -1403,6 +1439,7 @@ components:
             name: {type: string}
             source: {type: string, enum: [designed, entered]}
             model_id: {type: [integer, 'null']}
+            job_id: {type: [integer, 'null'], description: The design job that made it (null for an entered controller)}
             created_at: {type: string}
     JobRequest:
       type: object
@@ -1422,8 +1459,10 @@ components:
         discretised by Tustin at bench_ts; discrete: the stored model as is, the direct discrete
         design). Result {"controller_id"}.
         analyze: model_id, controller_id; params as vvtctl analyze: step, duration, band, sampled,
-        ratio, quant, u0, umin, umax. Result {"model_id", "controller_id", "analysis": the vvtctl
-        analyze JSON}. With sampled, analysis.sampled.loop is the loop measured every tick and
+        ratio, quant, u0, umin, umax, and trajectory (boolean, default false: with it,
+        analysis.step and analysis.sampled carry "trajectory" {t, r, y, u, stride}, every
+        stride-th sample of the simulated step, at most 1,000 plus the last, for plots). Result
+        {"model_id", "controller_id", "analysis": the vvtctl analyze JSON}. With sampled, analysis.sampled.loop is the loop measured every tick and
         analysis.sampled.multirate {ratio, period_s, spectral_radius, stable} the bench loop with
         the measurement held for ratio ticks (stable iff the spectral radius of its transition
         over one measurement period is below 1).

@@ -25,6 +25,27 @@ control::StepMetrics metrics_of(const control::StepSimulation& s, double step, d
   return control::step_metrics(s.t, s.y, s.u, o);
 }
 
+// Every stride-th sample (and the last), so that a plot gets at most kTrajectoryPoints + 1.
+nlohmann::json trajectory_json(const control::StepSimulation& s) {
+  const Eigen::Index n = s.t.size();
+  const Eigen::Index stride =
+      std::max<Eigen::Index>(1, (n + kTrajectoryPoints - 1) / kTrajectoryPoints);
+  nlohmann::json t = nlohmann::json::array(), r = t, y = t, u = t;
+  for (Eigen::Index k = 0; k < n; k += stride) {
+    t.push_back(s.t(k));
+    r.push_back(s.r(k));
+    y.push_back(s.y(k));
+    u.push_back(s.u(k));
+  }
+  if (n > 0 && (n - 1) % stride != 0) {
+    t.push_back(s.t(n - 1));
+    r.push_back(s.r(n - 1));
+    y.push_back(s.y(n - 1));
+    u.push_back(s.u(n - 1));
+  }
+  return {{"t", t}, {"r", r}, {"y", y}, {"u", u}, {"stride", stride}};
+}
+
 }  // namespace
 
 nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controller& controller,
@@ -59,6 +80,7 @@ nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controll
         {"dt_s", dt},
         {"metrics", step_metrics_to_json(metrics_of(sim, options.step_deg, options.band_deg,
                                                     options.duration_s, 0.0))}};
+    if (options.trajectory) out["step"]["trajectory"] = trajectory_json(sim);
   } else {
     out["step"] = nullptr;  // an unstable loop has no step metrics
   }
@@ -98,6 +120,7 @@ nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controll
           {"stable", multirate.stable}}},
         {"metrics", step_metrics_to_json(metrics_of(sim, options.step_deg, options.band_deg,
                                                     options.duration_s, u_start))}};
+    if (options.trajectory) out["sampled"]["trajectory"] = trajectory_json(sim);
   }
   return out;
 }

@@ -1,7 +1,7 @@
 #include "agent_repository.hpp"
 
 #include "clock.hpp"
-#include "experiment_records.hpp"
+#include "experiment_repository.hpp"
 #include "routes_common.hpp"
 #include "sample_chunks.hpp"
 #include "vvt/error.hpp"

@@ -1,31 +1,28 @@
 #pragma once
-// What route handlers share: the store, authentication, metrics, the job runner and the config.
+// What route handlers share: the repositories, authentication, metrics, the job runner, the agent
+// and stream hubs and the config.
 
 #include <string>
 
 #include "agent_hub.hpp"
-#include "agent_repository.hpp"
 #include "auth.hpp"
-#include "campaign_repository.hpp"
 #include "config.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
+#include "repositories.hpp"
 #include "router.hpp"
-#include "store.hpp"
 #include "stream_hub.hpp"
 
 namespace vvt::server {
 
 struct AppContext {
   ServerConfig config;
-  Store& store;
+  Repositories& repos;
   Auth& auth;
   Metrics& metrics;
   JobRunner& jobs;
   AgentHub& hub;
   StreamHub& streams;
-  AgentRepository& agents;
-  CampaignRepository& campaigns;
 };
 
 // Route registration, one function per resource (routes_<resource>.cpp).

@@ -16,17 +16,14 @@ namespace vvt::server {
 Application::Application(const ServerConfig& config)
     : config_(config),
       store_(config.db),
-      agents_(make_sqlite_agent_repository(store_)),
-      campaigns_(make_sqlite_campaign_repository(store_)),
-      idempotency_(
-          make_sqlite_idempotency_repository(store_, config.test_crash_before_idempotent_commit)),
-      auth_(store_, config.admin_token),
-      jobs_(store_, metrics_,
+      repositories_(store_, config.test_crash_before_idempotent_commit),
+      auth_(repos().tokens, config.admin_token),
+      jobs_(repos().jobs, metrics_,
             {config.workers, config.job_time_limit_s, config.test_hold_ms, config.replica_id,
              config.job_lease_s}),
       static_files_(config.web_root) {
-  context_ = std::unique_ptr<AppContext>(new AppContext{config_, store_, auth_, metrics_, jobs_,
-                                                        hub_, streams_, *agents_, *campaigns_});
+  context_ = std::unique_ptr<AppContext>(
+      new AppContext{config_, repos(), auth_, metrics_, jobs_, hub_, streams_});
   add_system_routes(router_, *context_);
   add_token_routes(router_, *context_);
   add_bench_routes(router_, *context_);
@@ -44,7 +41,7 @@ Application::Application(const ServerConfig& config)
     router_.accept_idempotency_key("POST", pattern);
   }
   register_job_executors(
-      jobs_, *campaigns_,
+      jobs_, repos(),
       DeployMinima{config_.deploy_min_gain_margin_db, config_.deploy_min_phase_margin_deg});
   jobs_.recover();
 }
@@ -209,7 +206,7 @@ Response Application::respond(const Request& request, const Admission& admission
       RouteContext ctx{request, admission.params, admission.principal};
       const auto run = [&] { return admission.route->handler(ctx); };
       response = admission.route->idempotency_key
-                     ? respond_idempotently(*idempotency_, IdempotencyPolicy{}, request,
+                     ? respond_idempotently(repos().idempotency, IdempotencyPolicy{}, request,
                                             *admission.route, admission.principal, run)
                      : run();
     }

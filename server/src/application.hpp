@@ -11,16 +11,14 @@
 #include <string>
 
 #include "agent_hub.hpp"
-#include "agent_repository.hpp"
 #include "agent_session.hpp"
 #include "auth.hpp"
-#include "campaign_repository.hpp"
 #include "config.hpp"
 #include "http_message.hpp"
-#include "idempotency_repository.hpp"
 #include "job_runner.hpp"
 #include "metrics.hpp"
 #include "problem.hpp"
+#include "repositories.hpp"
 #include "router.hpp"
 #include "static_files.hpp"
 #include "storage_writer.hpp"
@@ -82,7 +80,8 @@ class Application {
   JobRunner& jobs() { return jobs_; }
   AgentHub& hub() { return hub_; }
   StreamHub& streams() { return streams_; }
-  AgentServices agent_services() { return {hub_, streams_, *agents_, writer_}; }
+  AgentServices agent_services() { return {hub_, streams_, repos().agents, writer_}; }
+  Repositories& repos() { return repositories_.get(); }
   const ServerConfig& config() const { return config_; }
 
  private:
@@ -98,9 +97,7 @@ class Application {
   Store store_;
   AgentHub hub_;
   StreamHub streams_;
-  std::unique_ptr<AgentRepository> agents_;
-  std::unique_ptr<CampaignRepository> campaigns_;
-  std::unique_ptr<IdempotencyRepository> idempotency_;
+  SqliteRepositories repositories_;
   StorageWriter writer_;  // after the store: stopped (its queue run) before the store closes
   Auth auth_;
   Metrics metrics_;

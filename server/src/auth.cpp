@@ -48,7 +48,7 @@ std::string generate_token_secret() {
   return "vvt_" + to_hex(bytes, sizeof bytes);
 }
 
-Auth::Auth(Store& store, const std::string& admin_token) : store_(store) {
+Auth::Auth(TokenRepository& tokens, const std::string& admin_token) : tokens_(tokens) {
   if (!admin_token.empty()) admin_hash_ = sha256_hex(admin_token);
 }
 
@@ -68,12 +68,10 @@ Principal Auth::authenticate(const std::string& header) {
     std::lock_guard lock(mutex_);
     if (auto it = cache_.find(hash); it != cache_.end()) return it->second;
   }
-  auto principal = store_.read([&](Database& db) -> std::optional<Principal> {
-    auto s = db.prepare("SELECT id, name, role FROM tokens WHERE hash = ? AND revoked_at IS NULL");
-    s->bind(1, hash);
-    if (!s->step()) return std::nullopt;
-    return Principal{role_from_name(s->text(2)), s->int64(0), s->text(1)};
-  });
+  std::optional<Principal> principal;
+  if (const auto token = tokens_.active_by_hash(hash)) {
+    principal = Principal{role_from_name(token->role), token->id, token->name};
+  }
   if (!principal || principal->role == Role::none) throw unauthorized("unknown or revoked token");
   std::lock_guard lock(mutex_);
   if (cache_.size() > 10000) cache_.clear();  // bounded: unknown growth never exhausts memory

@@ -9,7 +9,7 @@
 #include <unordered_map>
 
 #include "router.hpp"
-#include "store.hpp"
+#include "token_repository.hpp"
 
 namespace vvt::server {
 
@@ -19,7 +19,7 @@ std::string generate_token_secret();
 
 class Auth {
  public:
-  Auth(Store& store, const std::string& admin_token);
+  Auth(TokenRepository& tokens, const std::string& admin_token);
 
   // Authenticates the Authorization header value ("Bearer <secret>"). Throws 401 if it is absent,
   // malformed, unknown or revoked.
@@ -30,7 +30,7 @@ class Auth {
   void forget_cached_tokens();
 
  private:
-  Store& store_;
+  TokenRepository& tokens_;
   std::string admin_hash_;  // empty: no bootstrap token
   std::mutex mutex_;
   std::unordered_map<std::string, Principal> cache_;  // hash -> principal

@@ -83,14 +83,15 @@ class SqliteCampaignRepository final : public CampaignRepository {
     });
   }
 
-  void store_report(Database& db, std::int64_t id, std::int64_t job_id,
-                    const json& report) override {
-    db.prepare("UPDATE campaigns SET report = ?, report_job_id = ?, updated_at = ? WHERE id = ?")
-        ->bind(1, report.dump())
-        .bind(2, job_id)
-        .bind(3, now_iso8601())
-        .bind(4, id)
-        .run();
+  void store_report(std::int64_t id, std::int64_t job_id, const json& report) override {
+    store_.write([&](Database& db) {
+      db.prepare("UPDATE campaigns SET report = ?, report_job_id = ?, updated_at = ? WHERE id = ?")
+          ->bind(1, report.dump())
+          .bind(2, job_id)
+          .bind(3, now_iso8601())
+          .bind(4, id)
+          .run();
+    });
   }
 
  private:

@@ -28,9 +28,8 @@ class CampaignRepository {
   virtual bool put_step(std::int64_t id, const std::string& key, const std::string& status,
                         const nlohmann::json& result) = 0;
   virtual std::optional<nlohmann::json> report(std::int64_t id) = 0;
-  // Stores the report a compare job built (inside the job's final transaction).
-  virtual void store_report(Database& db, std::int64_t id, std::int64_t job_id,
-                            const nlohmann::json& report) = 0;
+  // Stores the report a compare job built (called inside the job's final transaction).
+  virtual void store_report(std::int64_t id, std::int64_t job_id, const nlohmann::json& report) = 0;
 };
 
 std::unique_ptr<CampaignRepository> make_sqlite_campaign_repository(Store& store);

@@ -8,11 +8,9 @@
 #include <tuple>
 
 #include "clock.hpp"
-#include "controller_records.hpp"
-#include "experiment_records.hpp"
 #include "json_input.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 #include "vvt/api/controller_json.hpp"
 #include "vvt/api/model_json.hpp"
@@ -130,7 +128,7 @@ struct DesignRow {
   std::vector<ValidationModel> models;
 };
 
-// Everything the report needs, read in one short pass under the store's lock.
+// Everything the report needs, read in one short pass before the computation.
 struct Inputs {
   json campaign;
   json family;  // the row and its models' resources
@@ -140,7 +138,7 @@ struct Inputs {
   std::vector<StepRow> steps;
 };
 
-Inputs read_inputs(Database& db, const json& campaign) {
+Inputs read_inputs(Repositories& repos, const json& campaign) {
   Inputs in;
   in.campaign = campaign;
   const json& steps = campaign["steps"];
@@ -148,21 +146,21 @@ Inputs read_inputs(Database& db, const json& campaign) {
     if (!steps.contains(key) || steps[key].value("status", "") != "done") return nullptr;
     return steps[key]["result"];
   };
+  auto model = [&](std::int64_t id) { return found(repos.models.get(id), "model", id); };
   if (auto family_id = id_in(result_of("family"), "family_id")) {
-    auto f = db.prepare("SELECT id, name, nominal_model_id FROM families WHERE id = ?");
-    f->bind(1, *family_id);
-    if (f->step()) {
-      in.family = {{"id", f->int64(0)},
-                   {"name", f->text(1)},
-                   {"nominal_model_id", optional_id_json(f->optional_int64(2))},
+    if (const auto f = repos.families.get(*family_id)) {
+      in.family = {{"id", f->id},
+                   {"name", f->name},
+                   {"nominal_model_id", optional_id_json(f->nominal_model_id)},
                    {"models", json::array()}};
-      auto m = db.prepare("SELECT id FROM models WHERE family_id = ? ORDER BY oil_psi, rpm, id");
-      m->bind(1, *family_id);
-      std::vector<std::int64_t> ids;
-      while (m->step()) ids.push_back(m->int64(0));
-      for (auto id : ids) {
-        in.family["models"].push_back(select_model(db, id));
-        in.model_bodies.push_back(select_model_body(db, id));
+      std::vector<ModelRecord> members = repos.models.in_family(*family_id, true);
+      // The report lists them by oil pressure, then speed (null first, as SQL orders them).
+      std::stable_sort(members.begin(), members.end(), [](const auto& a, const auto& b) {
+        return std::tie(a.oil_psi, a.rpm, a.id) < std::tie(b.oil_psi, b.rpm, b.id);
+      });
+      for (const auto& m : members) {
+        in.family["models"].push_back(model_json(m));
+        in.model_bodies.push_back(model_body(m));
       }
     }
   }
@@ -171,7 +169,7 @@ Inputs read_inputs(Database& db, const json& campaign) {
     const json result = result_of(key);
     if (result.is_null()) continue;
     if (key.rfind("identify:", 0) == 0) {
-      if (auto id = id_in(result, "model4_id")) in.mode_removal.push_back(select_model(db, *id));
+      if (auto id = id_in(result, "model4_id")) in.mode_removal.push_back(model_json(model(*id)));
     } else if (key.rfind("design:", 0) == 0) {
       const auto controller_id = id_in(result, "controller_id");
       if (!controller_id) continue;
@@ -179,33 +177,34 @@ Inputs read_inputs(Database& db, const json& campaign) {
       d.label = key.substr(7);
       d.controller_id = *controller_id;
       d.job_id = id_in(result, "job_id");
-      d.controller = select_controller(db, *controller_id);
-      d.body = select_controller_body(db, *controller_id);
+      const ControllerRecord controller =
+          found(repos.controllers.get(*controller_id), "controller", *controller_id);
+      d.controller = controller_json(controller);
+      d.body = controller_body(controller);
       if (d.job_id) {
-        auto j = db.prepare("SELECT request FROM jobs WHERE id = ?");
-        j->bind(1, *d.job_id);
-        if (j->step()) d.params = json::parse(j->text(0)).value("params", json::object());
+        if (const auto job = repos.jobs.get(*d.job_id)) {
+          d.params = job->request.value("params", json::object());
+        }
       }
       const auto family_id = in.family.is_object()
                                  ? std::optional<std::int64_t>(in.family["id"].get<std::int64_t>())
                                  : std::nullopt;
-      d.models = load_validation_models(db, *controller_id, family_id);
+      d.models = load_validation_models(repos, *controller_id, family_id);
       in.designs.push_back(std::move(d));
     } else if (auto step = parse_step_key(key)) {
       const auto experiment_id = id_in(result, "experiment_id");
       if (!experiment_id) continue;
-      auto e = db.prepare("SELECT bench_id, status, config FROM experiments WHERE id = ?");
-      e->bind(1, *experiment_id);
-      if (!e->step()) continue;
+      const auto e = repos.experiments.get(*experiment_id);
+      if (!e) continue;
       StepRow row;
       row.key = *step;
       row.experiment_id = *experiment_id;
-      row.bench_id = e->optional_int64(0);
-      row.status = e->text(1);
-      row.config = json::parse(e->text(2));
+      row.bench_id = e->bench_id;
+      row.status = e->status;
+      row.config = e->config;
       if (row.status == "complete") {
-        StoredExperiment stored = load_experiment(db, *experiment_id);
-        row.record = std::move(stored.record);
+        row.record =
+            found(repos.experiments.load(*experiment_id), "experiment", *experiment_id).record;
       }
       in.steps.push_back(std::move(row));
     }
@@ -340,13 +339,13 @@ json step_test_metrics(const ident::MultirateRecord& record, const std::vector<d
   return out;
 }
 
-JobCommit run_compare_job(Store& store, CampaignRepository& campaigns, const DeployMinima& minima,
-                          const JobInput& job) {
+JobCommit run_compare_job(Repositories& repos, const DeployMinima& minima, const JobInput& job) {
+  CampaignRepository& campaigns = repos.campaigns;
   const auto campaign_id = job.request.at("campaign_id").get<std::int64_t>();
   const CompareOptions options = compare_options(job.request.value("params", json::object()));
   const auto campaign = campaigns.get(campaign_id);
   if (!campaign) throw std::runtime_error("campaign " + std::to_string(campaign_id) + " is gone");
-  Inputs in = store.read([&](Database& db) { return read_inputs(db, *campaign); });
+  Inputs in = read_inputs(repos, *campaign);
   job.set_progress(0.3);
 
   json report = {{"campaign",
@@ -430,9 +429,8 @@ JobCommit run_compare_job(Store& store, CampaignRepository& campaigns, const Dep
   job.set_progress(0.9);
 
   const auto row_count = report["table3"]["rows"].size();
-  return [&campaigns, campaign_id, job_id = job.id, report = std::move(report),
-          row_count](Database& db) {
-    campaigns.store_report(db, campaign_id, job_id, report);
+  return [&campaigns, campaign_id, job_id = job.id, report = std::move(report), row_count] {
+    campaigns.store_report(campaign_id, job_id, report);
     return json{{"campaign_id", campaign_id},
                 {"rows", row_count},
                 {"report", "/api/v1/campaigns/" + std::to_string(campaign_id) + "/report"}};

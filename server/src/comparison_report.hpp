@@ -9,9 +9,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "campaign_repository.hpp"
 #include "deploy_validation.hpp"
 #include "job_runner.hpp"
+#include "repositories.hpp"
 #include "vvt/ident/multirate_record.hpp"
 
 namespace vvt::server {
@@ -32,7 +32,6 @@ nlohmann::json step_test_metrics(const ident::MultirateRecord& record,
                                  const std::vector<double>& steps_deg, double hold_s,
                                  const CompareOptions& options);
 
-JobCommit run_compare_job(Store& store, CampaignRepository& campaigns, const DeployMinima& minima,
-                          const JobInput& job);
+JobCommit run_compare_job(Repositories& repos, const DeployMinima& minima, const JobInput& job);
 
 }  // namespace vvt::server

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "problem.hpp"
+#include "routes_common.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/loop_analysis.hpp"
 #include "vvt/error.hpp"
@@ -86,30 +87,20 @@ DeployValidation validate_for_bench(const control::Controller& controller,
   return out;
 }
 
-std::vector<ValidationModel> load_validation_models(Database& db, std::int64_t controller_id,
+std::vector<ValidationModel> load_validation_models(Repositories& repos, std::int64_t controller_id,
                                                     std::optional<std::int64_t> family_id) {
-  std::optional<std::int64_t> model_id;
-  {
-    auto c = db.prepare("SELECT model_id FROM controllers WHERE id = ?");
-    c->bind(1, controller_id);
-    if (!c->step())
-      throw not_found("controller " + std::to_string(controller_id) + " does not exist");
-    model_id = c->optional_int64(0);
-  }
-  if (!family_id && model_id) {
-    auto m = db.prepare("SELECT family_id FROM models WHERE id = ?");
-    m->bind(1, *model_id);
-    if (m->step()) family_id = m->optional_int64(0);
+  const auto controller = repos.controllers.get(controller_id);
+  if (!controller) throw not_found_problem("controller", controller_id);
+  const auto own = controller->model_id ? repos.models.get(*controller->model_id) : std::nullopt;
+  if (!family_id && own) family_id = own->family_id;
+  std::vector<ModelRecord> models;
+  if (family_id) {
+    models = repos.models.in_family(*family_id, true);
+  } else if (own) {
+    models.push_back(*own);
   }
   std::vector<ValidationModel> out;
-  auto rows = db.prepare(
-      "SELECT id, name, rpm, body FROM models WHERE (?1 IS NOT NULL AND family_id = ?1) OR "
-      "(?1 IS NULL AND id = ?2) ORDER BY rpm, id");
-  rows->bind(1, family_id).bind(2, model_id);
-  while (rows->step()) {
-    out.push_back(
-        {rows->int64(0), rows->text(1), rows->optional_real(2), json::parse(rows->text(3))});
-  }
+  for (const auto& m : models) out.push_back({m.id, m.name, m.rpm, json::parse(m.body)});
   return out;
 }
 

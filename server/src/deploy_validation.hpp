@@ -11,7 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "database.hpp"
+#include "repositories.hpp"
 #include "vvt/control/controller.hpp"
 
 namespace vvt::server {
@@ -36,8 +36,9 @@ struct DeployValidation {
 };
 
 // The models a controller is validated on: the given family's, else its own model's family, else
-// its own model alone (ordered by rpm). 404 Problem if the controller does not exist.
-std::vector<ValidationModel> load_validation_models(Database& db, std::int64_t controller_id,
+// its own model alone (ordered by rpm, oil pressure, id). 404 Problem if the controller does not
+// exist.
+std::vector<ValidationModel> load_validation_models(Repositories& repos, std::int64_t controller_id,
                                                     std::optional<std::int64_t> family_id);
 
 DeployValidation validate_for_bench(const control::Controller& controller,

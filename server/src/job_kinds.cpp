@@ -2,12 +2,11 @@
 
 #include "comparison_report.hpp"
 #include "config.hpp"
-#include "experiment_records.hpp"
 #include "job_executors.hpp"
 #include "job_params.hpp"
 #include "json_input.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "routes_common.hpp"
 
 namespace vvt::server {
 
@@ -51,29 +50,28 @@ json normalize_job_request(const json& body) {
   return request;
 }
 
-void check_job_references(Database& db, const json& request) {
-  auto require = [&](const char* table, const char* key, const char* what) {
+void check_job_references(Repositories& repos, const json& request) {
+  auto require = [&](const char* key, const char* what, auto&& exists) {
     if (!request.contains(key)) return;
     const auto id = request[key].get<std::int64_t>();
-    auto s = db.prepare(std::string("SELECT 1 FROM ") + table + " WHERE id = ?");
-    s->bind(1, id);
-    if (!s->step())
-      throw unprocessable(std::string(what) + " " + std::to_string(id) + " does not exist", key);
+    if (!exists(id)) throw missing_reference(what, id, key);
   };
-  require("experiments", "experiment_id", "experiment");
-  require("families", "family_id", "family");
-  require("models", "model_id", "model");
-  require("controllers", "controller_id", "controller");
-  require("campaigns", "campaign_id", "campaign");
+  require("experiment_id", "experiment", [&](auto id) { return repos.experiments.exists(id); });
+  require("family_id", "family", [&](auto id) { return repos.families.exists(id); });
+  require("model_id", "model", [&](auto id) { return repos.models.exists(id); });
+  require("controller_id", "controller", [&](auto id) { return repos.controllers.exists(id); });
+  require("campaign_id", "campaign", [&](auto id) { return repos.campaigns.get(id).has_value(); });
 }
 
-void register_job_executors(JobRunner& runner, CampaignRepository& campaigns,
-                            const DeployMinima& minima) {
-  runner.set_executor("identify", run_identify_job);
-  runner.set_executor("design", run_design_job);
-  runner.set_executor("analyze", run_analyze_job);
-  runner.set_executor("compare", [&campaigns, minima](Store& store, const JobInput& job) {
-    return run_compare_job(store, campaigns, minima, job);
+void register_job_executors(JobRunner& runner, Repositories& repos, const DeployMinima& minima) {
+  runner.set_executor("identify",
+                      [&repos](const JobInput& job) { return run_identify_job(repos, job); });
+  runner.set_executor("design",
+                      [&repos](const JobInput& job) { return run_design_job(repos, job); });
+  runner.set_executor("analyze",
+                      [&repos](const JobInput& job) { return run_analyze_job(repos, job); });
+  runner.set_executor("compare", [&repos, minima](const JobInput& job) {
+    return run_compare_job(repos, minima, job);
   });
 }
 

@@ -8,10 +8,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "campaign_repository.hpp"
-#include "database.hpp"
 #include "deploy_validation.hpp"
 #include "job_runner.hpp"
+#include "repositories.hpp"
 
 namespace vvt::server {
 
@@ -21,9 +20,8 @@ bool is_job_kind(const std::string& kind);
 // (params normalised to an object). 400/422 Problems naming the field.
 nlohmann::json normalize_job_request(const nlohmann::json& body);
 // 422 naming the field if a referenced experiment, model, controller or family does not exist.
-void check_job_references(Database& db, const nlohmann::json& request);
+void check_job_references(Repositories& repos, const nlohmann::json& request);
 
-void register_job_executors(JobRunner& runner, CampaignRepository& campaigns,
-                            const DeployMinima& minima);
+void register_job_executors(JobRunner& runner, Repositories& repos, const DeployMinima& minima);
 
 }  // namespace vvt::server

@@ -173,6 +173,7 @@ api::LoopReportOptions analyze_params(const json& params) {
     throw unprocessable("params.duration must be at most 600 s", "params.duration");
   o.band_deg = positive(in, "band", o.band_deg);
   if (auto v = in.optional_bool("sampled")) o.sampled = *v;
+  if (auto v = in.optional_bool("trajectory")) o.trajectory = *v;
   if (auto v = in.optional_integer("ratio")) {
     if (*v < 1 || *v > 1000)
       throw unprocessable("params.ratio must be in [1, 1000]", "params.ratio");

@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <exception>
+#include <tuple>
 
 #include "clock.hpp"
 #include "log.hpp"
@@ -45,8 +46,8 @@ std::pair<std::string, std::string> stopped_status(const JobStopped& e) {
 
 }  // namespace
 
-JobRunner::JobRunner(Store& store, Metrics& metrics, JobRunnerOptions options)
-    : store_(store), metrics_(metrics), options_(options) {}
+JobRunner::JobRunner(JobRepository& jobs, Metrics& metrics, JobRunnerOptions options)
+    : jobs_(jobs), metrics_(metrics), options_(options) {}
 
 JobRunner::~JobRunner() {
   stop();
@@ -57,47 +58,17 @@ void JobRunner::set_executor(const std::string& kind, JobExecutor executor) {
 }
 
 void JobRunner::recover() {
-  std::vector<std::int64_t> queued;
-  store_.write([&](Database& db) {
-    Transaction tx(db);
-    // Ours were interrupted (this replica is only starting); a job without a lease predates them.
-    db.prepare(
-          "UPDATE jobs SET status = 'failed', finished_at = ?1, error = 'interrupted: the server "
-          "stopped while the job was running; re-run it with POST /api/v1/jobs/{id}/rerun' "
-          "WHERE status = 'running' AND (lease_owner IS NULL OR lease_owner = ?2)")
-        ->bind(1, now_iso8601())
-        .bind(2, options_.replica_id)
-        .run();
-    tx.commit();
-    auto s = db.prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY id");
-    while (s->step()) queued.push_back(s->int64(0));
-  });
+  // Ours were interrupted: this replica is only starting.
+  const std::vector<std::int64_t> queued = jobs_.recover(options_.replica_id);
   heartbeat();  // other replicas' jobs whose lease has run out
   std::lock_guard lock(mutex_);
   for (auto id : queued) queue_.push_back(id);
 }
 
 int JobRunner::heartbeat() {
-  return store_.write([&](Database& db) {
-    const std::int64_t now = now_unix_s();
-    Transaction tx(db);
-    db.prepare(
-          "UPDATE jobs SET lease_expires_at = ?1 WHERE status = 'running' AND lease_owner = ?2")
-        ->bind(1, now + options_.lease_s)
-        .bind(2, options_.replica_id)
-        .run();
-    db.prepare(
-          "UPDATE jobs SET status = 'failed', finished_at = ?1, error = 'interrupted: the server "
-          "replica ' || lease_owner || ' running the job stopped renewing its lease; re-run it "
-          "with POST /api/v1/jobs/{id}/rerun' WHERE status = 'running' AND lease_expires_at < ?2")
-        ->bind(1, now_iso8601())
-        .bind(2, now)
-        .run();
-    const int failed = db.changes();
-    tx.commit();
-    if (failed > 0) log_event(LogLevel::warn, "job_leases_expired", {{"jobs", failed}});
-    return failed;
-  });
+  const int failed = jobs_.heartbeat(options_.replica_id, now_unix_s(), options_.lease_s);
+  if (failed > 0) log_event(LogLevel::warn, "job_leases_expired", {{"jobs", failed}});
+  return failed;
 }
 
 void JobRunner::heartbeat_loop() {
@@ -219,35 +190,16 @@ void JobRunner::run_job(std::int64_t job_id) {
       runner.active_.erase(id);
     }
   } unregister{*this, job_id};
-  const bool claimed = store_.write([&](Database& db) {
-    db.prepare(
-          "UPDATE jobs SET status = 'running', started_at = ?1, progress = 0.05, lease_owner = ?2, "
-          "lease_expires_at = ?3 WHERE id = ?4 AND status = 'queued'")
-        ->bind(1, now_iso8601())
-        .bind(2, options_.replica_id)
-        .bind(3, now_unix_s() + options_.lease_s)
-        .bind(4, job_id)
-        .run();
-    if (db.changes() == 0) return false;  // cancelled while queued
-    auto s = db.prepare("SELECT kind, request FROM jobs WHERE id = ?");
-    s->bind(1, job_id);
-    if (!s->step()) return false;
-    input.kind = s->text(0);
-    input.request = nlohmann::json::parse(s->text(1));
-    return true;
-  });
-  if (!claimed) return;
+  const auto claimed = jobs_.claim(job_id, options_.replica_id, now_unix_s() + options_.lease_s);
+  if (!claimed) return;  // cancelled while queued
+  input.kind = claimed->kind;
+  input.request = claimed->request;
   log_event(LogLevel::info, "job_started", {{"job_id", job_id}, {"kind", input.kind}});
   control->set_time_limit(started, input.request.value("time_limit_s", options_.time_limit_s));
   input.control = control.get();
   input.set_progress = [this, job_id, control](double p) {
     control->check();
-    store_.write([&](Database& db) {
-      db.prepare("UPDATE jobs SET progress = ? WHERE id = ? AND status = 'running'")
-          ->bind(1, p)
-          .bind(2, job_id)
-          .run();
-    });
+    jobs_.set_progress(job_id, p);
   };
 
   std::string outcome;
@@ -261,73 +213,33 @@ void JobRunner::run_job(std::int64_t job_id) {
     }
     JobCommit commit = [&] {
       try {
-        return executor->second(store_, input);
+        return executor->second(input);
       } catch (const vvt::Cancelled&) {
         control->check();  // core stopped on our callback: throws JobStopped with the reason
         throw;
       }
     }();
     control->check();
-    outcome = store_.write([&](Database& db) {
-      Transaction tx(db);
-      auto c = db.prepare("SELECT cancel_requested, status, lease_owner FROM jobs WHERE id = ?");
-      c->bind(1, job_id);
-      if (!c->step() || c->text(1) != "running" || c->optional_text(2) != options_.replica_id) {
+    switch (jobs_.finish(job_id, options_.replica_id, commit)) {
+      case JobRepository::Finish::succeeded:
+        outcome = "succeeded";
+        break;
+      case JobRepository::Finish::cancelled:
+        outcome = "cancelled";
+        break;
+      case JobRepository::Finish::lease_lost:
         // The lease ran out (a stalled heartbeat) and the job was failed meanwhile: what it
-        // computed is dropped rather than written over that record.
-        return std::string("lease_lost");
-      }
-      const bool cancel = c->int64(0) != 0;
-      if (cancel) {
-        db.prepare(
-              "UPDATE jobs SET status = 'cancelled', finished_at = ?, error = 'cancelled on "
-              "request' WHERE id = ?")
-            ->bind(1, now_iso8601())
-            .bind(2, job_id)
-            .run();
-        tx.commit();
-        return std::string("cancelled");
-      }
-      const nlohmann::json result = commit(db);
-      db.prepare(
-            "UPDATE jobs SET status = 'succeeded', progress = 1, result = ?, finished_at = ? "
-            "WHERE id = ?")
-          ->bind(1, result.dump())
-          .bind(2, now_iso8601())
-          .bind(3, job_id)
-          .run();
-      tx.commit();
-      return std::string("succeeded");
-    });
+        // computed was dropped rather than written over that record.
+        outcome = "lease_lost";
+        break;
+    }
   } catch (const JobStopped& e) {
-    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in a lambda.
-    const std::pair<std::string, std::string> stopped = stopped_status(e);
-    outcome = stopped.first;
-    error_text = stopped.second;
-    store_.write([&](Database& db) {
-      db.prepare("UPDATE jobs SET status = ?, error = ?, finished_at = ? WHERE id = ?")
-          ->bind(1, stopped.first)
-          .bind(2, stopped.second)
-          .bind(3, now_iso8601())
-          .bind(4, job_id)
-          .run();
-    });
+    std::tie(outcome, error_text) = stopped_status(e);
+    jobs_.stopped(job_id, outcome, error_text);
   } catch (const std::exception& e) {
     outcome = "failed";
-    const std::string message = e.what();
-    error_text = message;
-    const char* code = job_error_code(e);
-    store_.write([&](Database& db) {
-      db.prepare(
-            "UPDATE jobs SET status = CASE cancel_requested WHEN 0 THEN 'failed' ELSE "
-            "'cancelled' END, error = ?, error_code = CASE cancel_requested WHEN 0 THEN ? ELSE "
-            "NULL END, finished_at = ? WHERE id = ?")
-          ->bind(1, message)
-          .bind(2, std::string(code))
-          .bind(3, now_iso8601())
-          .bind(4, job_id)
-          .run();
-    });
+    error_text = e.what();
+    jobs_.failed(job_id, error_text, job_error_code(e));
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();

@@ -24,14 +24,14 @@
 #include <nlohmann/json.hpp>
 
 #include "job_control.hpp"
+#include "job_repository.hpp"
 #include "metrics.hpp"
-#include "store.hpp"
 
 namespace vvt::server {
 
-// Writes what the job produced, inside the job's final transaction; returns the result JSON
-// (links, e.g. {"model_id": 4}).
-using JobCommit = std::function<nlohmann::json(Database&)>;
+// Writes what the job produced (through the repositories), inside the job's final transaction;
+// returns the result JSON (links, e.g. {"model_id": 4}).
+using JobCommit = std::function<nlohmann::json()>;
 
 struct JobInput {
   std::int64_t id = 0;
@@ -58,13 +58,13 @@ struct JobRunnerOptions {
   int lease_s = 30;                    // renewed every lease_s / 3
 };
 
-// Loads its inputs from the store (briefly), computes (no lock held), and returns the commit.
-// Throws on failure; the message becomes the job's error.
-using JobExecutor = std::function<JobCommit(Store&, const JobInput&)>;
+// Loads its inputs (briefly), computes (no lock held), and returns the commit. Throws on
+// failure; the message becomes the job's error.
+using JobExecutor = std::function<JobCommit(const JobInput&)>;
 
 class JobRunner {
  public:
-  JobRunner(Store& store, Metrics& metrics, JobRunnerOptions options);
+  JobRunner(JobRepository& jobs, Metrics& metrics, JobRunnerOptions options);
   ~JobRunner();
 
   void set_executor(const std::string& kind, JobExecutor executor);
@@ -95,7 +95,7 @@ class JobRunner {
   void heartbeat_loop();
   void run_job(std::int64_t job_id);
 
-  Store& store_;
+  JobRepository& jobs_;
   Metrics& metrics_;
   JobRunnerOptions options_;
   std::map<std::string, JobExecutor> executors_;

@@ -2,12 +2,10 @@
 // point, faults, and controller deployment (validated first) with its history.
 
 #include "app_context.hpp"
-#include "controller_records.hpp"
 #include "deploy_validation.hpp"
-#include "experiment_records.hpp"
 #include "json_input.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 #include "vvt/api/controller_json.hpp"
 #include "websocket_endpoints.hpp"
@@ -20,7 +18,8 @@ namespace aa = api::agent;
 namespace {
 
 void require_bench(AppContext& app, std::int64_t id) {
-  if (!app.agents.bench(id)) throw not_found("bench " + std::to_string(id) + " does not exist");
+  if (!app.repos.agents.bench(id))
+    throw not_found("bench " + std::to_string(id) + " does not exist");
 }
 
 // The field a JsonError names: its message begins "<prefix>.<path>: " (plan_from_json) when the
@@ -51,27 +50,28 @@ StepController step_controller(AppContext& app, std::int64_t bench_id, const jso
       throw unprocessable("plan.controller_id must be an integer", "plan.controller_id");
     }
     const auto id = plan["controller_id"].get<std::int64_t>();
-    return {app.store.read([&](Database& db) { return select_controller_body(db, id); }),
+    return {controller_body(found(app.repos.controllers.get(id), "controller", id)),
             {{"controller_id", id}, {"deployment_id", nullptr}}};
   }
-  const auto active = app.agents.active_deployment(bench_id);
+  const auto active = app.repos.agents.active_deployment(bench_id);
   if (!active) {
     throw unprocessable("plan.controller: missing, and bench " + std::to_string(bench_id) +
                             " has no deployed controller",
                         "plan.controller");
   }
-  const auto d = app.agents.deployment(*active);
+  const auto d = app.repos.agents.deployment(*active);
   const auto controller_id = (*d)["controller_id"].get<std::int64_t>();
-  return {app.store.read([&](Database& db) { return select_controller_body(db, controller_id); }),
-          {{"controller_id", controller_id}, {"deployment_id", *active}}};
+  return {
+      controller_body(found(app.repos.controllers.get(controller_id), "controller", controller_id)),
+      {{"controller_id", controller_id}, {"deployment_id", *active}}};
 }
 
 DeployMinima deploy_minima(const AppContext& app) {
   return {app.config.deploy_min_gain_margin_db, app.config.deploy_min_phase_margin_deg};
 }
 
-// The controller, the models it is checked on (read under one lock), and the pre-deploy checks
-// on them: shared by the dry run and the deploy.
+// The controller, the models it is checked on, and the pre-deploy checks on them: shared by the
+// dry run and the deploy.
 struct CheckedController {
   control::Controller controller;
   std::vector<ValidationModel> models;
@@ -79,10 +79,9 @@ struct CheckedController {
 };
 CheckedController check_controller(AppContext& app, std::int64_t controller_id,
                                    std::optional<std::int64_t> family_id) {
-  auto [body, models] = app.store.read([&](Database& db) {
-    json b = select_controller_body(db, controller_id);  // 404 first, as before
-    return std::pair(std::move(b), load_validation_models(db, controller_id, family_id));
-  });
+  const json body =
+      controller_body(found(app.repos.controllers.get(controller_id), "controller", controller_id));
+  std::vector<ValidationModel> models = load_validation_models(app.repos, controller_id, family_id);
   control::Controller controller = api::controller_from_json(body);
   DeployValidation v = validate_for_bench(controller, models, deploy_minima(app));
   return {std::move(controller), std::move(models), std::move(v)};
@@ -145,18 +144,18 @@ void add_agent_routes(Router& router, AppContext& app) {
         meta.rpm = e.operating_point.rpm;
         meta.oil_psi = e.operating_point.oil_psi;
         meta.oil_temp_c = e.operating_point.oil_temp_c;
-        meta.bench = app.agents.bench(bench_id)->name;
+        meta.bench = app.repos.agents.bench(bench_id)->name;
         meta.other = {
             {"plan", plan_name}, {"seed", std::to_string(seed)}, {"u0", std::to_string(plan.u0)}};
         e.metadata = metadata_to_json(meta);
-        const auto id = app.agents.create_bench_experiment(e);
+        const auto id = app.repos.agents.create_bench_experiment(e);
         if (!id) {
           throw conflict("bench " + std::to_string(bench_id) + " is running an experiment",
                          "bench_id");
         }
         if (!app.hub.send(bench_id,
                           aa::StartExperiment{*id, plan, static_cast<std::uint64_t>(seed)})) {
-          app.agents.fail_experiment(*id, "the bench's agent disconnected before the start");
+          app.repos.agents.fail_experiment(*id, "the bench's agent disconnected before the start");
           throw not_connected(bench_id);
         }
         json out = {{"id", *id},      {"bench_id", bench_id},     {"status", "running"},
@@ -168,7 +167,7 @@ void add_agent_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     const auto bench_id = path_id(ctx);
     require_bench(app, bench_id);
-    const auto running = app.agents.running_experiment(bench_id);
+    const auto running = app.repos.agents.running_experiment(bench_id);
     if (!app.hub.send(bench_id, aa::Stop{running})) throw not_connected(bench_id);
     return json_response(202, {{"bench_id", bench_id},
                                {"experiment_id", running ? json(*running) : json(nullptr)},
@@ -179,7 +178,7 @@ void add_agent_routes(Router& router, AppContext& app) {
       "POST", "/api/v1/benches/{id}/operating-point", Role::operator_, [&app](RouteContext& ctx) {
         check_query(ctx.request, {});
         const auto bench_id = path_id(ctx);
-        const auto bench = app.agents.bench(bench_id);
+        const auto bench = app.repos.agents.bench(bench_id);
         if (!bench) throw not_found("bench " + std::to_string(bench_id) + " does not exist");
         if (bench->driver != "sim") {
           throw conflict("only simulated benches take an operating point", "driver");
@@ -201,7 +200,7 @@ void add_agent_routes(Router& router, AppContext& app) {
     const auto bench_id = path_id(ctx);
     require_bench(app, bench_id);
     const Page page = parse_page(ctx.request);
-    json result = app.agents.faults(bench_id, page.limit, page.offset);
+    json result = app.repos.agents.faults(bench_id, page.limit, page.offset);
     return json_response(200, page_json(std::move(result["items"]),
                                         result["total"].get<std::int64_t>(), page, ctx.request));
   });
@@ -216,7 +215,9 @@ void add_agent_routes(Router& router, AppContext& app) {
         const auto family_id = in.optional_id("family_id");
         in.done();
         if (family_id) {
-          app.store.read([&](Database& db) { require_family(db, *family_id, "family_id"); });
+          if (!app.repos.families.exists(*family_id)) {
+            throw missing_reference("family", *family_id, "family_id");
+          }
         }
         const CheckedController checked = check_controller(app, controller_id, family_id);
         if (checked.models.empty()) {
@@ -242,7 +243,7 @@ void add_agent_routes(Router& router, AppContext& app) {
         const auto bench_id = in.required_id("bench_id");
         const auto family_id = in.optional_id("family_id");
         in.done();
-        if (!app.agents.bench(bench_id)) {
+        if (!app.repos.agents.bench(bench_id)) {
           throw unprocessable("bench " + std::to_string(bench_id) + " does not exist", "bench_id");
         }
         const CheckedController checked = check_controller(app, controller_id, family_id);
@@ -259,13 +260,14 @@ void add_agent_routes(Router& router, AppContext& app) {
           return r;
         }
         if (!app.hub.connected(bench_id)) throw not_connected(bench_id);
-        const auto deployment_id = app.agents.create_deployment(controller_id, bench_id, v.report);
+        const auto deployment_id =
+            app.repos.agents.create_deployment(controller_id, bench_id, v.report);
         if (!app.hub.send(bench_id,
                           aa::DeployController{deployment_id, deployment_id, checked.controller})) {
-          app.agents.deployment_status(deployment_id, "failed", "the agent disconnected");
+          app.repos.agents.deployment_status(deployment_id, "failed", "the agent disconnected");
           throw not_connected(bench_id);
         }
-        return created_response(*app.agents.deployment(deployment_id),
+        return created_response(*app.repos.agents.deployment(deployment_id),
                                 "/api/v1/deployments/" + std::to_string(deployment_id));
       });
 
@@ -273,7 +275,7 @@ void add_agent_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {"bench_id", "limit", "offset"});
     const Page page = parse_page(ctx.request);
     const auto bench_id = query_id(ctx.request, "bench_id");
-    json result = app.agents.deployments(bench_id, page.limit, page.offset);
+    json result = app.repos.agents.deployments(bench_id, page.limit, page.offset);
     return json_response(200, page_json(std::move(result["items"]),
                                         result["total"].get<std::int64_t>(), page, ctx.request));
   });
@@ -281,7 +283,7 @@ void add_agent_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/deployments/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    const auto d = app.agents.deployment(id);
+    const auto d = app.repos.agents.deployment(id);
     if (!d) throw not_found("deployment " + std::to_string(id) + " does not exist");
     return json_response(200, *d);
   });

@@ -19,7 +19,7 @@ constexpr std::size_t kMaxStepResultBytes = 64 * 1024;
 constexpr std::size_t kMaxConfigBytes = 16 * 1024;
 
 json campaign_or_404(AppContext& app, std::int64_t id) {
-  auto c = app.campaigns.get(id);
+  auto c = app.repos.campaigns.get(id);
   if (!c) throw not_found("campaign " + std::to_string(id) + " does not exist");
   return *c;
 }
@@ -43,7 +43,7 @@ void add_campaign_routes(Router& router, AppContext& app) {
     if (config && config->dump().size() > kMaxConfigBytes) {
       throw unprocessable("config is larger than 16 KiB", "config");
     }
-    const auto id = app.campaigns.create(name, config ? *config : json::object());
+    const auto id = app.repos.campaigns.create(name, config ? *config : json::object());
     json c = campaign_or_404(app, id);
     add_links(c);
     return created_response(c, "/api/v1/campaigns/" + std::to_string(id));
@@ -52,7 +52,7 @@ void add_campaign_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/campaigns", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);
-    json result = app.campaigns.list(page.limit, page.offset);
+    json result = app.repos.campaigns.list(page.limit, page.offset);
     for (auto& c : result["items"]) add_links(c);
     return json_response(200, page_json(std::move(result["items"]),
                                         result["total"].get<std::int64_t>(), page, ctx.request));
@@ -65,37 +65,37 @@ void add_campaign_routes(Router& router, AppContext& app) {
     return json_response(200, c);
   });
 
-  router.add("PUT", "/api/v1/campaigns/{id}/steps/{key}", Role::operator_,
-             [&app](RouteContext& ctx) {
-               check_query(ctx.request, {});
-               const auto id = path_id(ctx);
-               const std::string key = ctx.params.at("key");
-               static const std::regex kKey("[a-z0-9_.:-]{1,64}");
-               if (!std::regex_match(key, kKey)) {
-                 throw bad_request("the step key must match [a-z0-9_.:-]{1,64}", "key");
-               }
-               const json body = parse_json_object_body(ctx.request);
-               ObjectReader in(body, "");
-               const std::string status = in.required_string("status", 20);
-               const json* result = in.optional_object("result");
-               in.done();
-               if (status != "started" && status != "done" && status != "failed") {
-                 throw unprocessable("status must be started, done or failed", "status");
-               }
-               if (result && result->dump().size() > kMaxStepResultBytes) {
-                 throw unprocessable("result is larger than 64 KiB", "result");
-               }
-               if (!app.campaigns.put_step(id, key, status, result ? *result : json::object())) {
-                 throw not_found("campaign " + std::to_string(id) + " does not exist");
-               }
-               return json_response(200, campaign_or_404(app, id)["steps"][key]);
-             });
+  router.add(
+      "PUT", "/api/v1/campaigns/{id}/steps/{key}", Role::operator_, [&app](RouteContext& ctx) {
+        check_query(ctx.request, {});
+        const auto id = path_id(ctx);
+        const std::string key = ctx.params.at("key");
+        static const std::regex kKey("[a-z0-9_.:-]{1,64}");
+        if (!std::regex_match(key, kKey)) {
+          throw bad_request("the step key must match [a-z0-9_.:-]{1,64}", "key");
+        }
+        const json body = parse_json_object_body(ctx.request);
+        ObjectReader in(body, "");
+        const std::string status = in.required_string("status", 20);
+        const json* result = in.optional_object("result");
+        in.done();
+        if (status != "started" && status != "done" && status != "failed") {
+          throw unprocessable("status must be started, done or failed", "status");
+        }
+        if (result && result->dump().size() > kMaxStepResultBytes) {
+          throw unprocessable("result is larger than 64 KiB", "result");
+        }
+        if (!app.repos.campaigns.put_step(id, key, status, result ? *result : json::object())) {
+          throw not_found("campaign " + std::to_string(id) + " does not exist");
+        }
+        return json_response(200, campaign_or_404(app, id)["steps"][key]);
+      });
 
   router.add("GET", "/api/v1/campaigns/{id}/report", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     (void)campaign_or_404(app, id);
-    auto report = app.campaigns.report(id);
+    auto report = app.repos.campaigns.report(id);
     if (!report) {
       throw not_found("campaign " + std::to_string(id) +
                       " has no report yet: submit a compare job ({\"kind\": \"compare\", "

@@ -155,6 +155,14 @@ json page_json(json items, std::int64_t total, const Page& page, const Request& 
           {"next", next}};
 }
 
+Problem not_found_problem(const char* what, std::int64_t id) {
+  return not_found(std::string(what) + " " + std::to_string(id) + " does not exist");
+}
+
+Problem missing_reference(const char* what, std::int64_t id, const std::string& field) {
+  return unprocessable(std::string(what) + " " + std::to_string(id) + " does not exist", field);
+}
+
 json stored_json(const std::string& text) {
   return json::parse(text);
 }

@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "http_message.hpp"
+#include "paged.hpp"
+#include "problem.hpp"
 #include "router.hpp"
 
 namespace vvt::server {
@@ -42,6 +44,25 @@ Page parse_page(const Request& request);
 // {"items": [...], "total": n, "limit": l, "offset": o, "next": "<path>?...": or null}
 nlohmann::json page_json(nlohmann::json items, std::int64_t total, const Page& page,
                          const Request& request);
+
+Problem not_found_problem(const char* what, std::int64_t id);
+// The record, or a 404 Problem "<what> <id> does not exist".
+template <class T>
+T found(std::optional<T> record, const char* what, std::int64_t id) {
+  if (!record) throw not_found_problem(what, id);
+  return std::move(*record);
+}
+// A 422 Problem "<what> <id> does not exist" naming the field that referred to it.
+Problem missing_reference(const char* what, std::int64_t id, const std::string& field);
+
+// page_json of a repository's page, each record mapped by to_json.
+template <class T, class ToJson>
+nlohmann::json paged_json(const Paged<T>& records, ToJson&& to_json, const Page& page,
+                          const Request& request) {
+  nlohmann::json items = nlohmann::json::array();
+  for (const auto& r : records.items) items.push_back(to_json(r));
+  return page_json(std::move(items), records.total, page, request);
+}
 
 // Parses stored JSON text (the store only holds JSON it wrote itself).
 nlohmann::json stored_json(const std::string& text);

@@ -6,12 +6,12 @@
 #include <cmath>
 
 #include "app_context.hpp"
-#include "controller_records.hpp"
 #include "json_input.hpp"
 #include "limits_input.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
+#include "vvt/api/controller_json.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/controller.hpp"
 #include "vvt/error.hpp"
@@ -19,11 +19,6 @@
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/interconnect.hpp"
 #include "vvt/lti/transfer_function.hpp"
-
-#if __has_include("vvt/api/controller_json.hpp")
-#include "vvt/api/controller_json.hpp"
-#define VVT_HAVE_CONTROLLER_JSON 1
-#endif
 
 namespace vvt::server {
 
@@ -45,7 +40,7 @@ auto validated(const std::string& field, F&& fn) {
   }
 }
 
-[[maybe_unused]] lti::StateSpace transfer_function_input(const json& j) {
+lti::StateSpace transfer_function_input(const json& j) {
   ObjectReader in(j, "transfer_function");
   lti::TransferFunction tf;
   const auto num = in.required_number_array("num");
@@ -62,8 +57,7 @@ auto validated(const std::string& field, F&& fn) {
 }
 
 // The plant for a stability check at the controller's period.
-[[maybe_unused]] lti::StateSpace plant_at(const lti::StateSpace& model, double ts,
-                                          std::int64_t model_id) {
+lti::StateSpace plant_at(const lti::StateSpace& model, double ts, std::int64_t model_id) {
   if (!model.is_discrete()) return lti::c2d(model, ts);
   if (std::abs(model.ts - ts) > 1e-12 * ts) {
     throw unprocessable("model " + std::to_string(model_id) + " has period " +
@@ -96,7 +90,6 @@ void add_controller_routes(Router& router, AppContext& app) {
           throw bad_request("give exactly one of transfer_function, state_space or controller",
                             tf || ss || full ? "controller" : "transfer_function");
         }
-#ifdef VVT_HAVE_CONTROLLER_JSON
         control::Controller k;
         if (full) {
           k = validated("controller",
@@ -127,72 +120,54 @@ void add_controller_routes(Router& router, AppContext& app) {
         });
         c.kind = std::string(control::to_string(k.kind));
         c.body = api::controller_to_json(k);
-        return app.store.write([&](Database& db) {
-          Transaction tx(db);
-          if (c.model_id) {
-            require_model(db, *c.model_id, "model_id");
-            const auto model = api::model_from_json(select_model_body(db, *c.model_id), "model");
-            const auto plant = plant_at(model, k.discrete.ts, *c.model_id);
-            const auto loop =
-                validated("model_id", [&] { return lti::unity_feedback_loop(k.discrete, plant); });
-            if (!lti::is_stable(loop)) {
-              throw unprocessable("the closed loop of this controller with model " +
-                                      std::to_string(*c.model_id) + " is unstable (max |pole| = " +
-                                      std::to_string(lti::spectral_bound(loop)) + ")",
-                                  "model_id");
-            }
+        // Checked outside any transaction (no lock held while it computes); a model deleted
+        // meanwhile makes the insert a foreign-key conflict (409).
+        if (c.model_id) {
+          const auto model_record = app.repos.models.get(*c.model_id);
+          if (!model_record) throw missing_reference("model", *c.model_id, "model_id");
+          const auto model = api::model_from_json(model_body(*model_record), "model");
+          const auto plant = plant_at(model, k.discrete.ts, *c.model_id);
+          const auto loop =
+              validated("model_id", [&] { return lti::unity_feedback_loop(k.discrete, plant); });
+          if (!lti::is_stable(loop)) {
+            throw unprocessable(
+                "the closed loop of this controller with model " + std::to_string(*c.model_id) +
+                    " is unstable (max |pole| = " + std::to_string(lti::spectral_bound(loop)) + ")",
+                "model_id");
           }
-          const auto id = insert_controller(db, c);
-          json out = select_controller(db, id);
-          tx.commit();
-          return created_response(out, "/api/v1/controllers/" + std::to_string(id));
-        });
-#else
-    (void)app;
-    (void)limits;
-    throw Problem(503, "unavailable", "Not available", "controller JSON mapping not built yet");
-#endif
+        }
+        const auto id = app.repos.controllers.insert(c);
+        return created_response(
+            controller_json(found(app.repos.controllers.get(id), "controller", id)),
+            "/api/v1/controllers/" + std::to_string(id));
       });
 
   router.add("GET", "/api/v1/controllers", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset", "model_id"});
     const Page page = parse_page(ctx.request);
     const auto model_id = query_id(ctx.request, "model_id");
-    return app.store.read([&](Database& db) {
-      json items = json::array();
-      auto s = db.prepare(sql_select(kControllerColumns,
-                                     " FROM controllers WHERE (?1 IS NULL OR model_id = ?1) ORDER "
-                                     "BY id LIMIT ?2 OFFSET ?3"));
-      s->bind(1, model_id).bind(2, page.limit).bind(3, page.offset);
-      while (s->step()) items.push_back(controller_json(*s));
-      auto c = db.prepare("SELECT COUNT(*) FROM controllers WHERE (?1 IS NULL OR model_id = ?1)");
-      c->bind(1, model_id);
-      c->step();
-      return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
-    });
+    const auto controllers = app.repos.controllers.list(model_id, page.limit, page.offset);
+    return json_response(200, paged_json(controllers, controller_json, page, ctx.request));
   });
 
   router.add("GET", "/api/v1/controllers/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     return json_response(200,
-                         app.store.read([&](Database& db) { return select_controller(db, id); }));
+                         controller_json(found(app.repos.controllers.get(id), "controller", id)));
   });
 
   router.add("DELETE", "/api/v1/controllers/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.write([&](Database& db) {
-      Transaction tx(db);
-      select_controller_body(db, id);
-      try {
-        db.prepare("DELETE FROM controllers WHERE id = ?")->bind(1, id).run();
-      } catch (const DbError& e) {
-        if (!e.is_foreign_key_violation()) throw;
+    switch (app.repos.controllers.remove(id)) {
+      case ControllerRepository::Remove::not_found:
+        throw not_found_problem("controller", id);
+      case ControllerRepository::Remove::in_use:
         throw conflict("controller " + std::to_string(id) + " has deployments");
-      }
-      tx.commit();
-    });
+      case ControllerRepository::Remove::removed:
+        break;
+    }
     return no_content();
   });
 }

@@ -6,9 +6,8 @@
 #include <string>
 
 #include "app_context.hpp"
-#include "experiment_records.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/error.hpp"
@@ -32,20 +31,18 @@ void add_model_validation_routes(Router& router, AppContext& app) {
           json body;
           StoredExperiment experiment;
         };
-        const Loaded in = app.store.read([&](Database& db) {
-          Loaded l;
-          l.body = select_model(db, id);  // 404 if absent; the Model JSON plus experiment_id
-          std::optional<std::int64_t> experiment_id = asked_experiment;
-          if (!experiment_id && l.body["experiment_id"].is_number_integer())
-            experiment_id = l.body["experiment_id"].get<std::int64_t>();
-          if (!experiment_id) {
-            throw unprocessable("model " + std::to_string(id) +
-                                    " was not identified from an experiment: give experiment_id",
-                                "experiment_id");
-          }
-          l.experiment = load_experiment(db, *experiment_id);  // 404 if absent
-          return l;
-        });
+        Loaded in;
+        in.body = model_json(found(app.repos.models.get(id), "model", id));
+        std::optional<std::int64_t> experiment_id = asked_experiment;
+        if (!experiment_id && in.body["experiment_id"].is_number_integer())
+          experiment_id = in.body["experiment_id"].get<std::int64_t>();
+        if (!experiment_id) {
+          throw unprocessable("model " + std::to_string(id) +
+                                  " was not identified from an experiment: give experiment_id",
+                              "experiment_id");
+        }
+        in.experiment =
+            found(app.repos.experiments.load(*experiment_id), "experiment", *experiment_id);
         const std::optional<double> kp = asked_kp ? asked_kp : in.experiment.metadata.kp;
         if (!kp) {
           throw unprocessable("experiment " + std::to_string(in.experiment.id) +

@@ -1,9 +1,11 @@
-// /api/v1/models: identified models (made by identify jobs) and models entered by hand.
+// /api/v1/models: identified models (made by identify jobs) and models entered by hand, and the
+// Bode data of one model.
 
 #include "app_context.hpp"
+#include "bode_query.hpp"
 #include "json_input.hpp"
-#include "model_records.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/error.hpp"
@@ -14,10 +16,11 @@ using nlohmann::json;
 
 namespace {
 
-// Parses through the shared Model JSON mapping so that only valid systems are stored.
-json validated_model_body(const json& model, const std::string& field) {
+// A system derived from a stored model; core's refusals become 422 naming the field.
+template <class F>
+lti::StateSpace validated_model(F&& make, const std::string& field) {
   try {
-    return api::model_to_json(api::model_from_json(model, field));
+    return make();
   } catch (const api::JsonError& e) {
     throw unprocessable(e.what(), field);
   } catch (const vvt::InvalidArgument& e) {
@@ -25,6 +28,12 @@ json validated_model_body(const json& model, const std::string& field) {
   } catch (const vvt::NumericalError& e) {
     throw unprocessable(e.what(), field);
   }
+}
+
+// Parses through the shared Model JSON mapping so that only valid systems are stored.
+json validated_model_body(const json& model, const std::string& field) {
+  return api::model_to_json(
+      validated_model([&] { return api::model_from_json(model, field); }, field));
 }
 
 }  // namespace
@@ -51,14 +60,14 @@ void add_model_routes(Router& router, AppContext& app) {
       throw unprocessable("kind must be open or closed", "kind");
     }
     m.body = validated_model_body(model, "model");
-    return app.store.write([&](Database& db) {
-      Transaction tx(db);
-      if (m.family_id) require_family(db, *m.family_id, "family_id");
-      const auto id = insert_model(db, m);
-      json out = select_model(db, id);
-      tx.commit();
-      return created_response(out, "/api/v1/models/" + std::to_string(id));
+    const auto id = app.repos.transaction([&] {
+      if (m.family_id && !app.repos.families.exists(*m.family_id)) {
+        throw missing_reference("family", *m.family_id, "family_id");
+      }
+      return app.repos.models.insert(m);
     });
+    return created_response(model_json(found(app.repos.models.get(id), "model", id)),
+                            "/api/v1/models/" + std::to_string(id));
   });
 
   router.add("GET", "/api/v1/models", Role::viewer, [&app](RouteContext& ctx) {
@@ -66,44 +75,56 @@ void add_model_routes(Router& router, AppContext& app) {
     const Page page = parse_page(ctx.request);
     const auto family_id = query_id(ctx.request, "family_id");
     const auto experiment_id = query_id(ctx.request, "experiment_id");
-    return app.store.read([&](Database& db) {
-      const std::string where =
-          " WHERE (?1 IS NULL OR family_id = ?1) AND (?2 IS NULL OR experiment_id = ?2)";
-      json items = json::array();
-      auto s = db.prepare(sql_select(kModelColumns, " FROM models") + where +
-                          " ORDER BY id LIMIT ?3 OFFSET ?4");
-      s->bind(1, family_id).bind(2, experiment_id).bind(3, page.limit).bind(4, page.offset);
-      while (s->step()) items.push_back(model_json(*s));
-      auto c = db.prepare("SELECT COUNT(*) FROM models" + where);
-      c->bind(1, family_id).bind(2, experiment_id);
-      c->step();
-      return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
-    });
+    const auto models = app.repos.models.list(family_id, experiment_id, page.limit, page.offset);
+    return json_response(200, paged_json(models, model_json, page, ctx.request));
   });
 
   router.add("GET", "/api/v1/models/{id}", Role::viewer, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
     Response r;  // 200 application/json
-    r.body = app.store.read([&](Database& db) { return select_model_text(db, id); });
+    r.body = model_text(found(app.repos.models.get(id), "model", id));
     return r;
+  });
+
+  // The stored model as it is (an identified model is discrete), or with domain=continuous its
+  // continuous form (the one the paper's designs use), as in a design job's params.domain.
+  router.add_offloaded("GET", "/api/v1/models/{id}/bode", Role::viewer, [&app](RouteContext& ctx) {
+    check_query(ctx.request, {"f_lo_hz", "f_hi_hz", "points", "domain"});
+    const auto id = path_id(ctx);
+    const BodeGrid grid = parse_bode_grid(ctx.request);
+    std::optional<api::DesignDomain> domain;
+    if (const auto d = query_choice(ctx.request, "domain", {"discrete", "continuous"})) {
+      domain = api::design_domain_from_string(*d);
+    }
+    const ModelRecord m = found(app.repos.models.get(id), "model", id);
+    const json body = model_body(m);
+    const lti::StateSpace sys = validated_model(
+        [&] {
+          return domain ? api::design_plant_from_json(body, *domain, "model")
+                        : api::model_from_json(body, "model");
+        },
+        "domain");
+    if (!sys.is_siso()) throw unprocessable("model " + std::to_string(id) + " is not SISO");
+    json out = bode_curve_json(sys, grid, id);
+    out["frequencies_hz"] = frequencies_hz_json(grid);
+    out["domain"] = sys.is_discrete() ? "discrete" : "continuous";
+    out["operating_point"] = model_json(m)["operating_point"];
+    return json_response(200, out);
   });
 
   router.add("DELETE", "/api/v1/models/{id}", Role::operator_, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.write([&](Database& db) {
-      Transaction tx(db);
-      select_model_body(db, id);  // 404 if absent
-      try {
-        db.prepare("DELETE FROM models WHERE id = ?")->bind(1, id).run();
-      } catch (const DbError& e) {
-        if (!e.is_foreign_key_violation()) throw;
+    switch (app.repos.models.remove(id)) {
+      case ModelRepository::Remove::not_found:
+        throw not_found_problem("model", id);
+      case ModelRepository::Remove::in_use:
         throw conflict("model " + std::to_string(id) +
                        " is in use (a family's nominal model or a controller's design model)");
-      }
-      tx.commit();
-    });
+      case ModelRepository::Remove::removed:
+        break;
+    }
     return no_content();
   });
 }

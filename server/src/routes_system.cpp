@@ -11,14 +11,14 @@ void add_system_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     bool db_ok = false;
     try {
-      db_ok = app.store.healthy();
+      db_ok = app.repos.status.healthy();
     } catch (const std::exception&) {
       db_ok = false;
     }
     nlohmann::json body = {
         {"status", db_ok ? "ok" : "degraded"},
         {"database", db_ok ? "ok" : "unavailable"},
-        {"schema_version", app.store.schema_version()},
+        {"schema_version", app.repos.status.schema_version()},
         {"version", server_version()},
         {"jobs", {{"queued", app.jobs.queued()}, {"running", app.jobs.running()}}}};
     return json_response(db_ok ? 200 : 503, body);
@@ -28,7 +28,8 @@ void add_system_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     Response r;
     r.content_type = "text/plain; version=0.0.4; charset=utf-8";
-    r.body = app.metrics.render(app.store.size_bytes(), app.jobs.queued(), app.jobs.running());
+    r.body =
+        app.metrics.render(app.repos.status.size_bytes(), app.jobs.queued(), app.jobs.running());
     return r;
   });
 

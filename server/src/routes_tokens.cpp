@@ -1,27 +1,14 @@
 // /api/v1/tokens: create (the secret is shown once), list, revoke. Admin only.
 
 #include "app_context.hpp"
-#include "clock.hpp"
 #include "json_input.hpp"
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 
 namespace vvt::server {
 
 using nlohmann::json;
-
-namespace {
-
-json token_json(Statement& s) {
-  // columns: id, name, role, created_at, revoked_at
-  return {{"id", s.int64(0)},
-          {"name", s.text(1)},
-          {"role", s.text(2)},
-          {"created_at", s.text(3)},
-          {"revoked_at", s.is_null(4) ? json(nullptr) : json(s.text(4))}};
-}
-
-}  // namespace
 
 void add_token_routes(Router& router, AppContext& app) {
   router.add("POST", "/api/v1/tokens", Role::admin, [&app](RouteContext& ctx) {
@@ -36,23 +23,10 @@ void add_token_routes(Router& router, AppContext& app) {
       throw unprocessable("role must be viewer, operator or admin", "role");
     }
     const std::string secret = generate_token_secret();
-    const std::string created = now_iso8601();
-    const auto id = app.store.write([&](Database& db) {
-      db.prepare("INSERT INTO tokens(name, role, hash, created_at) VALUES (?, ?, ?, ?)")
-          ->bind(1, name)
-          .bind(2, role)
-          .bind(3, sha256_hex(secret))
-          .bind(4, created)
-          .run();
-      return db.last_insert_rowid();
-    });
-    json out = {{"id", id},
-                {"name", name},
-                {"role", role},
-                {"created_at", created},
-                {"revoked_at", nullptr},
-                {"token", secret}};
-    return created_response(out, "/api/v1/tokens/" + std::to_string(id));
+    const TokenRecord token = app.repos.tokens.create(name, role, sha256_hex(secret));
+    json out = token_json(token);
+    out["token"] = secret;  // shown once
+    return created_response(out, "/api/v1/tokens/" + std::to_string(token.id));
   });
 
   router.add("GET", "/api/v1/whoami", Role::viewer, [](RouteContext& ctx) {
@@ -65,44 +39,27 @@ void add_token_routes(Router& router, AppContext& app) {
   router.add("GET", "/api/v1/tokens", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {"limit", "offset"});
     const Page page = parse_page(ctx.request);
-    return app.store.read([&](Database& db) {
-      json items = json::array();
-      auto s = db.prepare(
-          "SELECT id, name, role, created_at, revoked_at FROM tokens ORDER BY id LIMIT ? OFFSET ?");
-      s->bind(1, page.limit).bind(2, page.offset);
-      while (s->step()) items.push_back(token_json(*s));
-      auto c = db.prepare("SELECT COUNT(*) FROM tokens");
-      c->step();
-      return json_response(200, page_json(std::move(items), c->int64(0), page, ctx.request));
-    });
+    const auto tokens = app.repos.tokens.list(page.limit, page.offset);
+    return json_response(200, paged_json(tokens, token_json, page, ctx.request));
   });
 
   router.add("GET", "/api/v1/tokens/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    return app.store.read([&](Database& db) {
-      auto s = db.prepare("SELECT id, name, role, created_at, revoked_at FROM tokens WHERE id = ?");
-      s->bind(1, id);
-      if (!s->step()) throw not_found("token " + std::to_string(id) + " does not exist");
-      return json_response(200, token_json(*s));
-    });
+    return json_response(200, token_json(found(app.repos.tokens.get(id), "token", id)));
   });
 
   router.add("DELETE", "/api/v1/tokens/{id}", Role::admin, [&app](RouteContext& ctx) {
     check_query(ctx.request, {});
     const auto id = path_id(ctx);
-    app.store.write([&](Database& db) {
-      Transaction tx(db);
-      auto s = db.prepare("SELECT revoked_at FROM tokens WHERE id = ?");
-      s->bind(1, id);
-      if (!s->step()) throw not_found("token " + std::to_string(id) + " does not exist");
-      if (!s->is_null(0)) throw conflict("token " + std::to_string(id) + " is already revoked");
-      db.prepare("UPDATE tokens SET revoked_at = ? WHERE id = ?")
-          ->bind(1, now_iso8601())
-          .bind(2, id)
-          .run();
-      tx.commit();
-    });
+    switch (app.repos.tokens.revoke(id)) {
+      case TokenRepository::Revoke::not_found:
+        throw not_found_problem("token", id);
+      case TokenRepository::Revoke::already_revoked:
+        throw conflict("token " + std::to_string(id) + " is already revoked");
+      case TokenRepository::Revoke::revoked:
+        break;
+    }
     app.auth.forget_cached_tokens();
     return no_content();
   });

@@ -90,6 +90,9 @@ void StreamSession::handle(const std::string& text) {
     error = "type: expected subscribe or unsubscribe";
   } else if (!j.contains("benches") || !j["benches"].is_array()) {
     error = "benches: expected an array of bench ids";
+  } else if (j.contains("telemetry") &&
+             (!j["telemetry"].is_boolean() || j["type"] != "subscribe")) {
+    error = "telemetry: expected a boolean, on subscribe only";
   } else {
     for (const auto& id : j["benches"]) {
       if (!id.is_number_integer() || id.get<std::int64_t>() < 1) {
@@ -107,11 +110,17 @@ void StreamSession::handle(const std::string& text) {
     if (++bad_frames_ > 10) close_now(1008, "too many invalid frames");
     return;
   }
+  // telemetry false: the bench's status only, once a second (a list of benches needs no samples).
+  const bool telemetry = j.value("telemetry", true);
   for (const auto& id : j["benches"]) {
     const auto bench = id.get<std::int64_t>();
     if (j["type"] == "subscribe") {
       benches_.insert(bench);
-      streams_.subscribe(subscriber_, bench);
+      if (telemetry) {
+        streams_.subscribe(subscriber_, bench);
+      } else {
+        streams_.unsubscribe(subscriber_.get(), bench);
+      }
     } else {
       benches_.erase(bench);
       streams_.unsubscribe(subscriber_.get(), bench);

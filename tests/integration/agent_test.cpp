@@ -335,6 +335,35 @@ TEST_F(AgentTest, StreamDeliversLiveTelemetryWithASingleUseTicket) {
   EXPECT_EQ(again.receive_type("__close__").value("closed", 0), 4001);
 }
 
+// A list of benches needs their status, not their samples: telemetry false sends bench_status
+// only, and subscribing again with telemetry turns the samples on.
+TEST_F(AgentTest, AStatusOnlySubscriptionGetsStatusAndNoTelemetry) {
+  auto c = server_->client();
+  const Bench b = make_bench(c, "status-only");
+  start_agent(b, "status-only", server_->port(), {"--accelerated", "2"});
+  ASSERT_TRUE(wait_until([&] { return connected(c, b.id); })) << agent_log("status-only");
+  auto t = c.post_json("/api/v1/stream/tickets", json::object());
+  ASSERT_EQ(t.status, 201) << t.body;
+  RawAgentSocket ws(server_->port(), "", t.json()["url"].get<std::string>());
+  ws.send_text(json{{"type", "subscribe"}, {"benches", {b.id}}, {"telemetry", false}}.dump());
+  int statuses = 0, telemetry = 0;
+  while (statuses < 3) {  // about 3 s, while the agent streams telemetry at 10 frames/s
+    const json frame = ws.receive();
+    ASSERT_FALSE(frame.contains("closed")) << frame.dump();
+    if (frame.value("type", "") == "bench_status") {
+      EXPECT_EQ(frame.value("bench_id", 0), b.id) << frame.dump();
+      EXPECT_TRUE(frame["live"].value("connected", false)) << frame.dump();
+      ++statuses;
+    }
+    if (frame.value("type", "") == "telemetry") ++telemetry;
+  }
+  EXPECT_EQ(telemetry, 0);
+  ws.send_text(json{{"type", "subscribe"}, {"benches", {b.id}}, {"telemetry", true}}.dump());
+  EXPECT_EQ(ws.receive_type("telemetry").value("bench_id", 0), b.id);
+  ws.send_text(R"({"type":"unsubscribe","benches":[1],"telemetry":false})");
+  EXPECT_EQ(ws.receive_type("error").value("code", ""), "invalid_field");
+}
+
 // Each bad frame gets an answer (an error message, a close code or both) and stores nothing.
 TEST_F(AgentTest, BadFramesAreAnsweredAndStoreNothing) {
   auto c = server_->client();

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "job_repository.hpp"
 #include "job_runner.hpp"
 #include "server_test_support.hpp"
 #include "thread_priority.hpp"
@@ -22,11 +23,12 @@ TEST(JobPriority, WorkersRunNicerThanTheThreadThatStartedThem) {
   std::atomic<int> nice_in_job{-100};
   {
     Store store((dir / "jobs.db").string());
+    const auto jobs = make_sqlite_job_repository(store);
     Metrics metrics;
-    JobRunner runner(store, metrics, {.workers = 1});
-    runner.set_executor("identify", [&](Store&, const JobInput&) -> JobCommit {
+    JobRunner runner(*jobs, metrics, {.workers = 1});
+    runner.set_executor("identify", [&](const JobInput&) -> JobCommit {
       nice_in_job = current_thread_nice();
-      return [](Database&) { return nlohmann::json::object(); };
+      return [] { return nlohmann::json::object(); };
     });
     const auto id = store.write([](Database& db) {
       db.prepare(

@@ -3,8 +3,11 @@
 // both give the same JSON for the same model and controller):
 //   {"domain": "discrete"|"continuous",
 //    "loop": <loop analysis JSON>,                  the linear loop in the model's own domain
-//    "step": {"amplitude_deg", "duration_s", "dt_s", "metrics"} | null (unstable loop),
-//    "sampled": {"ts_s", "ratio", "quant_deg", "u0", "limits", "loop", "metrics"}   (if requested)}
+//    "step": {"amplitude_deg", "duration_s", "dt_s", "metrics"[, "trajectory"]} | null (unstable),
+//    "sampled": {"ts_s", "ratio", "quant_deg", "u0", "limits", "loop", "metrics"[, "trajectory"]}
+//               (if requested)}
+// A trajectory (if requested) is {"t", "r", "y", "u", "stride"}: every stride-th sample of the
+// simulated step, at most kTrajectoryPoints of them plus the last, for plots.
 // The linear loop uses the controller's continuous part with a continuous model and its discrete
 // part (at the model's period) with a discrete model; "sampled" is the bench loop (executor every
 // tick, held and quantised measurement, limits).
@@ -27,7 +30,10 @@ struct LoopReportOptions {
   double quant_deg = 1.0;
   double u0 = 2.5;
   std::optional<double> u_min, u_max;  // override the controller's limits (sampled loop)
+  bool trajectory = false;             // include the simulated steps' samples
 };
+
+inline constexpr int kTrajectoryPoints = 1000;
 
 // Throws InvalidArgument (bad options, non-SISO model, incompatible pair) or NumericalError.
 nlohmann::json loop_report(const lti::StateSpace& plant, const control::Controller& controller,
