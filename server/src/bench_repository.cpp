@@ -2,6 +2,7 @@
 
 #include "clock.hpp"
 #include "database.hpp"
+#include "sqlite_rows.hpp"
 
 namespace vvt::server {
 
@@ -73,13 +74,7 @@ class SqliteBenchRepository final : public BenchRepository {
     return store_.read([&](Database& db) { return select_bench(db, id); });
   }
 
-  bool exists(std::int64_t id) override {
-    return store_.read([&](Database& db) {
-      auto s = db.prepare("SELECT 1 FROM benches WHERE id = ?");
-      s->bind(1, id);
-      return s->step();
-    });
-  }
+  bool exists(std::int64_t id) override { return row_exists(store_, "benches", id); }
 
   std::optional<BenchRecord> set_agent_token_hash(std::int64_t id,
                                                   const std::string& hash) override {
@@ -98,11 +93,7 @@ class SqliteBenchRepository final : public BenchRepository {
   Remove remove(std::int64_t id) override {
     return store_.write([&](Database& db) {
       Transaction tx(db);
-      {
-        auto s = db.prepare("SELECT 1 FROM benches WHERE id = ?");
-        s->bind(1, id);
-        if (!s->step()) return Remove::not_found;
-      }
+      if (!row_exists(db, "benches", id)) return Remove::not_found;
       auto used = db.prepare(
           "SELECT (SELECT COUNT(*) FROM experiments WHERE bench_id = ?1) + (SELECT COUNT(*) FROM "
           "deployments WHERE bench_id = ?1)");

@@ -2,6 +2,7 @@
 
 #include "clock.hpp"
 #include "database.hpp"
+#include "sqlite_rows.hpp"
 
 namespace vvt::server {
 
@@ -46,13 +47,7 @@ class SqliteControllerRepository final : public ControllerRepository {
     });
   }
 
-  bool exists(std::int64_t id) override {
-    return store_.read([&](Database& db) {
-      auto s = db.prepare("SELECT 1 FROM controllers WHERE id = ?");
-      s->bind(1, id);
-      return s->step();
-    });
-  }
+  bool exists(std::int64_t id) override { return row_exists(store_, "controllers", id); }
 
   Paged<ControllerRecord> list(std::optional<std::int64_t> model_id, std::int64_t limit,
                                std::int64_t offset) override {
@@ -72,22 +67,7 @@ class SqliteControllerRepository final : public ControllerRepository {
   }
 
   Remove remove(std::int64_t id) override {
-    return store_.write([&](Database& db) {
-      Transaction tx(db);
-      {
-        auto s = db.prepare("SELECT 1 FROM controllers WHERE id = ?");
-        s->bind(1, id);
-        if (!s->step()) return Remove::not_found;
-      }
-      try {
-        db.prepare("DELETE FROM controllers WHERE id = ?")->bind(1, id).run();
-      } catch (const DbError& e) {
-        if (!e.is_foreign_key_violation()) throw;
-        return Remove::in_use;
-      }
-      tx.commit();
-      return Remove::removed;
-    });
+    return remove_restricted<Remove>(store_, "controllers", id);
   }
 
  private:

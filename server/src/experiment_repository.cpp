@@ -3,6 +3,7 @@
 #include "clock.hpp"
 #include "database.hpp"
 #include "sample_chunks.hpp"
+#include "sqlite_rows.hpp"
 
 namespace vvt::server {
 
@@ -109,13 +110,7 @@ class SqliteExperimentRepository final : public ExperimentRepository {
     });
   }
 
-  bool exists(std::int64_t id) override {
-    return store_.read([&](Database& db) {
-      auto s = db.prepare("SELECT 1 FROM experiments WHERE id = ?");
-      s->bind(1, id);
-      return s->step();
-    });
-  }
+  bool exists(std::int64_t id) override { return row_exists(store_, "experiments", id); }
 
   Paged<ExperimentRecord> list(const ExperimentFilter& f, std::int64_t limit,
                                std::int64_t offset) override {
@@ -161,11 +156,7 @@ class SqliteExperimentRepository final : public ExperimentRepository {
   Remove remove(std::int64_t id) override {
     return store_.write([&](Database& db) {
       Transaction tx(db);
-      {
-        auto s = db.prepare("SELECT 1 FROM experiments WHERE id = ?");
-        s->bind(1, id);
-        if (!s->step()) return Remove::not_found;
-      }
+      if (!row_exists(db, "experiments", id)) return Remove::not_found;
       auto used = db.prepare("SELECT COUNT(*) FROM models WHERE experiment_id = ?");
       used->bind(1, id);
       used->step();

@@ -2,6 +2,7 @@
 
 #include "clock.hpp"
 #include "database.hpp"
+#include "sqlite_rows.hpp"
 
 namespace vvt::server {
 
@@ -21,9 +22,7 @@ std::optional<FamilyRecord> select_family(Database& db, std::int64_t id) {
 }
 
 bool family_exists(Database& db, std::int64_t id) {
-  auto s = db.prepare("SELECT 1 FROM families WHERE id = ?");
-  s->bind(1, id);
-  return s->step();
+  return row_exists(db, "families", id);
 }
 
 bool is_member(Database& db, std::int64_t family_id, std::int64_t model_id) {

@@ -2,6 +2,7 @@
 
 #include "clock.hpp"
 #include "database.hpp"
+#include "sqlite_rows.hpp"
 
 namespace vvt::server {
 
@@ -71,13 +72,7 @@ class SqliteModelRepository final : public ModelRepository {
     });
   }
 
-  bool exists(std::int64_t id) override {
-    return store_.read([&](Database& db) {
-      auto s = db.prepare("SELECT 1 FROM models WHERE id = ?");
-      s->bind(1, id);
-      return s->step();
-    });
-  }
+  bool exists(std::int64_t id) override { return row_exists(store_, "models", id); }
 
   Paged<ModelRecord> list(std::optional<std::int64_t> family_id,
                           std::optional<std::int64_t> experiment_id, std::int64_t limit,
@@ -110,22 +105,7 @@ class SqliteModelRepository final : public ModelRepository {
   }
 
   Remove remove(std::int64_t id) override {
-    return store_.write([&](Database& db) {
-      Transaction tx(db);
-      {
-        auto s = db.prepare("SELECT 1 FROM models WHERE id = ?");
-        s->bind(1, id);
-        if (!s->step()) return Remove::not_found;
-      }
-      try {
-        db.prepare("DELETE FROM models WHERE id = ?")->bind(1, id).run();
-      } catch (const DbError& e) {
-        if (!e.is_foreign_key_violation()) throw;
-        return Remove::in_use;
-      }
-      tx.commit();
-      return Remove::removed;
-    });
+    return remove_restricted<Remove>(store_, "models", id);
   }
 
  private:

@@ -12,6 +12,8 @@
 #include "paged.hpp"
 #include "problem.hpp"
 #include "router.hpp"
+#include "vvt/api/model_json.hpp"
+#include "vvt/error.hpp"
 
 namespace vvt::server {
 
@@ -62,6 +64,22 @@ nlohmann::json paged_json(const Paged<T>& records, ToJson&& to_json, const Page&
   nlohmann::json items = nlohmann::json::array();
   for (const auto& r : records.items) items.push_back(to_json(r));
   return page_json(std::move(items), records.total, page, request);
+}
+
+// Runs fn and returns its result; core's refusals of one input (a JsonError, which names the
+// member, or an InvalidArgument or NumericalError, prefixed with the field) become a 422 naming
+// the field.
+template <class F>
+auto validated(const std::string& field, F&& fn) {
+  try {
+    return fn();
+  } catch (const api::JsonError& e) {
+    throw unprocessable(e.what(), field);
+  } catch (const vvt::InvalidArgument& e) {
+    throw unprocessable(field + ": " + e.what(), field);
+  } catch (const vvt::NumericalError& e) {
+    throw unprocessable(field + ": " + e.what(), field);
+  }
 }
 
 // Parses stored JSON text (the store only holds JSON it wrote itself).

@@ -26,20 +26,6 @@ using nlohmann::json;
 
 namespace {
 
-// Wraps core validation errors of one input as 422 naming the field.
-template <class F>
-auto validated(const std::string& field, F&& fn) {
-  try {
-    return fn();
-  } catch (const api::JsonError& e) {
-    throw unprocessable(e.what(), field);
-  } catch (const vvt::InvalidArgument& e) {
-    throw unprocessable(field + ": " + e.what(), field);
-  } catch (const vvt::NumericalError& e) {
-    throw unprocessable(field + ": " + e.what(), field);
-  }
-}
-
 lti::StateSpace transfer_function_input(const json& j) {
   ObjectReader in(j, "transfer_function");
   lti::TransferFunction tf;

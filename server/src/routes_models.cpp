@@ -16,24 +16,9 @@ using nlohmann::json;
 
 namespace {
 
-// A system derived from a stored model; core's refusals become 422 naming the field.
-template <class F>
-lti::StateSpace validated_model(F&& make, const std::string& field) {
-  try {
-    return make();
-  } catch (const api::JsonError& e) {
-    throw unprocessable(e.what(), field);
-  } catch (const vvt::InvalidArgument& e) {
-    throw unprocessable(e.what(), field);
-  } catch (const vvt::NumericalError& e) {
-    throw unprocessable(e.what(), field);
-  }
-}
-
 // Parses through the shared Model JSON mapping so that only valid systems are stored.
 json validated_model_body(const json& model, const std::string& field) {
-  return api::model_to_json(
-      validated_model([&] { return api::model_from_json(model, field); }, field));
+  return api::model_to_json(validated(field, [&] { return api::model_from_json(model, field); }));
 }
 
 }  // namespace
@@ -99,12 +84,10 @@ void add_model_routes(Router& router, AppContext& app) {
     }
     const ModelRecord m = found(app.repos.models.get(id), "model", id);
     const json body = model_body(m);
-    const lti::StateSpace sys = validated_model(
-        [&] {
-          return domain ? api::design_plant_from_json(body, *domain, "model")
-                        : api::model_from_json(body, "model");
-        },
-        "domain");
+    const lti::StateSpace sys = validated("domain", [&] {
+      return domain ? api::design_plant_from_json(body, *domain, "model")
+                    : api::model_from_json(body, "model");
+    });
     if (!sys.is_siso()) throw unprocessable("model " + std::to_string(id) + " is not SISO");
     json out = bode_curve_json(sys, grid, id);
     out["frequencies_hz"] = frequencies_hz_json(grid);
