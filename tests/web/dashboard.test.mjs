@@ -315,6 +315,11 @@ test('OCC design and its analysis from the UI: the numbers shown are the REST re
   assert.equal(await page.$eval('#plot-iter-y', (f) => Number(f.dataset.points)), c.design.iterations.length);
   assert.equal(await page.$$eval('#iterations tbody tr', (r) => r.length), c.design.iterations.length);
   assertPoly(await page.textContent('#k-continuous'), c.continuous.tf.num, c.continuous.tf.den, 'K(s)');
+  // The design job that made it, linked.
+  const designJob = (await admin.get('jobs?kind=design&limit=1000')).items.find((j) => j.result?.controller_id === id);
+  assert.equal(c.job_id, designJob.id);
+  assert.equal(await page.getAttribute('#made-by-job', 'href'), `#/jobs/${designJob.id}`);
+  assert.equal(await page.textContent('#made-by-job'), `made by job ${designJob.id}`);
 
   // The sampled-loop analysis, from the controller's page.
   await page.fill('#analyze-form input[name=step]', '20');
@@ -333,9 +338,21 @@ test('OCC design and its analysis from the UI: the numbers shown are the REST re
   close(await cell('sampled.rise_time_10_90_s'), a.sampled.metrics.rise_time_10_90_s, 'sampled rise');
   close(await cell('sampled.int_abs_u'), a.sampled.metrics.effort.int_abs_u, 'sampled effort');
   close(await cell('linear.overshoot_deg') || '0', a.step.metrics.overshoot_deg, 'linear overshoot');
+  // Its step plots: the plotted data are the job's trajectories (sampled bench loop and linear loop).
+  assert.equal(job.request.params.trajectory, true, 'an analysis from the UI asks for the trajectory');
+  const plotData = (sel) => page.$eval(sel, (f) => f.uplot.data);
+  for (const [k, part] of [['sampled', a.sampled], ['linear', a.step]]) {
+    const tr = part.trajectory;
+    assert.ok(tr?.t?.length > 100, `${k}: a trajectory of ${tr?.t?.length} samples`);
+    assert.deepEqual(await plotData(`${card} #plot-step-${jobId}-${k}`), [tr.t, tr.r, tr.y], `${k}: r and y against t`);
+    assert.deepEqual(await plotData(`${card} #plot-u-${jobId}-${k}`), [tr.t, tr.u], `${k}: u against t`);
+  }
+  assert.equal(await page.$(`${card} .no-trajectory`), null);
   // The same analysis on every member of the design model's family, one job each.
-  const members = (await admin.get(`families/${seed.family}`)).models.map((m) => m.id);
-  if (members.length > 1) {
+  const family = await admin.get(`families/${seed.family}`);
+  const members = family.models.map((m) => m.id);
+  assert.ok(members.length > 1, 'the identification test added a second member to the family');
+  {
     await page.click('#analyze-form button[data-write=analyze-family]');
     await page.waitForFunction((n) => document.querySelectorAll('#analyses .analysis').length === n && document.querySelector('.view')?.dataset.ready === '1',
       1 + members.length, { timeout: 60000 });
@@ -344,9 +361,28 @@ test('OCC design and its analysis from the UI: the numbers shown are the REST re
     for (const j of mine) {
       close(await page.textContent(`#analysis-${j.id} [data-metric="loop.phase_margin_deg"]`), j.result.analysis.sampled.loop.phase_margin_deg, `phase margin on model ${j.request.model_id}`);
     }
+    // All members' sampled steps on one chart, labelled by model and operating point.
+    const runs = family.models.map((m) => ({ m, j: mine.find((j) => j.request.model_id === m.id) }));
+    assert.equal(await page.$eval('#family-steps', (e) => e.dataset.jobs), runs.map(({ j }) => j.id).join(' '), 'the family run is shown');
+    const trs = runs.map(({ j }) => j.result.analysis.sampled.trajectory);
+    for (const tr of trs) assert.deepEqual(tr.t, trs[0].t, "the members' steps share their instants");
+    const overlay = await page.$eval('#plot-family-step', (f) => ({ data: f.uplot.data, labels: f.uplot.series.slice(1).map((x) => x.label) }));
+    assert.deepEqual(overlay.data, [trs[0].t, ...trs.map((tr) => tr.y), trs[0].r], 'y of every member, and r');
+    runs.forEach(({ m }, i) => {
+      assert.match(overlay.labels[i], new RegExp(`^y model ${m.id}, ${m.operating_point.rpm} rpm, ${m.operating_point.oil_psi} psi`), 'model and operating point');
+      assert.equal(overlay.labels[i].endsWith(' (nominal)'), m.id === family.nominal_model_id);
+    });
+    assert.deepEqual(await plotData('#plot-family-u'), [trs[0].t, ...trs.map((tr) => tr.u)], 'u of every member');
   }
   await page.screenshot({ path: join(artifacts, 'design-result.png'), fullPage: true });
   seed.uiController = id;
+  // Analyses stored without trajectories (the seeded ones) still show their metrics, with a note.
+  await show(page, `#/controllers/${seed.occ}`);
+  const old = await page.$$eval('#analyses .analysis', (cards) => cards.map((x) => ({ note: !!x.querySelector('.no-trajectory'), charts: x.querySelectorAll('figure').length,
+    metric: x.querySelector('[data-metric="sampled.settling_time_s"]')?.textContent })));
+  assert.ok(old.length >= 1);
+  for (const o of old) assert.deepEqual([o.note, o.charts, Number.isFinite(num(o.metric))], [true, 0, true], JSON.stringify(o));
+  assert.equal(await page.$('#family-steps'), null, 'no overlay without trajectories');
   assert.deepEqual(page.problems, []);
   await page.context().close();
 });
@@ -441,6 +477,114 @@ test('model view: the closed-loop validation (Figs. 11-12) is the REST one; anot
   await assertShown(rest3, `experiment ${exp2.id}, settle 1 s`);
   // The refusal is the answer asked for (Chromium logs every 4xx as a failed resource).
   assert.deepEqual(page.problems.filter((p) => !new RegExp(`(HTTP 422: GET|status of 422).*settle_s=${tooLong}`).test(p)), []);
+  await page.context().close();
+});
+
+test('model view: its own Bode (Figs. 8, 10) is the REST one in both domains, deep-linked, with the engine-cycle marker; a refusal beside it; made by its job', async () => {
+  // A model outside any family (identified without one): before, the view had no Bode for it.
+  const ident = await admin.job({ kind: 'identify', experiment_id: seed.experiment, params: { order: 2 } });
+  const id = ident.result.model_id;
+  const m = await admin.get(`models/${id}`);
+  assert.equal(m.family_id, null);
+  assert.equal(m.job_id, ident.id, 'the model names the job that made it');
+  const api = client(server.url, tokens.viewer);
+  const path = `models/${id}/bode`;
+  const byDefault = await api.get(path);
+  const discrete = await api.get(`${path}?domain=discrete`);
+  const continuous = await api.get(`${path}?domain=continuous`);
+  assert.equal(byDefault.domain, 'discrete', 'an identified model is drawn as stored, discrete');
+  assert.notDeepEqual(continuous.phase_deg, discrete.phase_deg, 'the domains differ, so the equality checks can fail');
+  const refusal = await api.call('GET', `${path}?domain=discrete&f_hi_hz=500`);
+  assert.equal(refusal.status, 422, refusal.text);
+  assert.equal(refusal.body.field, 'f_hi_hz');
+  const wide = await api.get(`${path}?domain=continuous&f_hi_hz=500`);
+
+  const page = await openPage();
+  const asked = [];
+  page.on('request', (r) => { const u = new URL(r.url()); if (u.pathname === `/api/v1/${path}`) asked.push(u.search); });
+  await signIn(page, 'viewer', `#/models/${id}`);
+  await settled(page, new RegExp(`^#/models/${id}$`));
+  const plotted = (which) => page.$eval(`#plot-model-bode-${which}`, (f) => ({ data: f.uplot.data, markers: f.dataset.markers }));
+  const assertBode = async (b, what) => {
+    const mag = await plotted('mag');
+    const phase = await plotted('phase');
+    assert.deepEqual(mag.data, [b.frequencies_hz, b.magnitude_db], `${what}: the plotted magnitude is the REST one`);
+    assert.deepEqual(phase.data, [b.frequencies_hz, b.phase_deg], `${what}: the plotted phase is the REST one`);
+    // The engine-cycle frequency of the model's operating point, marked as on the family's chart.
+    const cycle = b.operating_point.rpm / 120;
+    assert.ok(b.frequencies_hz[0] < cycle && cycle < b.frequencies_hz.at(-1), `${what}: the engine cycle is in the range`);
+    assert.equal(mag.markers, String(cycle), `${what}: magnitude marker`);
+    assert.equal(phase.markers, String(cycle), `${what}: phase marker`);
+    assert.equal(await page.$eval('#bode-form input[name=domain]:checked', (e) => e.value), b.domain, `${what}: the toggle shows the domain drawn`);
+  };
+  await assertBode(byDefault, 'default');
+  assert.deepEqual(asked, [''], "the first request leaves the range to the server's defaults");
+  assert.equal(await page.$('#plot-bode-mag'), null, 'no family Bode for a model outside a family');
+  assert.equal(await page.getAttribute('#made-by-job', 'href'), `#/jobs/${ident.id}`);
+  assert.equal(await page.textContent('#made-by-job'), `made by job ${ident.id}`);
+
+  // The toggle: continuous, in the hash (a reload shows the same), then discrete again.
+  const drawn = (query) => page.waitForFunction((q) => {
+    const r = document.querySelector('#model-bode-result');
+    return r?.dataset.state === 'shown' && r.dataset.query === q && document.querySelector('#plot-model-bode-phase')?.uplot;
+  }, query, { timeout: 15000 }).catch(async (e) => {
+    throw new Error(`the Bode for ${query} was not drawn: ${JSON.stringify(await page.$eval('#model-bode-result', (x) => ({ ...x.dataset })))}`, { cause: e });
+  });
+  await page.check('#bode-form input[name=domain][value=continuous]');
+  await drawn('domain=continuous');
+  assert.equal(asked.at(-1), '?domain=continuous');
+  await assertBode(continuous, 'continuous');
+  assert.equal(await page.evaluate(() => location.hash), `#/models/${id}?domain=continuous`);
+  await page.reload();
+  await settled(page, new RegExp(`^#/models/${id}\\?domain=continuous$`));
+  await assertBode(continuous, 'continuous after a reload');
+  await page.check('#bode-form input[name=domain][value=discrete]');
+  await drawn('domain=discrete');
+  await assertBode(discrete, 'discrete');
+
+  // Above the discrete model's Nyquist frequency: the server's 422, beside the form, which stays.
+  await page.fill('#bode-form input[name=f_hi_hz]', '500');
+  await page.click('#bode-form button[type=submit]');
+  await page.waitForSelector('#bode-refused', { timeout: 15000 });
+  assert.equal(asked.at(-1), '?domain=discrete&f_hi_hz=500');
+  assert.equal(await page.textContent('#bode-refused'), `Bode refused: ${refusal.body.detail} (f_hi_hz)`);
+  assert.equal(await page.$('#plot-model-bode-mag'), null, 'no chart for the refused range');
+  assert.equal(await page.evaluate(() => location.hash), `#/models/${id}?domain=discrete&f_hi_hz=500`);
+  await axeCheck(page, 'a refused Bode');
+  await page.screenshot({ path: join(artifacts, 'model-bode-refused.png'), fullPage: true });
+  // No console error of the page's own and no page error: only Chromium's log of the 422 asked for.
+  assert.deepEqual(page.problems.filter((p) => !/(HTTP 422: GET|status of 422).*bode\?domain=discrete&f_hi_hz=500/.test(p)), []);
+  assert.ok(page.problems.every((p) => !/^page error/.test(p)));
+  // The continuous form has no Nyquist limit: the same range is drawn.
+  await page.check('#bode-form input[name=domain][value=continuous]');
+  await drawn('domain=continuous&f_hi_hz=500');
+  assert.equal(await page.$('#bode-refused'), null, 'the refusal is gone');
+  await assertBode(wide, 'continuous to 500 Hz');
+  await page.screenshot({ path: join(artifacts, 'model-bode.png'), fullPage: true });
+
+  // "made by job N" opens that job; back returns to the same Bode.
+  await page.click('#made-by-job');
+  await settled(page, new RegExp(`^#/jobs/${ident.id}$`));
+  assert.match(await page.textContent('h1'), new RegExp(`^Job ${ident.id}\\b`));
+  await page.goBack();
+  await settled(page, new RegExp(`^#/models/${id}\\?domain=continuous&f_hi_hz=500$`));
+  await assertBode(wide, 'back from the job');
+
+  // A family member: its own Bode and the family's, the same engine-cycle marker on both.
+  await show(page, `#/models/${seed.model}`);
+  const own = await plotted('mag');
+  const fam = await page.$eval('#plot-bode-mag', (f) => f.dataset.markers);
+  assert.equal(own.markers, '12.5');
+  assert.ok(fam.split(' ').includes(own.markers), `family markers ${fam}`);
+  // An entered model: no job made it, so no link; its Bode is the continuous one it was entered as.
+  const entered = await admin.post('models', { name: 'entered by hand', model: { domain: 'continuous', a: [[-2]], b: [[1]], c: [[3]], d: [[0]] },
+    operating_point: { rpm: 1200, oil_psi: 60 } });
+  assert.equal(entered.job_id, null);
+  await show(page, `#/models/${entered.id}`);
+  assert.equal(await page.$('#made-by-job'), null, 'no "made by" for an entered model');
+  const enteredBode = await api.get(`models/${entered.id}/bode`);
+  await assertBode(enteredBode, 'entered model');
+  assert.deepEqual(page.problems.filter((p) => !/(HTTP 422: GET|status of 422).*bode\?domain=discrete&f_hi_hz=500/.test(p)), []);
   await page.context().close();
 });
 
@@ -1371,5 +1515,103 @@ test('live plots fed by the real stream: 4 vvt-agents in real time, one socket, 
   assert.ok(r.page_fps >= minFps, `the page ran at ${r.page_fps.toFixed(1)} fps while 4 plots followed the stream`);
   assert.equal(sockets.opened, 1, 'one WebSocket for the 4 benches');
   assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
+// Polls a condition of the test process (frames seen by playwright arrive after the page's events).
+async function until(fn, what, ms = 5000) {
+  for (const t0 = Date.now(); !fn(); await new Promise((r) => setTimeout(r, 20))) {
+    if (Date.now() - t0 > ms) throw new Error(`timed out waiting for ${what}`);
+  }
+}
+
+test('bench list: live status from one status-only stream subscription (no telemetry frame, no REST polling while it is up), REST only while it is down; a telemetry subscriber of the same page beside it', async (t) => {
+  assert.ok(agentBin, `no vvt-agent binary at ${agentPath} (VVT_AGENT_BIN)`);
+  const benchId = await startAgent(t, 'list sim', 1);
+  const page = await openPage();
+  const sockets = watchSockets(page);
+  // Every frame of the page's stream socket, by type, and every message the page sent on it.
+  const frames = { received: {}, telemetryBenches: new Set(), sent: [] };
+  page.on('websocket', (ws) => {
+    ws.on('framereceived', (f) => {
+      let m;
+      try { m = JSON.parse(f.payload); } catch { return; }
+      frames.received[m.type] = (frames.received[m.type] || 0) + 1;
+      if (m.type === 'telemetry') frames.telemetryBenches.add(m.bench_id);
+    });
+    ws.on('framesent', (f) => { try { frames.sent.push(JSON.parse(f.payload)); } catch { /* not JSON */ } });
+  });
+  const rest = [];  // the page's GET /benches and /benches/{id}
+  page.on('request', (r) => { if (r.method() === 'GET' && /^\/api\/v1\/benches(\/\d+)?$/.test(new URL(r.url()).pathname)) rest.push(r.url()); });
+  const opShown = (rpm) => page.waitForFunction(([id, x]) => new RegExp(`^${x} rpm`).test(document.querySelector(`#benches tr[data-id="${id}"] [data-live=operating_point]`)?.textContent || ''),
+    [benchId, rpm], { timeout: 10000 });
+  const setOp = (rpm) => admin.post(`benches/${benchId}/operating-point`, { rpm, oil_psi: 60, oil_temp_c: 90 });
+  const telemetry = () => frames.received.telemetry || 0;
+
+  await signIn(page, 'viewer', '#/benches');
+  await settled(page, /^#\/benches$/);
+  await page.waitForSelector('#benches-stream[data-state=open]', { timeout: 10000 });
+  const listed = await page.$$eval('#benches tbody tr[data-id]', (r) => r.map((x) => Number(x.dataset.id)));
+  assert.ok(listed.includes(benchId));
+  const restOpen = rest.length;
+  // One subscription, for every listed bench, without telemetry.
+  await until(() => frames.sent.length >= 1, 'the subscription');
+  assert.deepEqual(frames.sent, [{ type: 'subscribe', benches: listed, telemetry: false }]);
+  // Another client changes the bench's operating point: the row shows it, from bench_status.
+  await setOp(2000);
+  await opShown(2000);
+  await new Promise((r) => setTimeout(r, 2500));  // more than a polling period
+  assert.deepEqual(rest.slice(restOpen), [], 'no REST polling while the stream is up');
+  assert.equal(telemetry(), 0, 'no telemetry frame for a status-only subscription');
+  assert.ok(frames.received.bench_status >= 2 * listed.length, `${frames.received.bench_status} bench_status frames`);
+  await page.screenshot({ path: join(artifacts, 'benches-live.png'), fullPage: true });
+
+  // A subscriber that wants the bench's telemetry (as the bench view) on the same page: the bench
+  // is subscribed with telemetry on the same socket, the list goes on; once it stops, telemetry stops.
+  await page.evaluate(async (id) => {
+    const { stream } = await import('/js/stream.js');
+    window.ticks = 0;
+    window.offTelemetry = stream.subscribe(id, { onTelemetry: (m) => { window.ticks += m.r.length; } });
+  }, benchId);
+  await page.waitForFunction(() => window.ticks > 100, null, { timeout: 10000 });
+  await until(() => frames.sent.length >= 2, 'the telemetry subscription');
+  assert.deepEqual(frames.sent.at(-1), { type: 'subscribe', benches: [benchId], telemetry: true });
+  assert.deepEqual([...frames.telemetryBenches], [benchId], 'telemetry of that bench only');
+  await setOp(2500);
+  await opShown(2500);
+  await page.evaluate(() => window.offTelemetry());
+  await until(() => frames.sent.length >= 3, 'back to status only');
+  assert.deepEqual(frames.sent.at(-1), { type: 'subscribe', benches: [benchId], telemetry: false }, 'back to status only');
+  await new Promise((r) => setTimeout(r, 500));  // frames already on their way
+  const after = telemetry();
+  assert.ok(after > 0);
+  await new Promise((r) => setTimeout(r, 1500));
+  assert.equal(telemetry(), after, 'no telemetry once no subscriber wants it');
+  assert.deepEqual(rest.slice(restOpen), [], 'still no REST polling');
+
+  // The stream down (tickets refused, the socket closed): the list is read every 2 s over REST
+  // and shows the change; once the stream is back, the polling stops and the subscription is again
+  // status-only.
+  await page.route('**/api/v1/stream/tickets', (route) => route.fulfill({ status: 503, contentType: 'application/problem+json',
+    body: JSON.stringify({ title: 'Service Unavailable', status: 503, detail: 'test: stream down' }) }));
+  const restDown = rest.length;
+  await page.evaluate(async () => { const { stream } = await import('/js/stream.js'); stream.socket.close(4000, 'test'); });
+  await page.waitForSelector('#benches-stream[data-state=waiting]');
+  await setOp(1000);
+  await opShown(1000);
+  assert.ok(rest.length > restDown, 'the list was read over REST while the stream was down');
+  await page.unroute('**/api/v1/stream/tickets');
+  await page.waitForSelector('#benches-stream[data-state=open]', { timeout: 20000 });
+  await until(() => frames.sent.length >= 4, 'the subscription after the reconnect');
+  const restUp = rest.length;
+  assert.deepEqual(frames.sent.at(-1), { type: 'subscribe', benches: listed, telemetry: false }, 're-subscribed, status only');
+  await setOp(1800);
+  await opShown(1800);
+  await new Promise((r) => setTimeout(r, 2500));
+  assert.deepEqual(rest.slice(restUp), [], 'no polling once the stream is back');
+  assert.equal(telemetry(), after, 'no telemetry after the reconnect either');
+  assert.equal(sockets.opened, 2, 'one socket, reconnected once');
+  assert.equal(sockets.maxOpen, 1);
+  assert.deepEqual(page.problems.filter((p) => !/503.*stream\/tickets|stream\/tickets.*503/.test(p)), []);
   await page.context().close();
 });

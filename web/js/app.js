@@ -115,7 +115,11 @@ async function route() {
       const s = new URLSearchParams(Object.entries(q).filter(([, v]) => v !== '' && v != null)).toString();
       history.replaceState(null, '', `#${path}${s ? '?' + s : ''}`);
       view.dataset.hash = location.hash;
+      ctx.query = new URLSearchParams(s);
     },
+    // Change some keys of the query (empty or null: removed), keeping the others (a view with
+    // two parts that each keep their state in the hash).
+    updateQuery: (q) => ctx.setQuery({ ...Object.fromEntries(ctx.query), ...q }),
     announce: (text) => { document.getElementById('live').textContent = text; },
   };
   const view = h('div', { class: 'view', 'data-view': path.split('/')[1] || 'home', 'data-hash': location.hash });

@@ -32,3 +32,8 @@ export async function runJob(ctx, panel, request) {
   }
   return done;
 }
+
+// The link to the job that made a model or a controller (its job_id; null for an entered one).
+export function madeBy(jobId) {
+  return jobId == null ? null : h('a', { href: `#/jobs/${jobId}`, id: 'made-by-job', 'data-job': jobId }, `made by job ${jobId}`);
+}

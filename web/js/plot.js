@@ -16,7 +16,8 @@ function markerPlugin(markers) {
         ctx.save();
         for (const m of markers) {
           const x = u.valToPos(m.x, 'x', true);
-          if (!Number.isFinite(x)) continue;
+          // (a marker outside the plotted range is not drawn over the axes)
+          if (!Number.isFinite(x) || x < u.bbox.left || x > u.bbox.left + u.bbox.width) continue;
           ctx.strokeStyle = m.color || '#b9770e';
           ctx.setLineDash([6, 4]);
           ctx.lineWidth = 2 * uPlot.pxRatio;
@@ -78,6 +79,7 @@ export function chart(ctx, opts) {
       fig.dataset.points = String(opts.data[0].length);
       fig.dataset.lastX = String(opts.data[0][opts.data[0].length - 1] ?? '');
       fig.dataset.series = String(opts.series.length);
+      fig.dataset.markers = (opts.markers || []).map((m) => m.x).join(' ');
       fig.uplot = u;
       // uPlot's legend is a layout table; mark it so.
       for (const t of holder.querySelectorAll('table')) t.setAttribute('role', 'presentation');

@@ -1,5 +1,6 @@
-// Benches: the list with each bench's live status (polled: a stream subscription would bring every
-// bench's telemetry too); one bench with its live status, r/u/y plot and progress from the stream.
+// Benches: the list with each bench's live status from the stream (one status-only subscription:
+// bench_status once a second, no telemetry; REST polling only while the stream is down); one bench
+// with its live status, r/u/y plot and progress from the stream (with its telemetry).
 import { h, append, fmt, date, opPoint, dl, table, field, select, status } from '../dom.js';
 import { get, all, post, del, auth } from '../api.js';
 import { stream } from '../stream.js';
@@ -45,20 +46,43 @@ export async function list(view, ctx) {
   const t = table(['id', 'name', 'driver', 'status', 'operating point', ...live.map(([, l]) => l), 'last seen', 'description'],
     benches.map(row), { id: 'benches' });
   append(view, [t, live.length ? null : h('p', { class: 'muted' }, 'Live status (running what, controller version, loop jitter, last fault) comes with the bench agents.')]);
-  if (live.length) {
-    // Live status: the list again every 2 s (rows replaced in place, focus stays where it is).
-    const timer = setInterval(async () => {
-      try {
-        const fresh = await all('benches');
-        if (!ctx.alive()) return;
-        for (const b of fresh) {
-          const old = t.querySelector(`tr[data-id="${b.id}"]`);
-          if (old && !old.contains(document.activeElement)) old.replaceWith(row(b));
-        }
-      } catch { clearInterval(timer); }
-    }, 2000);
-    ctx.onLeave(() => clearInterval(timer));
-  }
+  if (!live.length) return;
+  // Live status: each bench_status replaces its row in place (focus stays where it is); while the
+  // stream is down (connecting, reconnecting), the list is read again every 2 s instead.
+  const byId = new Map(benches.map((b) => [b.id, b]));
+  const show = (b) => {
+    const old = t.querySelector(`tr[data-id="${b.id}"]`);
+    if (old && !old.contains(document.activeElement)) old.replaceWith(row(b));
+  };
+  const unsubscribe = stream.subscribeStatus([...byId.keys()], (m) => {
+    const b = byId.get(m.bench_id);
+    if (!b || !ctx.alive()) return;
+    b.live = m.live;
+    b.status = m.live?.connected ? 'online' : 'offline';
+    show(b);
+  });
+  const note = h('p', { id: 'benches-stream', class: 'muted small', role: 'status' });
+  view.append(note);
+  let timer = null;
+  const poll = async () => {
+    try {
+      const fresh = await all('benches');
+      if (!ctx.alive() || !timer) return;
+      for (const b of fresh) if (byId.has(b.id)) { byId.set(b.id, b); show(b); }
+    } catch { /* the next poll, or the stream, tells */ }
+  };
+  const offState = stream.onState((s) => {
+    note.dataset.state = s.state;
+    if (s.state === 'open') {
+      clearInterval(timer);
+      timer = null;
+      note.textContent = 'Live status from the stream (every second).';
+    } else {
+      if (!timer) timer = setInterval(poll, 2000);
+      note.textContent = `Stream ${s.state === 'waiting' ? `${s.lastError}; reconnecting` : s.state}: live status read every 2 s meanwhile.`;
+    }
+  });
+  ctx.onLeave(() => { unsubscribe(); offState(); clearInterval(timer); timer = null; });
 }
 
 export async function one(view, ctx) {

@@ -1,10 +1,11 @@
 // Design: the OCC form (variant, Wp, V, R, Ybar, domain, bench period, update rule) and the PI form;
-// one controller: iteration history, transfer functions, poles, and sampled-loop analyses (margins,
-// poles, step metrics) on the nominal model and on every member of its family.
+// one controller: the job that made it, iteration history, transfer functions, poles, and
+// sampled-loop analyses (margins, poles, step metrics, the simulated step's r/y and u) on the nominal
+// model and on every member of its family, whose sampled steps are also overlaid on one chart.
 import { h, fmt, num, date, opPoint, dl, table, field, select, poly, complex, status } from '../dom.js';
 import { get, all, post, auth } from '../api.js';
-import { chart } from '../plot.js';
-import { jobPanel, runJob } from '../jobui.js';
+import { chart, join } from '../plot.js';
+import { jobPanel, runJob, madeBy } from '../jobui.js';
 
 const VARIANTS = [['single', 'single (Eq. 29)'], ['integrator', 'integrator (Eq. 30)'], ['dual_input', 'dual input (Eq. 31)']];
 
@@ -80,6 +81,7 @@ export async function controller(view, ctx) {
   if (!ctx.alive()) return;
   const d = c.design || {};
   view.append(h('h1', {}, `Controller ${c.id}: ${c.name || ''}`),
+    c.job_id != null ? h('div', { class: 'actions' }, madeBy(c.job_id)) : '',
     h('section', { class: 'card', id: 'controller-summary' }, dl([
       ['kind', c.kind], ['source', c.source],
       ['model', c.model_id ? h('a', { href: `#/models/${c.model_id}` }, `model ${c.model_id}`) : '—'],
@@ -133,7 +135,7 @@ export async function controller(view, ctx) {
     };
     const panel = jobPanel();
     const params = () => ({ step: Number(f.step.value), sampled: true, ratio: Number(f.ratio.value), quant: Number(f.quant.value),
-      u0: Number(f.u0.value), duration: Number(f.duration.value) });
+      u0: Number(f.u0.value), duration: Number(f.duration.value), trajectory: true });
     const reload = () => { if (ctx.alive()) window.dispatchEvent(new HashChangeEvent('hashchange')); };
     section.append(h('form', { class: 'form', id: 'analyze-form', onsubmit: async (e) => {
       e.preventDefault();
@@ -154,7 +156,55 @@ export async function controller(view, ctx) {
   if (!ctx.alive()) return;
   const members = Object.fromEntries((family?.models || []).map((m) => [m.id, m]));
   if (!jobs.length) section.append(h('p', { class: 'muted' }, 'No analysis yet.'));
-  for (const j of jobs) section.append(analysisCard(j, members, family?.nominal_model_id));
+  const overlay = familySteps(ctx, jobs, family);
+  if (overlay) section.append(overlay);
+  for (const j of jobs) section.append(analysisCard(ctx, j, members, family?.nominal_model_id));
+}
+
+const stepAxis = { x: { label: 't (s)' }, height: 200 };
+const R_SERIES = { label: 'r', color: '#566573', dash: [6, 4], width: 1 };
+
+// One loop's simulated step (its trajectory {t, r, y, u, stride}): r and y, and u, against t.
+function stepCharts(ctx, id, what, trajectory, uLabel) {
+  const { t, r, y, u, stride } = trajectory;
+  const every = stride > 1 ? `, every ${stride}th sample` : '';
+  return [
+    chart(ctx, { id: `plot-step-${id}`, title: `${what}: reference r and cam phase y${every}`, ...stepAxis, y: { label: 'deg' },
+      series: [R_SERIES, { label: 'y', color: '#1f5fbf' }], data: [t, r, y] }),
+    chart(ctx, { id: `plot-u-${id}`, title: `${what}: command u${every}`, ...stepAxis, y: { label: uLabel },
+      series: [{ label: 'u', color: '#1e8449' }], data: [t, u] }),
+  ];
+}
+
+// "Analyze on every family member": the members' sampled steps on one chart. The analyses shown
+// are those with the same parameters that cover the most members (the newest such set; one per
+// member, its newest).
+function familySteps(ctx, jobs, family) {
+  if (!(family?.models?.length > 1)) return null;
+  const members = new Set(family.models.map((m) => m.id));
+  const key = (j) => JSON.stringify(Object.entries(j.request?.params || {}).sort(([a], [b]) => (a < b ? -1 : 1)));
+  const groups = new Map();  // params -> model id -> job, newest first
+  for (const j of jobs) {
+    const mid = j.result.model_id;
+    if (!j.result.analysis.sampled?.trajectory || !members.has(mid)) continue;
+    if (!groups.has(key(j))) groups.set(key(j), new Map());
+    const g = groups.get(key(j));
+    if (!g.has(mid)) g.set(mid, j);
+  }
+  const best = [...groups.values()].reduce((b, g) => (!b || g.size > b.size ? g : b), null);
+  if (!best || best.size < 2) return null;
+  const runs = family.models.filter((m) => best.has(m.id)).map((m) => ({ m, job: best.get(m.id), tr: best.get(m.id).result.analysis.sampled.trajectory }));
+  const label = (m) => `model ${m.id}, ${opPoint(m.operating_point)}${m.id === family.nominal_model_id ? ' (nominal)' : ''}`;
+  return h('section', { class: 'card', id: 'family-steps', 'data-jobs': runs.map(({ job }) => job.id).join(' ') },
+    h('h3', {}, `Sampled bench-loop step on every family member (${runs.length} models)`),
+    h('p', { class: 'muted' }, `Step ${fmt(runs[0].job.result.analysis.step?.amplitude_deg ?? runs[0].job.request.params?.step)} deg; jobs `,
+      runs.map(({ job }, i) => [i ? ', ' : '', h('a', { href: `#/jobs/${job.id}` }, String(job.id))]), '.'),
+    h('div', { class: 'grid2' },
+      chart(ctx, { id: 'plot-family-step', title: 'Cam phase y on every member, and the reference r', ...stepAxis, height: 260, y: { label: 'deg' },
+        series: [...runs.map(({ m }) => ({ label: `y ${label(m)}` })), R_SERIES],
+        data: join([...runs.map(({ tr }) => [tr.t, tr.y]), [runs[0].tr.t, runs[0].tr.r]]) }),
+      chart(ctx, { id: 'plot-family-u', title: 'Command u on every member', ...stepAxis, height: 260, y: { label: 'u (V)' },
+        series: runs.map(({ m }) => ({ label: `u ${label(m)}` })), data: join(runs.map(({ tr }) => [tr.t, tr.u])) })));
 }
 
 const METRICS = [
@@ -162,7 +212,7 @@ const METRICS = [
   ['settling_time_s', 'settling (s)'], ['final_value_deg', 'final value (deg)'],
 ];
 
-export function analysisCard(job, members = {}, nominalId) {
+export function analysisCard(ctx, job, members = {}, nominalId) {
   const a = job.result.analysis;
   const mid = job.result.model_id;
   const op = members[mid]?.operating_point;
@@ -189,7 +239,21 @@ export function analysisCard(job, members = {}, nominalId) {
     h('div', { class: 'table-wrap' }, h('table', { class: 'metrics' },
       h('thead', {}, h('tr', {}, h('th', { scope: 'col' }, `step ${fmt(a.step?.amplitude_deg)} deg`), METRICS.map(([, l]) => h('th', { scope: 'col' }, l)),
         h('th', { scope: 'col' }, '∫|u − u_ref| dt (V s)'), h('th', { scope: 'col' }, 'peak |u − u_ref| (V)'))),
-      h('tbody', {}, rows))));
+      h('tbody', {}, rows))),
+    stepPlots(ctx, job));
+}
+
+// The steps of the sampled bench loop (absolute u) and of the linear loop (u about the operating
+// point), when the analysis was asked with trajectory: true.
+function stepPlots(ctx, job) {
+  const a = job.result.analysis;
+  const loops = [['sampled', 'Sampled bench loop', a.sampled, 'u (V)'], ['linear', 'Linear loop', a.step, 'u − u_ref (V)']]
+    .filter(([, , part]) => part?.trajectory);
+  if (!loops.length) {
+    return h('p', { class: 'muted no-trajectory' }, job.request?.params?.trajectory ? 'No simulated step in this analysis (an unstable linear loop and no sampled loop).'
+      : 'Stored without its step trajectory (an analysis asked without trajectory, or from before they were kept): metrics only. Analyze again to plot the step.');
+  }
+  return h('div', { class: 'grid2 steps' }, loops.flatMap(([k, what, part, uLabel]) => stepCharts(ctx, `${job.id}-${k}`, what, part.trajectory, uLabel)));
 }
 
 // The validation verdict (any role) and deploy to a bench (operator). POST .../validate is the

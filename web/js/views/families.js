@@ -69,6 +69,23 @@ export async function one(view, ctx) {
   }
 }
 
+// The engine-cycle frequency (rpm/120) of each operating point, as chart markers.
+export function engineCycleMarkers(operatingPoints) {
+  const rpms = [...new Set(operatingPoints.map((op) => op?.rpm).filter(Boolean))];
+  return rpms.map((r) => ({ x: r / 120, label: `${fmt(r / 120)} Hz (engine cycle, ${fmt(r)} rpm)` }));
+}
+
+// A magnitude and a phase chart on a log frequency axis: curves [{label, width, magnitude_db,
+// phase_deg}] over frequencies_hz, the markers on both.
+export function bodePair(ctx, { id, title = '', frequencies_hz, curves, markers }) {
+  const series = curves.map((c) => ({ label: c.label, width: c.width }));
+  const axis = (y) => ({ x: { label: 'f (Hz)', log: true }, y: { label: y }, series, markers });
+  return [
+    chart(ctx, { id: `${id}-mag`, title: `Magnitude${title}`, ...axis('dB'), data: [frequencies_hz, ...curves.map((c) => c.magnitude_db)] }),
+    chart(ctx, { id: `${id}-phase`, title: `Phase${title}`, ...axis('deg'), data: [frequencies_hz, ...curves.map((c) => c.phase_deg)] }),
+  ];
+}
+
 // Magnitude and phase charts of a family's Bode data; highlight one model id if given.
 export function bodeCharts(ctx, bode, fam, highlight) {
   const byId = Object.fromEntries((fam.models || []).map((m) => [m.id, m]));
@@ -77,13 +94,8 @@ export function bodeCharts(ctx, bode, fam, highlight) {
     const op = m?.operating_point?.rpm ? ` ${fmt(m.operating_point.rpm)} rpm` : '';
     return `model ${mid}${op}${mid === bode.nominal_model_id ? ' (nominal)' : ''}`;
   };
-  const series = bode.models.map((m) => ({ label: label(m.model_id), width: highlight === m.model_id || (!highlight && m.model_id === bode.nominal_model_id) ? 3 : 1.5 }));
-  const rpms = [...new Set((fam.models || []).map((m) => m.operating_point?.rpm).filter(Boolean))];
-  const markers = rpms.map((r) => ({ x: r / 120, label: `${fmt(r / 120)} Hz (engine cycle, ${fmt(r)} rpm)` }));
-  return [
-    chart(ctx, { id: 'plot-bode-mag', title: 'Magnitude', x: { label: 'f (Hz)', log: true }, y: { label: 'dB' }, series,
-      data: [bode.frequencies_hz, ...bode.models.map((m) => m.magnitude_db)], markers }),
-    chart(ctx, { id: 'plot-bode-phase', title: 'Phase', x: { label: 'f (Hz)', log: true }, y: { label: 'deg' }, series,
-      data: [bode.frequencies_hz, ...bode.models.map((m) => m.phase_deg)], markers }),
-  ];
+  const curves = bode.models.map((m) => ({ ...m, label: label(m.model_id),
+    width: highlight === m.model_id || (!highlight && m.model_id === bode.nominal_model_id) ? 3 : 1.5 }));
+  return bodePair(ctx, { id: 'plot-bode', frequencies_hz: bode.frequencies_hz, curves,
+    markers: engineCycleMarkers((fam.models || []).map((m) => m.operating_point)) });
 }

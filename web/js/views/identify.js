@@ -1,12 +1,12 @@
 // Identification: run an identify job with its parameters and watch it; one model's results
-// (Markov parameters against the model's, Fig. 6; data-matrix eigenvalues with the order, Fig. 7;
-// the family's Bode, Figs. 8/10/13; the engine-cycle mode and its removal; the closed-loop validation
-// against an experiment, Figs. 11-12).
+// (the job that made it; Markov parameters against the model's, Fig. 6; data-matrix eigenvalues with
+// the order, Fig. 7; the model's own Bode, Figs. 8/10, and its family's, Fig. 13; the engine-cycle
+// mode and its removal; the closed-loop validation against an experiment, Figs. 11-12).
 import { h, fmt, num, date, opPoint, dl, table, field, select, poly } from '../dom.js';
 import { get, all, auth, ApiError } from '../api.js';
 import { chart } from '../plot.js';
-import { jobPanel, runJob } from '../jobui.js';
-import { bodeCharts } from './families.js';
+import { jobPanel, runJob, madeBy } from '../jobui.js';
+import { bodeCharts, bodePair, engineCycleMarkers } from './families.js';
 
 export async function form(view, ctx) {
   const [experiments, families, models] = await Promise.all([all('experiments'), all('families'), all('models')]);
@@ -61,7 +61,7 @@ export async function model(view, ctx) {
   const ct = m.continuous?.tf, dt = m.tf;
   view.append(h('h1', {}, `Model ${m.id}: ${m.name || ''}`),
     h('div', { class: 'actions' },
-      h('a', { href: `#/design?model=${m.id}` }, 'Design a controller for it'),
+      h('a', { href: `#/design?model=${m.id}` }, 'Design a controller for it'), madeBy(m.job_id),
       m.experiment_id ? h('a', { href: `#/experiments/${m.experiment_id}` }, `experiment ${m.experiment_id}`) : null,
       m.family_id ? h('a', { href: `#/families/${m.family_id}` }, `family ${m.family_id}`) : null),
     h('section', { class: 'card', id: 'model-summary' }, dl([
@@ -84,7 +84,7 @@ export async function model(view, ctx) {
 
   if (m.residual_resonance && !m.removed_mode_hz && auth.can('operator') && m.experiment_id) {
     const panel = jobPanel();
-    const source = await findJob(m.id);
+    const source = m.job_id != null ? await get(`jobs/${m.job_id}`).catch(() => null) : null;
     const params = { ...(source?.request?.params || { order: m.order, covariance: m.covariance, method: m.method }),
       remove_mode_hz: m.residual_resonance.frequency_hz };
     view.append(h('section', { class: 'card' }, h('h2', {}, 'Engine-cycle mode'),
@@ -114,6 +114,8 @@ export async function model(view, ctx) {
       series: [{ label: m.eigenvalues ? 'eigenvalue' : 'singular value', points: true }], data: [k, ev.map((v) => (v > 0 ? v : null))],
       markers: m.order ? [{ x: m.order + 0.5, label: `order ${m.order}` }] : [] }));
   }
+  await modelBode(view, ctx, m);
+  if (!ctx.alive()) return;
   await validation(view, ctx, m);
   if (!ctx.alive()) return;
   if (m.family_id) {
@@ -122,9 +124,68 @@ export async function model(view, ctx) {
     const fam = await get(`families/${m.family_id}`);
     if (!ctx.alive()) return;
     view.append(h('h2', {}, `Bode of family ${m.family_id} (this model highlighted)`), h('div', { class: 'grid2' }, bodeCharts(ctx, bode, fam, Number(id))));
-  } else {
-    view.append(h('p', { class: 'muted' }, 'Bode: add the model to a family to see it (the API serves Bode data per family only).'));
   }
+}
+
+// The model's own Bode (Figs. 8, 10; GET /models/{id}/bode): the stored model as it is (discrete,
+// at its output period, for an identified model) or its continuous form, with the engine-cycle
+// frequency of its operating point marked as on the family's chart. The domain and the frequency
+// range are in the hash (the deep link), the server's defaults where absent; a refusal (422: f_hi_hz
+// above a discrete model's Nyquist frequency) is the server's reason beside the form.
+const BODE = ['domain', 'f_lo_hz', 'f_hi_hz', 'points'];
+
+async function modelBode(view, ctx, m) {
+  const q = ctx.query;
+  const domains = ['discrete', 'continuous'].map((d) => h('input', { type: 'radio', name: 'domain', value: d, checked: q.get('domain') === d }));
+  const n = (name, placeholder, attrs = {}) => h('input', { name, type: 'number', step: 'any', min: 0, size: 6, placeholder, value: q.get(name) || '', ...attrs });
+  const range = { f_lo_hz: n('f_lo_hz', '0.1'), f_hi_hz: n('f_hi_hz', '50'), points: n('points', '200', { step: 1, min: 2, max: 5000 }) };
+  const msg = h('div', { id: 'bode-msg', role: 'status' });
+  const result = h('div', { id: 'model-bode-result', class: 'grid2', 'data-state': 'none' });
+  let figs = [];
+  let asked = 0;  // a newer request wins over an older one still on its way
+  async function load(params) {
+    const qs = params.toString();
+    const mine = ++asked;
+    result.dataset.state = 'loading';
+    result.setAttribute('aria-busy', 'true');
+    let bode = null, err = null;
+    try { bode = await get(`models/${m.id}/bode${qs ? '?' + qs : ''}`); } catch (e) { err = e; }
+    if (!ctx.alive() || mine !== asked) return;
+    result.removeAttribute('aria-busy');
+    result.dataset.query = qs;
+    for (const f of figs) f.destroy();
+    figs = [];
+    if (err) {
+      result.replaceChildren();
+      result.dataset.state = 'refused';
+      const refused = err instanceof ApiError && err.status >= 400 && err.status < 500;
+      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert', id: 'bode-refused' },
+        `${refused ? 'Bode refused' : 'Bode failed'}: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`));
+      return;
+    }
+    msg.replaceChildren();
+    for (const d of domains) d.checked = d.value === bode.domain;  // the domain the server drew
+    figs = bodePair(ctx, { id: 'plot-model-bode', title: ` (${bode.domain})`, frequencies_hz: bode.frequencies_hz,
+      curves: [{ label: `model ${m.id}, ${bode.domain}`, width: 2, magnitude_db: bode.magnitude_db, phase_deg: bode.phase_deg }],
+      markers: engineCycleMarkers([bode.operating_point]) });
+    result.replaceChildren(...figs);
+    result.dataset.state = 'shown';
+    result.dataset.domain = bode.domain;
+  }
+  const apply = () => {
+    const params = new URLSearchParams(BODE.map((k) => [k, k === 'domain' ? domains.find((d) => d.checked)?.value : range[k].value.trim()]).filter(([, x]) => x));
+    ctx.updateQuery(Object.fromEntries(BODE.map((k) => [k, params.get(k)])));
+    load(params);
+  };
+  for (const d of domains) d.addEventListener('change', apply);
+  const form = h('form', { class: 'form', id: 'bode-form', 'aria-label': 'Bode parameters', onsubmit: (e) => { e.preventDefault(); apply(); } },
+    h('fieldset', { class: 'toggle' }, h('legend', {}, 'Domain'), domains.map((d) => h('label', {}, d, ` ${d.value}`))),
+    field('from (Hz)', range.f_lo_hz), field('to (Hz)', range.f_hi_hz, "at most Nyquist for the discrete model"), field('points', range.points),
+    h('button', { type: 'submit', class: 'secondary' }, 'Draw'));
+  view.append(h('section', { class: 'card', id: 'model-bode' }, h('h2', {}, 'Bode of this model (Figs. 8, 10)'),
+    h('p', { class: 'muted' }, 'Magnitude and unwrapped phase from the server; the dashed line is the engine-cycle frequency (rpm/120) of the model\'s operating point. Empty fields: the server\'s defaults.'),
+    form, msg, result));
+  await load(new URLSearchParams(BODE.filter((k) => q.get(k)).map((k) => [k, q.get(k)])));
 }
 
 // Closed-loop validation (Figs. 11-12): the server simulates the model in an experiment's own
@@ -190,7 +251,7 @@ async function validation(view, ctx, m) {
   const form = h('form', { class: 'form', id: 'validation-form', 'aria-label': 'Validation parameters', onsubmit: (e) => {
     e.preventDefault();
     const params = new URLSearchParams(VALIDATION.map((k) => [k, f[k].value.trim()]).filter(([, x]) => x));
-    ctx.setQuery(Object.fromEntries(params));
+    ctx.updateQuery(Object.fromEntries(VALIDATION.map((k) => [k, params.get(k)])));
     load(params);
   } }, field('Experiment', f.experiment_id), field('Settle time (s)', f.settle_s, 'not compared before; 2 s if empty'),
   field('P gain kp (V/deg)', f.kp, "empty: the experiment's"), h('button', { type: 'submit', class: 'secondary' }, 'Compare'));
@@ -202,10 +263,4 @@ async function validation(view, ctx, m) {
   const initial = new URLSearchParams(VALIDATION.filter((k) => q.get(k)).map((k) => [k, q.get(k)]));
   if (initial.get('experiment_id') || m.experiment_id) await load(initial);
   else msg.replaceChildren(h('p', { class: 'muted' }, 'This model has no experiment of its own: choose one to compare it with.'));
-}
-
-// The identify job that produced a model (the model does not link back to its job).
-async function findJob(modelId) {
-  const jobs = await all('jobs?kind=identify&status=succeeded');
-  return jobs.find((j) => j.result?.model_id === modelId);
 }
