@@ -1612,6 +1612,8 @@ test('bench list: live status from one status-only stream subscription (no telem
   assert.equal(telemetry(), after, 'no telemetry after the reconnect either');
   assert.equal(sockets.opened, 2, 'one socket, reconnected once');
   assert.equal(sockets.maxOpen, 1);
+  metrics.bench_list_stream = { benches: listed.length, frames_received: frames.received, sent: frames.sent.map((m) => `${m.type} ${m.benches.length}${'telemetry' in m ? ` telemetry:${m.telemetry}` : ''}`),
+    rest_reads_while_up: 0, rest_reads_while_down: restUp - restDown, load_1min: loadavg()[0] };
   assert.deepEqual(page.problems.filter((p) => !/503.*stream\/tickets|stream\/tickets.*503/.test(p)), []);
   await page.context().close();
 });
