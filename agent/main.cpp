@@ -1,6 +1,8 @@
-// vvt-agent: runs a bench's 5 ms control loop and connects it to vvt-server (see README). With
-// --fleet-file it runs many simulated benches in one process (one loop thread and one link per
-// bench, one network thread for all): the load generator of the streaming benchmark.
+// vvt-agent: runs a bench's 5 ms control loop and connects it to vvt-server (see README). A
+// single bench has a loop thread of its own (real-time where permitted). With --fleet-file it runs
+// many simulated benches in one process, the load generator of the streaming benchmark: one link
+// per bench, one network thread for all, and the benches spread over --fleet-threads loop threads
+// (default one per core), each ticking its share on the shared deadlines.
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/signal_set.hpp>
 #include <fstream>
@@ -8,11 +10,12 @@
 #include <limits>
 #include <memory>
 #include <sstream>
+#include <thread>
 
 #include "agent_options.hpp"
 #include "bench_loop.hpp"
 #include "fault_injecting_driver.hpp"
-#include "loop_thread.hpp"
+#include "loop_scheduler.hpp"
 #include "replay_driver.hpp"
 #include "server_link.hpp"
 #include "sim_driver.hpp"
@@ -25,7 +28,7 @@ using namespace vvt::agent;
 struct RunningBench {
   std::unique_ptr<Driver> driver;
   std::unique_ptr<BenchLoop> loop;
-  std::unique_ptr<LoopThread> thread;
+  std::unique_ptr<BenchSlot> slot;
   std::unique_ptr<ServerLink> link;
 };
 
@@ -56,15 +59,14 @@ std::unique_ptr<Driver> make_driver(const AgentOptions& options) {
                                                 silent);
 }
 
-RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options,
-                        bool try_realtime) {
+RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options) {
   RunningBench b;
   b.driver = make_driver(options);
   BenchLoopOptions loop_options;
   loop_options.period_s = options.period_s;
   loop_options.u0 = options.u0;
   b.loop = std::make_unique<BenchLoop>(*b.driver, loop_options);
-  b.thread = std::make_unique<LoopThread>(*b.loop, options.period_s, options.speed, try_realtime);
+  b.slot = std::make_unique<BenchSlot>(*b.loop);
   LinkOptions link_options;
   link_options.host = options.host;
   link_options.port = options.port;
@@ -80,7 +82,7 @@ RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options
   }
   std::vector<std::string> capabilities = {"prbs_id", "step_test", "open_loop"};
   if (b.driver->can_set_operating_point()) capabilities.emplace_back("set_operating_point");
-  b.link = std::make_unique<ServerLink>(io, link_options, *b.thread, std::move(capabilities));
+  b.link = std::make_unique<ServerLink>(io, link_options, *b.slot, std::move(capabilities));
   return b;
 }
 
@@ -112,9 +114,9 @@ std::vector<AgentOptions> fleet_from(const AgentOptions& base, const std::string
 int main(int argc, char** argv) {
   AgentOptions options;
   std::vector<AgentOptions> benches;
+  std::string fleet_file;
   try {
     std::vector<std::string> args(argv + 1, argv + argc);
-    std::string fleet_file;
     for (std::size_t i = 0; i + 1 < args.size(); ++i) {
       if (args[i] == "--fleet-file") {
         fleet_file = args[i + 1];
@@ -136,24 +138,36 @@ int main(int argc, char** argv) {
     boost::asio::io_context io;
     std::vector<RunningBench> running;
     running.reserve(benches.size());
-    const bool try_realtime = options.speed == 1.0 && benches.size() == 1;
-    for (const auto& o : benches) running.push_back(make_bench(io, o, try_realtime));
+    for (const auto& o : benches) running.push_back(make_bench(io, o));
+    // Real-time priority for a single bench in real time only: a fleet is a load generator, and
+    // fleet threads at SCHED_FIFO would starve the server they load.
+    const bool single = fleet_file.empty();
+    const bool try_realtime = single && options.speed == 1.0;
+    const std::size_t threads =
+        single ? 1
+               : options.fleet_threads.value_or(std::max(1u, std::thread::hardware_concurrency()));
+    std::vector<std::unique_ptr<LoopScheduler>> schedulers;
+    for (const auto& share : spread_benches(running.size(), threads)) {
+      std::vector<BenchSlot*> slots;
+      for (const std::size_t i : share) slots.push_back(running[i].slot.get());
+      schedulers.push_back(std::make_unique<LoopScheduler>(std::move(slots), options.period_s,
+                                                           options.speed, try_realtime));
+    }
 
     boost::asio::signal_set signals(io, SIGINT, SIGTERM);
     signals.async_wait([&](const boost::system::error_code&, int) {
       for (auto& b : running) b.link->shutdown(std::chrono::milliseconds(500));
       io.stop();
     });
-    for (auto& b : running) {
-      b.thread->start();
-      b.link->start();
-    }
+    for (auto& s : schedulers) s->start();
+    for (auto& b : running) b.link->start();
     std::cerr << "vvt-agent: " << running.size() << " bench(es), first '" << benches[0].bench
               << "' (" << options.driver << ", " << running[0].driver->operating_point().rpm
-              << " rpm, x" << options.speed << ") -> ws://" << options.host << ":" << options.port
-              << options.path << "\n";
+              << " rpm, x" << options.speed << ") on " << schedulers.size()
+              << " loop thread(s) -> ws://" << options.host << ":" << options.port << options.path
+              << "\n";
     io.run();
-    for (auto& b : running) b.thread->stop();
+    for (auto& s : schedulers) s->stop();
     return 0;
   } catch (const std::exception& e) {
     std::cerr << "vvt-agent: " << e.what() << "\n";

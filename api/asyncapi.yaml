@@ -123,6 +123,11 @@ components:
         kind: {type: string, enum: [prbs_id, step_test, open_loop]}
     LoopStats:
       type: object
+      description: >-
+        The bench's control loop since the agent started. jitter: the lateness of the bench's tick
+        start against its deadline (on a fleet thread, after the benches ticked before it in the
+        round). overruns: deadlines the bench missed (its round had not ended by the next one).
+        exec: the bench's own tick.
       required: [ticks, overruns, jitter_p99_us, jitter_max_us, exec_mean_us, exec_max_us]
       properties:
         ticks: {type: integer}

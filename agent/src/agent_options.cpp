@@ -15,7 +15,7 @@ namespace {
 const std::vector<std::string> kValueFlags = {
     "server",         "token", "bench",       "driver",      "rpm",          "oil-psi",
     "oil-temp",       "seed",  "u0",          "accelerated", "inject-fault", "udp-target",
-    "udp-timeout-ms", "spool", "spool-after", "token-file",  "replay"};
+    "udp-timeout-ms", "spool", "spool-after", "token-file",  "replay",       "fleet-threads"};
 
 std::string env_name(const std::string& flag) {
   std::string name = "VVT_AGENT_";
@@ -42,7 +42,7 @@ std::string agent_usage() {
          "                 [--driver sim | --driver udp --udp-target HOST:PORT\n"
          "                  | --driver replay --replay FILE.csv [--replay-loop]]\n"
          "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
-         "                 [--realtime | --accelerated X] [--fleet-file FILE]\n"
+         "                 [--realtime | --accelerated X] [--fleet-file FILE [--fleet-threads K]]\n"
          "                 [--spool DIR [--spool-after N]]\n"
          "  every flag may also be given as VVT_AGENT_<FLAG> (e.g. VVT_AGENT_TOKEN)\n";
 }
@@ -155,6 +155,13 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
       throw UsageError("--spool-after must be an integer within 2..10000000");
     }
     o.spool_after = static_cast<std::size_t>(n);
+  }
+  if (values.count("fleet-threads")) {
+    const double k = number(values, "fleet-threads", 0.0);
+    if (!(k >= 1 && k <= 256 && k == std::floor(k))) {
+      throw UsageError("--fleet-threads must be an integer within 1..256");
+    }
+    o.fleet_threads = static_cast<std::size_t>(k);
   }
   if (values.count("udp-timeout-ms")) {
     o.udp_timeout_ms = number(values, "udp-timeout-ms", 0.0);

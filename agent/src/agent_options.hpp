@@ -34,6 +34,9 @@ struct AgentOptions {
   double u0 = 2.5;
   double speed = 1.0;  // --realtime: 1; --accelerated X: X
   double period_s = 0.005;
+  // --fleet-threads K: the loop threads that tick a --fleet-file's benches (default: one per
+  // core). A single bench always has a loop thread of its own.
+  std::optional<std::size_t> fleet_threads;
   // --inject-fault KIND@S (builds with VVT_FAULT_INJECTION only): sensor_nan, sensor_range or
   // sensor_stale from simulated time S on.
   std::optional<std::string> inject_fault;

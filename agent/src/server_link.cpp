@@ -16,11 +16,11 @@ constexpr std::chrono::milliseconds kMaxBackoff{5000};
 constexpr std::size_t kMaxLiveTicks = 400;  // per frame and flush: 2 s of loop time
 }  // namespace
 
-ServerLink::ServerLink(asio::io_context& io, LinkOptions options, LoopThread& loop,
+ServerLink::ServerLink(asio::io_context& io, LinkOptions options, BenchSlot& slot,
                        std::vector<std::string> capabilities)
     : io_(io),
       options_(std::move(options)),
-      loop_(loop),
+      slot_(slot),
       capabilities_(std::move(capabilities)),
       resolver_(io),
       outbox_(options_.spool_dir ? Outbox(*options_.spool_dir, options_.spool_after) : Outbox()),
@@ -87,7 +87,7 @@ void ServerLink::on_handshake(beast::error_code ec) {
   hello.bench = options_.bench;
   hello.driver = options_.driver;
   hello.capabilities = capabilities_;
-  hello.operating_point = loop_.status().operating_point;
+  hello.operating_point = slot_.status().operating_point;
   hello.period_s = options_.period_s;
   hello.last_acked_seq = outbox_.last_acked();
   send(aa::encode(aa::AgentMessage{hello}));
@@ -129,7 +129,7 @@ void ServerLink::handle(const std::string& text) {
     outbox_.ack(a->seq);
     pump();
   } else if (auto* s = std::get_if<aa::StartExperiment>(&message)) {
-    loop_.post([start = *s](BenchLoop& loop) {
+    slot_.post([start = *s](BenchLoop& loop) {
       if (auto refused = loop.start_experiment(start.experiment_id, start.plan, start.seed)) {
         aa::ExperimentDone done;
         done.experiment_id = start.experiment_id;
@@ -140,13 +140,13 @@ void ServerLink::handle(const std::string& text) {
       }
     });
   } else if (auto* st = std::get_if<aa::Stop>(&message)) {
-    loop_.post([id = st->experiment_id](BenchLoop& loop) { loop.stop(id); });
+    slot_.post([id = st->experiment_id](BenchLoop& loop) { loop.stop(id); });
   } else if (auto* d = std::get_if<aa::DeployController>(&message)) {
-    loop_.post([deploy = *d](BenchLoop& loop) {
+    slot_.post([deploy = *d](BenchLoop& loop) {
       loop.deploy(deploy.deployment_id, deploy.version, deploy.controller);
     });
   } else if (auto* op = std::get_if<aa::SetOperatingPoint>(&message)) {
-    loop_.post([point = op->operating_point](BenchLoop& loop) {
+    slot_.post([point = op->operating_point](BenchLoop& loop) {
       if (auto refused = loop.set_operating_point(point)) {
         loop.outbox().emplace_back(aa::Error{"operating_point_refused", *refused, std::nullopt});
       }
@@ -210,7 +210,7 @@ void ServerLink::schedule_reconnect() {
 
 void ServerLink::pump() {
   std::vector<aa::Telemetry> live;
-  for (auto& m : loop_.take_output()) {
+  for (auto& m : slot_.take_output()) {
     if (auto* t = std::get_if<aa::Telemetry>(&m)) {
       // One live frame per run of contiguous ticks (a restarted bench clock, or the start or end
       // of an experiment's record, starts a new one); dropped while the link is down.
@@ -246,7 +246,7 @@ void ServerLink::on_flush_timer() {
 
 void ServerLink::on_status_timer() {
   if (welcomed_) {
-    aa::Status s = loop_.status();
+    aa::Status s = slot_.status();
     s.unacked_batches = static_cast<std::int64_t>(outbox_.unacked());
     send(aa::encode(aa::AgentMessage{s}));
   }

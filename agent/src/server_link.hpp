@@ -1,10 +1,10 @@
 #pragma once
 // The agent's WebSocket link to vvt-server (Boost.Beast, one network thread): connects, sends
-// hello, follows the server's commands by posting them to the loop thread, and sends what the loop
-// produced (through the Outbox) every 50 ms and a status every second. Heartbeats are WebSocket
-// pings (Beast's keep-alive: a ping after 1 s of silence, the link closed after 2 s). On any error
-// it reconnects with exponential backoff (0.2 s doubling to 5 s) and +-25 % jitter. Nothing here
-// touches the control loop other than LoopThread::post.
+// hello, follows the server's commands by posting them to the bench's BenchSlot, and sends what
+// the loop produced (through the Outbox) every 50 ms and a status every second. Heartbeats are
+// WebSocket pings (Beast's keep-alive: a ping after 1 s of silence, the link closed after 2 s). On
+// any error it reconnects with exponential backoff (0.2 s doubling to 5 s) and +-25 % jitter. It
+// reaches the control loop only through the slot, whichever scheduler ticks it.
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -18,7 +18,7 @@
 #include <random>
 #include <string>
 
-#include "loop_thread.hpp"
+#include "bench_slot.hpp"
 #include "outbox.hpp"
 
 namespace vvt::agent {
@@ -40,7 +40,7 @@ struct LinkOptions {
 
 class ServerLink {
  public:
-  ServerLink(boost::asio::io_context& io, LinkOptions options, LoopThread& loop,
+  ServerLink(boost::asio::io_context& io, LinkOptions options, BenchSlot& slot,
              std::vector<std::string> capabilities);
 
   void start();
@@ -72,7 +72,7 @@ class ServerLink {
 
   boost::asio::io_context& io_;
   LinkOptions options_;
-  LoopThread& loop_;
+  BenchSlot& slot_;
   std::vector<std::string> capabilities_;
   boost::asio::ip::tcp::resolver resolver_;
   std::shared_ptr<Ws> ws_;  // handlers hold it: a replaced stream lives until its ops end

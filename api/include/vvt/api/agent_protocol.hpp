@@ -89,8 +89,8 @@ struct Samples {
 
 struct LoopStats {
   std::int64_t ticks = 0;
-  std::int64_t overruns = 0;  // ticks that started after their deadline had passed a period
-  double jitter_p99_us = 0.0;
+  std::int64_t overruns = 0;   // deadlines missed: the tick's round had not ended by the next one
+  double jitter_p99_us = 0.0;  // lateness of the bench's tick start against its deadline
   double jitter_max_us = 0.0;
   double exec_mean_us = 0.0;
   double exec_max_us = 0.0;
