@@ -13,10 +13,24 @@ std::set<std::string> online_options(std::initializer_list<std::string> extra) {
   return out;
 }
 
-std::unique_ptr<vvt::client::HttpClient> connect(const ParsedArguments& args) {
+std::string server_url(const ParsedArguments& args) {
   std::string server = "http://127.0.0.1:8080";
   if (const char* env = std::getenv("VVT_SERVER")) server = env;
   if (auto v = args.value("server")) server = *v;
+  return server;
+}
+
+std::string path_prefix(const std::string& url) {
+  const auto scheme = url.find("://");
+  const auto slash = url.find('/', scheme == std::string::npos ? 0 : scheme + 3);
+  if (slash == std::string::npos) return "";
+  std::string prefix = url.substr(slash);
+  while (!prefix.empty() && prefix.back() == '/') prefix.pop_back();
+  return prefix;
+}
+
+std::unique_ptr<vvt::client::HttpClient> connect(const ParsedArguments& args) {
+  const std::string server = server_url(args);
   std::string token;
   if (const char* env = std::getenv("VVT_TOKEN")) token = env;
   if (auto v = args.value("token")) token = *v;

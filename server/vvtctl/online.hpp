@@ -20,6 +20,12 @@ std::set<std::string> online_options(std::initializer_list<std::string> extra);
 
 std::unique_ptr<vvt::client::HttpClient> connect(const ParsedArguments& args);
 
+// The server URL (--server, else VVT_SERVER, else http://127.0.0.1:8080) and its path prefix
+// ("/vvt" of http://host:8080/vvt/, "" without one): a server behind a reverse proxy lives under
+// it, and so do the targets the server hands out (the stream ticket's URL).
+std::string server_url(const ParsedArguments& args);
+std::string path_prefix(const std::string& url);
+
 // Prints a successful response (JSON pretty-printed; other bodies verbatim); returns the exit code.
 int print_response(const vvt::client::HttpResponse& response);
 

@@ -1,6 +1,7 @@
 // vvtctl stream --bench B [--experiment E] [--count N] [--duration S]: follows a bench live over
 // the stream WebSocket (a single-use ticket from POST /api/v1/stream/tickets, then
-// /api/v1/stream?ticket=T) and prints one JSON object per control tick on stdout:
+// /api/v1/stream?ticket=T, both under the path prefix of --server) and prints one JSON object per
+// control tick on stdout:
 //   {"bench_id":B,"t":T,"r":R,"u":U,"y":Y|null}
 // t on the bench's clock (s), y the held measurement (null when not a number); while an
 // experiment records, also "experiment_id" and "k" (its record index, the row of the stored
@@ -119,7 +120,10 @@ int stream_command(Args raw) {
   }
   auto ticket = http->post_json("/api/v1/stream/tickets", json::object());
   if (!ticket.ok()) return print_response(ticket);
-  const std::string target = ticket.json().at("url").get<std::string>();
+  // The ticket's URL is the server's own path; behind a proxy it lives under --server's prefix
+  // as the REST calls do.
+  const std::string target =
+      path_prefix(server_url(args)) + ticket.json().at("url").get<std::string>();
   vvt::client::WebSocketClient ws(http->host(), http->port(), target);
   ws.send_text(json{{"type", "subscribe"}, {"benches", {bench}}}.dump());
 

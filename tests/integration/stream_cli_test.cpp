@@ -1,6 +1,8 @@
 // vvtctl stream against a real server and a real agent over the real stream WebSocket: every
 // printed line is a JSON object of one tick, the ticks follow on without a gap, and with
-// --experiment the lines are exactly the experiment's recorded ticks as the server stores them.
+// --experiment the lines are exactly the experiment's recorded ticks as the server stores them;
+// behind a reverse proxy that serves the server under a path prefix, the stream is opened under
+// that prefix too.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "agent_fixture.hpp"
+#include "prefix_proxy.hpp"
 
 namespace vvt::integration {
 namespace {
@@ -19,9 +22,12 @@ using nlohmann::json;
 class StreamCliTest : public AgentFixture {
  protected:
   std::pair<int, std::string> vvtctl_stream(const std::string& options) {
-    return run_command(std::string(VVTCTL_PATH) + " stream --server " + server_->url() +
-                       " --token " + kAdminToken + " " + options + " 2>" +
-                       (dir_ / "stream.err").string());
+    return vvtctl_stream_via(server_->url(), options);
+  }
+  std::pair<int, std::string> vvtctl_stream_via(const std::string& server,
+                                                const std::string& options) {
+    return run_command(std::string(VVTCTL_PATH) + " stream --server " + server + " --token " +
+                       kAdminToken + " " + options + " 2>" + (dir_ / "stream.err").string());
   }
   std::string stream_errors() const {
     std::ifstream in(dir_ / "stream.err");
@@ -108,6 +114,29 @@ TEST_F(StreamCliTest, FollowsOneExperimentsRecordedTicksToItsEnd) {
       vvtctl_stream("--bench " + std::to_string(b.id) + " --experiment " + std::to_string(id));
   EXPECT_EQ(late_code, 1);
   EXPECT_NE(stream_errors().find("not running"), std::string::npos) << stream_errors();
+}
+
+TEST_F(StreamCliTest, OpensTheStreamUnderThePathPrefixOfTheServerUrl) {
+  auto c = server_->client();
+  const Bench b = make_bench(c, "proxied");
+  start_agent(b, "proxied", server_->port(), {"--accelerated", "2"});
+  ASSERT_TRUE(wait_until([&] { return connected(c, b.id); })) << agent_log("proxied");
+  PrefixProxy proxy(server_->port(), "/vvt");
+  const auto [code, out] =
+      vvtctl_stream_via(proxy.url(), "--bench " + std::to_string(b.id) + " --count 50");
+  const auto targets = proxy.targets();
+  std::string seen;
+  for (const auto& t : targets) seen += " " + t;
+  ASSERT_EQ(code, 0) << stream_errors() << "; the proxy received:" << seen;
+  EXPECT_EQ(lines_of(out).size(), 50u);
+  bool ticket = false, stream = false;
+  for (const auto& t : targets) {
+    EXPECT_EQ(t.rfind("/vvt/", 0), 0u) << "a request outside the prefix: " << t;
+    ticket = ticket || t == "/vvt/api/v1/stream/tickets";
+    stream = stream || t.rfind("/vvt/api/v1/stream?ticket=", 0) == 0;
+  }
+  EXPECT_TRUE(ticket) << seen;
+  EXPECT_TRUE(stream) << "the WebSocket went elsewhere:" << seen;
 }
 
 }  // namespace
