@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Streaming benchmark: one vvt-server (release build) and N simulated benches in one vvt-agent
-# process (--fleet-file), in real time at 200 Hz, each running a PRBS experiment of DURATION
-# seconds. Prints: experiments complete with the server's checksum check (zero loss means N of N),
-# server CPU % and peak RSS over the run, REST p50/p99 (GET /api/v1/benches/1, sampled every
-# 50 ms meanwhile), and the agents' loop jitter (p99, max) as reported in their status.
-# Usage: tests/bench/fleet_bench.sh [N=200] [DURATION=60] [BUILD=build/release]
+# process (--fleet-file, its benches on FLEET_THREADS loop threads, default one per core), in real
+# time at 200 Hz, each running a PRBS experiment of DURATION seconds. Prints: experiments complete
+# with the server's checksum check (zero loss means N of N), server and agent CPU % and the
+# server's peak RSS over the run, REST p50/p99 (GET /api/v1/benches/1 over a new connection,
+# sampled every 50 ms meanwhile), the benches' loop jitter as reported in their status (the
+# lateness of each bench's own tick start: p99 median over the benches, worst p99, max) and
+# overruns, and the load average before and after.
+# Usage: [FLEET_THREADS=K] tests/bench/fleet_bench.sh [N=200] [DURATION=60] [BUILD=build/release]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 n=${1:-200}
@@ -13,6 +16,9 @@ build=${3:-build/release}
 work=$(mktemp -d)
 token=fleet-bench-admin-token-0123456789
 trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$work"' EXIT
+load0=$(cut -d' ' -f1-3 /proc/loadavg)
+fleet_threads=()
+if [ -n "${FLEET_THREADS:-}" ]; then fleet_threads=(--fleet-threads "$FLEET_THREADS"); fi
 
 "$build/server/vvt-server" --port 0 --db "$work/v.db" --admin-token "$token" \
   --max-connections-per-client 4096 >"$work/server.log" 2>&1 &
@@ -27,7 +33,7 @@ for i in $(seq "$n"); do
     python3 -c 'import json,sys; b=json.load(sys.stdin); print(b["name"], b["agent_token"])'
 done >"$work/fleet.txt"
 "$build/agent/vvt-agent" --server "ws://127.0.0.1:$port" --fleet-file "$work/fleet.txt" \
-  --realtime >"$work/agent.log" 2>&1 &
+  "${fleet_threads[@]}" --realtime >"$work/agent.log" 2>&1 &
 agent_pid=$!
 python3 - "$api" "$token" "$n" <<'PY'
 import json, sys, time, urllib.request
@@ -35,15 +41,22 @@ api, token, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
 def get(path):
     r = urllib.request.Request(api + path, headers={"Authorization": "Bearer " + token})
     return json.load(urllib.request.urlopen(r))
-deadline = time.time() + 60
+def get_all(path):  # every page of a list
+    items = []
+    while True:
+        page = get(f"{path}?limit=1000&offset={len(items)}")["items"]
+        items += page
+        if len(page) < 1000: return items
+deadline = time.time() + 120
 while time.time() < deadline:
-    live = get("/benches?limit=1000")["items"]
+    live = get_all("/benches")
     if sum(b["live"]["connected"] for b in live) == n: break
     time.sleep(0.2)
 else:
     sys.exit("not every bench connected")
 PY
 ticks0=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
+agent_ticks0=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t0=$(date +%s.%N)
 plan="{\"plan\":{\"kind\":\"prbs_id\",\"prbs_order\":13,\"settle_s\":0.5,\"duration_s\":$duration},\"seed\":1}"
 for i in $(seq "$n"); do curl -sf "${auth[@]}" -d "$plan" "$api/benches/$i/experiments" >/dev/null; done
@@ -53,6 +66,12 @@ api, token, n, duration, pid = sys.argv[1], sys.argv[2], int(sys.argv[3]), float
 def get(path):
     r = urllib.request.Request(api + path, headers={"Authorization": "Bearer " + token})
     return json.load(urllib.request.urlopen(r))
+def get_all(path):  # every page of a list
+    items = []
+    while True:
+        page = get(f"{path}?limit=1000&offset={len(items)}")["items"]
+        items += page
+        if len(page) < 1000: return items
 lat, rss = [], 0
 end = time.time() + duration + 30
 done = 0
@@ -60,26 +79,30 @@ while time.time() < end:
     t = time.perf_counter(); get("/benches/1"); lat.append(time.perf_counter() - t)
     rss = max(rss, int(open(f"/proc/{pid}/status").read().split("VmRSS:")[1].split()[0]))
     if len(lat) % 40 == 0:
-        exps = get("/experiments?limit=1000")["items"]
+        exps = get_all("/experiments")
         done = sum(e["status"] != "running" for e in exps)
         if done == n: break
     time.sleep(0.05)
-exps = get("/experiments?limit=1000")["items"]
+exps = get_all("/experiments")
 complete = sum(e["status"] == "complete" for e in exps)
 lat.sort()
-benches = get("/benches?limit=1000")["items"]
-p99s = [b["live"]["status"]["loop"]["jitter_p99_us"] for b in benches if b["live"]["status"]]
-maxs = [b["live"]["status"]["loop"]["jitter_max_us"] for b in benches if b["live"]["status"]]
+benches = get_all("/benches")
+loops = [b["live"]["status"]["loop"] for b in benches if b["live"]["status"]]
+p99s = [l["jitter_p99_us"] for l in loops]
+maxs = [l["jitter_max_us"] for l in loops]
 print(f"benches {n}, {duration:.0f} s each: complete {complete}/{n} "
       f"(failed {[e['error'] for e in exps if e['status'] != 'complete'][:3]})")
 print(f"REST GET /benches/1 during the run: {len(lat)} requests, p50 {1000*lat[len(lat)//2]:.2f} ms, "
       f"p99 {1000*lat[int(0.99*(len(lat)-1))]:.2f} ms")
 print(f"server peak RSS {rss/1024:.0f} MiB")
 print(f"agent loop jitter: p99 median over benches {sorted(p99s)[len(p99s)//2]:.0f} us, "
-      f"worst p99 {max(p99s):.0f} us, max {max(maxs):.0f} us")
+      f"worst p99 {max(p99s):.0f} us, max {max(maxs):.0f} us; overruns {sum(l['overruns'] for l in loops)} "
+      f"in {sum(l['ticks'] for l in loops)} ticks; exec mean {sum(l['exec_mean_us'] for l in loops)/len(loops):.1f} us")
 PY
 ticks1=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
+agent_ticks1=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t1=$(date +%s.%N)
 hz=$(getconf CLK_TCK)
-python3 -c "print(f'server CPU {100*($ticks1-$ticks0)/$hz/($t1-$t0):.0f} % of one core over {$t1-$t0:.0f} s')"
-echo "machine: $(nproc) cores, load $(cut -d' ' -f1-3 /proc/loadavg)"
+python3 -c "print(f'server CPU {100*($ticks1-$ticks0)/$hz/($t1-$t0):.0f} %, agent CPU {100*($agent_ticks1-$agent_ticks0)/$hz/($t1-$t0):.0f} % of one core over {$t1-$t0:.0f} s')"
+grep -o 'on [0-9]* loop thread(s)' "$work/agent.log" | head -1 | sed 's/^/agent: benches /'
+echo "machine: $(nproc) cores, load average before $load0, after $(cut -d' ' -f1-3 /proc/loadavg)"
