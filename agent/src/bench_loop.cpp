@@ -44,17 +44,33 @@ bool BenchLoop::fallback_active() const {
   return bench_loop_->fallback_active();
 }
 
+BenchLoop::PreparedPlan BenchLoop::prepare(const sim::ExperimentPlan& plan, double period_s) {
+  sim::validate(plan);
+  return PreparedPlan{plan, sim::plan_schedule(plan, period_s), period_s};
+}
+
 std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_id,
                                                        const sim::ExperimentPlan& plan,
+                                                       std::optional<std::uint64_t> seed) {
+  if (experiment_) return start_experiment(experiment_id, PreparedPlan{}, seed);  // refused
+  try {
+    return start_experiment(experiment_id, prepare(plan, options_.period_s), seed);
+  } catch (const std::exception& ex) {
+    return std::string("plan refused: ") + ex.what();
+  }
+}
+
+std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_id,
+                                                       PreparedPlan prepared,
                                                        std::optional<std::uint64_t> seed) {
   if (experiment_) {
     return "experiment " + std::to_string(experiment_->id) + " is running on this bench";
   }
-  try {
-    sim::validate(plan);
-  } catch (const std::exception& ex) {
-    return std::string("plan refused: ") + ex.what();
+  if (prepared.period_s != options_.period_s) {
+    return "plan refused: prepared for a " + std::to_string(prepared.period_s) +
+           " s period, the loop runs at " + std::to_string(options_.period_s) + " s";
   }
+  const sim::ExperimentPlan& plan = prepared.plan;
   // Live ticks so far go out before the bench clock may restart (one frame, one clock).
   flush_telemetry();
   const bool restarted = seed && driver_.restart(*seed);
@@ -68,8 +84,6 @@ std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_i
   }
   Experiment e;
   try {
-    sim::validate(plan);
-    e.schedule = sim::plan_schedule(plan, options_.period_s);
     e.open_loop = std::holds_alternative<sim::OpenLoopPlan>(plan.kind);
     if (const auto* p = std::get_if<sim::PrbsIdPlan>(&plan.kind)) {
       e.loop =
@@ -82,10 +96,11 @@ std::optional<std::string> BenchLoop::start_experiment(std::int64_t experiment_i
   } catch (const std::exception& ex) {
     return std::string("plan refused: ") + ex.what();
   }
+  e.schedule = std::move(prepared.schedule);
   e.id = experiment_id;
-  e.plan = plan;
   e.settle_ticks = std::lround(sim::settle_duration_s(plan) / options_.period_s);
   e.settle_value = sim::settle_reference(plan);
+  e.plan = std::move(prepared.plan);
   e.k = e.settle_ticks > 0 ? -1 : 0;
   e.batch.experiment_id = experiment_id;
   e.batch.r.reserve(static_cast<std::size_t>(options_.batch_ticks));

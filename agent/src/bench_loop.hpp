@@ -46,10 +46,23 @@ class BenchLoop {
  public:
   BenchLoop(Driver& driver, const BenchLoopOptions& options);
 
+  // A validated plan with its reference schedule: what starting it needs that does not depend on
+  // the bench. The schedule of a long plan is a megabyte and milliseconds of work, so the network
+  // thread prepares it and the tick only moves it in. Throws InvalidArgument for a bad plan.
+  struct PreparedPlan {
+    sim::ExperimentPlan plan;
+    Eigen::VectorXd schedule;
+    double period_s = 0.0;
+  };
+  static PreparedPlan prepare(const sim::ExperimentPlan& plan, double period_s);
+
   // ---- commands (between ticks) ----
   // Starts a plan; returns why not if it cannot (another experiment runs, a bad plan). A driver
   // that can restart (simulated benches) starts again from rest with `seed`: the experiment is
   // then sample for sample what sim::run_experiment gives for that plan, operating point and seed.
+  std::optional<std::string> start_experiment(std::int64_t experiment_id, PreparedPlan prepared,
+                                              std::optional<std::uint64_t> seed = std::nullopt);
+  // The same, preparing the plan here (tests, tools: not for a real-time tick).
   std::optional<std::string> start_experiment(std::int64_t experiment_id,
                                               const sim::ExperimentPlan& plan,
                                               std::optional<std::uint64_t> seed = std::nullopt);

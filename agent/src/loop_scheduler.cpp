@@ -34,13 +34,14 @@ void LoopScheduler::stop() {
 }
 
 void LoopScheduler::run() {
+  minimise_timer_slack();
   if (try_realtime_) {
     const bool realtime = raise_to_realtime();
     for (auto* slot : slots_) slot->set_realtime(realtime);
   }
   auto deadline = Clock::now() + period_;
   while (running_) {
-    std::this_thread::sleep_until(deadline);
+    sleep_until_deadline(deadline);
     for (auto* slot : slots_) slot->tick(deadline);
     ++rounds_;
     deadline += period_;

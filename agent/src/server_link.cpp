@@ -129,10 +129,21 @@ void ServerLink::handle(const std::string& text) {
     outbox_.ack(a->seq);
     pump();
   } else if (auto* s = std::get_if<aa::StartExperiment>(&message)) {
-    slot_.post([start = *s](BenchLoop& loop) {
-      if (auto refused = loop.start_experiment(start.experiment_id, start.plan, start.seed)) {
+    // Prepared here, so that the tick does not compute (or allocate) the plan's schedule.
+    std::optional<BenchLoop::PreparedPlan> prepared;
+    std::string invalid;
+    try {
+      prepared = BenchLoop::prepare(s->plan, options_.period_s);
+    } catch (const std::exception& ex) {
+      invalid = std::string("plan refused: ") + ex.what();
+    }
+    slot_.post([id = s->experiment_id, seed = s->seed, prepared = std::move(prepared),
+                invalid](BenchLoop& loop) mutable {
+      auto refused = prepared ? loop.start_experiment(id, std::move(*prepared), seed)
+                              : std::optional<std::string>(invalid);
+      if (refused) {
         aa::ExperimentDone done;
-        done.experiment_id = start.experiment_id;
+        done.experiment_id = id;
         done.status = "failed";
         done.reason = *refused;
         done.checksum = aa::SampleChecksum{}.hex();

@@ -275,6 +275,41 @@ TEST(BenchLoop, SeededExperimentOnASimulatedBenchIsTheSimulatorsBitForBit) {
   }
 }
 
+// What the link does (the schedule prepared on the network thread) starts the very experiment
+// that the plan does; a plan prepared for another period, or an invalid one, never starts.
+TEST(BenchLoop, APreparedPlanStartsTheSameExperimentAndOneForAnotherPeriodIsRefused) {
+  auto record = [](bool prepared) {
+    SimDriver driver({}, 3, 0.005);
+    BenchLoop loop(driver, {});
+    for (int k = 0; k < 50; ++k) loop.tick();
+    const auto refused = prepared
+                             ? loop.start_experiment(7, BenchLoop::prepare(short_prbs(), 0.005), 11)
+                             : loop.start_experiment(7, short_prbs(), 11);
+    EXPECT_FALSE(refused) << *refused;
+    while (loop.experiment_running()) loop.tick();
+    std::vector<double> out;
+    for (const auto& b : take<api::agent::Samples>(loop)) {
+      out.insert(out.end(), b.r.begin(), b.r.end());
+      out.insert(out.end(), b.u.begin(), b.u.end());
+      out.insert(out.end(), b.y.begin(), b.y.end());
+    }
+    return out;
+  };
+  const auto via_plan = record(false);
+  EXPECT_GT(via_plan.size(), 500u);
+  EXPECT_EQ(record(true), via_plan);
+
+  SimDriver driver({}, 3, 0.005);
+  BenchLoop loop(driver, {});
+  const auto refused = loop.start_experiment(1, BenchLoop::prepare(short_prbs(), 0.01), 1);
+  ASSERT_TRUE(refused.has_value());
+  EXPECT_NE(refused->find("period"), std::string::npos) << *refused;
+  EXPECT_FALSE(loop.experiment_running());
+  sim::ExperimentPlan bad = short_prbs();
+  std::get<sim::PrbsIdPlan>(bad.kind).prbs_order = 0;
+  EXPECT_THROW(BenchLoop::prepare(bad, 0.005), std::exception);
+}
+
 }  // namespace
 }  // namespace vvt::agent
 
