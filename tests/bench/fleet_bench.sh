@@ -6,7 +6,8 @@
 # server's peak RSS over the run, REST p50/p99 (GET /api/v1/benches/1 over a new connection,
 # sampled every 50 ms meanwhile), the benches' loop jitter as reported in their status (the
 # lateness of each bench's own tick start: p99 median over the benches, worst p99, max) and
-# overruns, and the load average before and after.
+# overruns, the experiments' wall time against their bench time (whether the fleet kept real time),
+# and the load average before and after.
 # Usage: [FLEET_THREADS=K] tests/bench/fleet_bench.sh [N=200] [DURATION=60] [BUILD=build/release]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -20,8 +21,10 @@ load0=$(cut -d' ' -f1-3 /proc/loadavg)
 fleet_threads=()
 if [ -n "${FLEET_THREADS:-}" ]; then fleet_threads=(--fleet-threads "$FLEET_THREADS"); fi
 
+# All benches connect from 127.0.0.1: the per-client cap (256) and, beyond ~1000 benches, the total
+# cap (1024) of the default configuration would refuse them; the caps are raised to fit N.
 "$build/server/vvt-server" --port 0 --db "$work/v.db" --admin-token "$token" \
-  --max-connections-per-client 4096 >"$work/server.log" 2>&1 &
+  --max-connections $((n + 64)) --max-connections-per-client $((n + 64)) >"$work/server.log" 2>&1 &
 server_pid=$!
 for _ in $(seq 100); do grep -q listening "$work/server.log" && break; sleep 0.1; done
 port=$(grep -o '127.0.0.1:[0-9]*' "$work/server.log" | head -1 | cut -d: -f2)
@@ -95,6 +98,16 @@ print(f"benches {n}, {duration:.0f} s each: complete {complete}/{n} "
 print(f"REST GET /benches/1 during the run: {len(lat)} requests, p50 {1000*lat[len(lat)//2]:.2f} ms, "
       f"p99 {1000*lat[int(0.99*(len(lat)-1))]:.2f} ms")
 print(f"server peak RSS {rss/1024:.0f} MiB")
+# Did the fleet keep real time? An experiment lasts settle + record = DURATION + 0.5 s of bench
+# time; its wall time (started_at to finished_at, as the server stored them) is longer when the
+# benches miss deadlines.
+from datetime import datetime
+def at(t): return datetime.fromisoformat(t.replace("Z", "+00:00")).timestamp()
+walls = sorted(at(e["finished_at"]) - at(e["started_at"]) for e in exps
+               if e["status"] == "complete" and e["started_at"] and e["finished_at"])
+if walls:
+    print(f"experiment wall time for {duration + 0.5:.1f} s of bench time: median {walls[len(walls)//2]:.1f} s, "
+          f"max {walls[-1]:.1f} s")
 print(f"agent loop jitter: p99 median over benches {sorted(p99s)[len(p99s)//2]:.0f} us, "
       f"worst p99 {max(p99s):.0f} us, max {max(maxs):.0f} us; overruns {sum(l['overruns'] for l in loops)} "
       f"in {sum(l['ticks'] for l in loops)} ticks; exec mean {sum(l['exec_mean_us'] for l in loops)/len(loops):.1f} us")
