@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Streaming benchmark: one vvt-server (release build) and N simulated benches in one vvt-agent
 # process (--fleet-file, its benches on FLEET_THREADS loop threads, default one per core), in real
-# time at 200 Hz, each running a PRBS experiment of DURATION seconds. Prints: experiments complete
-# with the server's checksum check (zero loss means N of N), server and agent CPU % and the
+# time at 200 Hz, each running a PRBS experiment of DURATION seconds (started one after the other
+# over one REST connection). Prints: experiments complete with the server's checksum check (zero
+# loss means N of N; it waits for them up to 10 times their length), server and agent CPU % and the
 # server's peak RSS over the run, REST p50/p99 (GET /api/v1/benches/1 over a new connection,
 # sampled every 50 ms meanwhile), the benches' loop jitter as reported in their status (the
 # lateness of each bench's own tick start: p99 median over the benches, worst p99, max) and
@@ -29,12 +30,28 @@ server_pid=$!
 for _ in $(seq 100); do grep -q listening "$work/server.log" && break; sleep 0.1; done
 port=$(grep -o '127.0.0.1:[0-9]*' "$work/server.log" | head -1 | cut -d: -f2)
 api="http://127.0.0.1:$port/api/v1"
-auth=(-H "Authorization: Bearer $token" -H "Content-Type: application/json")
 
-for i in $(seq "$n"); do
-  curl -sf "${auth[@]}" -d "{\"name\":\"fleet-$i\"}" "$api/benches" |
-    python3 -c 'import json,sys; b=json.load(sys.stdin); print(b["name"], b["agent_token"])'
-done >"$work/fleet.txt"
+# One keep-alive connection for the set-up calls (a process per call took minutes at 3200).
+setup() {
+  python3 - "$port" "$token" "$@" <<'PY'
+import http.client, json, sys
+port, token, what, n = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
+c = http.client.HTTPConnection("127.0.0.1", int(port))
+def post(path, body):
+    c.request("POST", "/api/v1" + path, json.dumps(body),
+              {"Authorization": "Bearer " + token, "Content-Type": "application/json"})
+    r = c.getresponse(); data = r.read()
+    if r.status != 201: sys.exit(f"POST {path}: HTTP {r.status} {data[:200]}")
+    return json.loads(data)
+for i in range(1, n + 1):
+    if what == "benches":
+        b = post("/benches", {"name": f"fleet-{i}"})
+        print(b["name"], b["agent_token"])
+    else:  # experiments, on bench ids 1..n of this fresh database
+        post(f"/benches/{i}/experiments", json.loads(sys.argv[5]))
+PY
+}
+setup benches "$n" >"$work/fleet.txt"
 "$build/agent/vvt-agent" --server "ws://127.0.0.1:$port" --fleet-file "$work/fleet.txt" \
   "${fleet_threads[@]}" --realtime >"$work/agent.log" 2>&1 &
 agent_pid=$!
@@ -62,7 +79,7 @@ ticks0=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
 agent_ticks0=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t0=$(date +%s.%N)
 plan="{\"plan\":{\"kind\":\"prbs_id\",\"prbs_order\":13,\"settle_s\":0.5,\"duration_s\":$duration},\"seed\":1}"
-for i in $(seq "$n"); do curl -sf "${auth[@]}" -d "$plan" "$api/benches/$i/experiments" >/dev/null; done
+setup experiments "$n" "$plan"
 python3 - "$api" "$token" "$n" "$duration" "$server_pid" <<'PY'
 import json, sys, time, urllib.request
 api, token, n, duration, pid = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
@@ -76,7 +93,9 @@ def get_all(path):  # every page of a list
         items += page
         if len(page) < 1000: return items
 lat, rss = [], 0
-end = time.time() + duration + 30
+# Until every experiment has ended (a fleet that lags real time takes longer), at most 10 times
+# its bench time.
+end = time.time() + 10 * (duration + 0.5) + 30
 done = 0
 while time.time() < end:
     t = time.perf_counter(); get("/benches/1"); lat.append(time.perf_counter() - t)
@@ -93,8 +112,9 @@ benches = get_all("/benches")
 loops = [b["live"]["status"]["loop"] for b in benches if b["live"]["status"]]
 p99s = [l["jitter_p99_us"] for l in loops]
 maxs = [l["jitter_max_us"] for l in loops]
-print(f"benches {n}, {duration:.0f} s each: complete {complete}/{n} "
-      f"(failed {[e['error'] for e in exps if e['status'] != 'complete'][:3]})")
+running = sum(e["status"] == "running" for e in exps)
+print(f"benches {n}, {duration:.0f} s each: complete {complete}/{n}, still running {running} "
+      f"(others: {[(e['status'], e['error']) for e in exps if e['status'] not in ('complete', 'running')][:3]})")
 print(f"REST GET /benches/1 during the run: {len(lat)} requests, p50 {1000*lat[len(lat)//2]:.2f} ms, "
       f"p99 {1000*lat[int(0.99*(len(lat)-1))]:.2f} ms")
 print(f"server peak RSS {rss/1024:.0f} MiB")
