@@ -132,6 +132,7 @@ print(f"agent loop jitter: p99 median over benches {sorted(p99s)[len(p99s)//2]:.
       f"worst p99 {max(p99s):.0f} us, max {max(maxs):.0f} us; overruns {sum(l['overruns'] for l in loops)} "
       f"in {sum(l['ticks'] for l in loops)} ticks; exec mean {sum(l['exec_mean_us'] for l in loops)/len(loops):.1f} us")
 PY
+echo "server SQLite at the end: db $(du -h "$work/v.db" | cut -f1), WAL $(du -h "$work/v.db-wal" | cut -f1)"
 ticks1=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
 agent_ticks1=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t1=$(date +%s.%N)
