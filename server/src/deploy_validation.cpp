@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "problem.hpp"
+#include "resource_json.hpp"
 #include "routes_common.hpp"
 #include "vvt/api/model_json.hpp"
 #include "vvt/control/loop_analysis.hpp"
@@ -100,7 +101,7 @@ std::vector<ValidationModel> load_validation_models(Repositories& repos, std::in
     models.push_back(*own);
   }
   std::vector<ValidationModel> out;
-  for (const auto& m : models) out.push_back({m.id, m.name, m.rpm, json::parse(m.body)});
+  for (const auto& m : models) out.push_back({m.id, m.name, m.rpm, model_body(m)});
   return out;
 }
 

@@ -21,10 +21,6 @@ std::optional<FamilyRecord> select_family(Database& db, std::int64_t id) {
   return family_row(*s);
 }
 
-bool family_exists(Database& db, std::int64_t id) {
-  return row_exists(db, "families", id);
-}
-
 bool is_member(Database& db, std::int64_t family_id, std::int64_t model_id) {
   auto m = db.prepare("SELECT 1 FROM models WHERE id = ? AND family_id = ?");
   m->bind(1, model_id).bind(2, family_id);
@@ -58,7 +54,7 @@ class SqliteFamilyRepository final : public FamilyRepository {
   }
 
   bool exists(std::int64_t id) override {
-    return store_.read([&](Database& db) { return family_exists(db, id); });
+    return store_.read([&](Database& db) { return row_exists(db, "families", id); });
   }
 
   Paged<FamilyRecord> list(std::int64_t limit, std::int64_t offset) override {
@@ -78,7 +74,7 @@ class SqliteFamilyRepository final : public FamilyRepository {
   Remove remove(std::int64_t id) override {
     return store_.write([&](Database& db) {
       Transaction tx(db);
-      if (!family_exists(db, id)) return Remove::not_found;
+      if (!row_exists(db, "families", id)) return Remove::not_found;
       auto c = db.prepare("SELECT COUNT(*) FROM models WHERE family_id = ?");
       c->bind(1, id);
       c->step();
@@ -92,7 +88,7 @@ class SqliteFamilyRepository final : public FamilyRepository {
   AddModel add_model(std::int64_t family_id, std::int64_t model_id) override {
     return store_.write([&](Database& db) {
       Transaction tx(db);
-      if (!family_exists(db, family_id)) return AddModel{AddModel::no_family};
+      if (!row_exists(db, "families", family_id)) return AddModel{AddModel::no_family};
       auto m = db.prepare("SELECT family_id FROM models WHERE id = ?");
       m->bind(1, model_id);
       if (!m->step()) return AddModel{AddModel::no_model};
@@ -125,7 +121,7 @@ class SqliteFamilyRepository final : public FamilyRepository {
   SetNominal set_nominal(std::int64_t family_id, std::int64_t model_id) override {
     return store_.write([&](Database& db) {
       Transaction tx(db);
-      if (!family_exists(db, family_id)) return SetNominal::no_family;
+      if (!row_exists(db, "families", family_id)) return SetNominal::no_family;
       if (!is_member(db, family_id, model_id)) return SetNominal::not_member;
       db.prepare("UPDATE families SET nominal_model_id = ? WHERE id = ?")
           ->bind(1, model_id)

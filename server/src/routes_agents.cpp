@@ -18,8 +18,7 @@ namespace aa = api::agent;
 namespace {
 
 void require_bench(AppContext& app, std::int64_t id) {
-  if (!app.repos.agents.bench(id))
-    throw not_found("bench " + std::to_string(id) + " does not exist");
+  if (!app.repos.agents.bench(id)) throw not_found_problem("bench", id);
 }
 
 // The field a JsonError names: its message begins "<prefix>.<path>: " (plan_from_json) when the
