@@ -10,6 +10,9 @@ namespace vvt::server {
 
 namespace {
 
+// How long a statement waits for another connection's lock before SQLITE_BUSY.
+constexpr int kBusyTimeoutMs = 5000;
+
 [[noreturn]] void fail(sqlite3* db, int rc, const std::string& context) {
   const int extended = db ? sqlite3_extended_errcode(db) : rc;
   const char* message = db ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
@@ -136,7 +139,7 @@ Database::Database(const std::string& path, Access access) : path_(path) {
     throw DbError("cannot open database '" + path + "': " + message, rc);
   }
   sqlite3_extended_result_codes(db_, 1);
-  sqlite3_busy_timeout(db_, 5000);
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   // WAL lets readers go on beside the writer; SQLite answers with the mode it is in, which is not
   // WAL where the file system cannot share memory (some network mounts). The mode is kept in the
   // file, so a reader only asks.
@@ -154,6 +157,37 @@ Database::Database(const std::string& path, Access access) : path_(path) {
                   SQLITE_CANTOPEN);
   }
   exec(writer ? "PRAGMA foreign_keys=ON; PRAGMA synchronous=NORMAL;" : "PRAGMA query_only=ON;");
+  if (writer) {
+    // SQLite's auto-checkpoint runs inside COMMIT and silently does nothing (SQLITE_LOCKED) while
+    // any statement of the connection is still stepping; the WAL then never restarts and grows
+    // without bound. The hook only counts; the Store checkpoints once its statements are reset.
+    sqlite3_wal_hook(
+        db_,
+        [](void* self, sqlite3*, const char*, int frames) {
+          static_cast<Database*>(self)->wal_frames_ = frames;
+          return SQLITE_OK;
+        },
+        this);
+  }
+}
+
+Database::CheckpointResult Database::checkpoint(CheckpointMode mode,
+                                                std::chrono::milliseconds wait) {
+  CheckpointResult result;
+  sqlite3_busy_timeout(db_, static_cast<int>(wait.count()));
+  const int rc = sqlite3_wal_checkpoint_v2(
+      db_, nullptr,
+      mode == CheckpointMode::restart ? SQLITE_CHECKPOINT_RESTART : SQLITE_CHECKPOINT_PASSIVE,
+      &result.log_frames, &result.checkpointed_frames);
+  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+  if (rc == SQLITE_BUSY) {
+    result.busy = true;
+  } else if (rc == SQLITE_OK && mode == CheckpointMode::restart) {
+    wal_frames_ = 0;  // the next commit writes from the log's start
+  } else if (rc != SQLITE_OK) {
+    throw DbError(std::string("checkpoint: ") + sqlite3_errmsg(db_), sqlite3_extended_errcode(db_));
+  }
+  return result;
 }
 
 Database::~Database() {

@@ -3,6 +3,7 @@
 // transactions that roll back unless committed. Errors become DbError with SQLite's extended code
 // so that callers can map constraint violations (unique, foreign key) to HTTP 409.
 
+#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <optional>
@@ -108,9 +109,25 @@ class Database {
   const std::string& path() const { return path_; }
   sqlite3* raw() const { return db_; }
 
+  // The write-ahead log after the last commit, in frames (pages). Counted on the writer only: its
+  // WAL hook replaces SQLite's auto-checkpoint, so the Store checkpoints instead (store.hpp).
+  int wal_frames() const { return wal_frames_; }
+  enum class CheckpointMode { passive, restart };
+  struct CheckpointResult {
+    bool busy = false;            // restart: readers or the writer did not let go in time
+    int log_frames = 0;           // in the WAL
+    int checkpointed_frames = 0;  // of those, copied into the database file
+    bool complete() const { return !busy && checkpointed_frames == log_frames; }
+  };
+  // sqlite3_wal_checkpoint_v2, waiting at most `wait` for readers and writers (instead of the
+  // connection's busy timeout); DbError on anything but SQLITE_OK / SQLITE_BUSY.
+  CheckpointResult checkpoint(CheckpointMode mode,
+                              std::chrono::milliseconds wait = std::chrono::milliseconds{0});
+
  private:
   std::string path_;
   sqlite3* db_ = nullptr;
+  int wal_frames_ = 0;
   std::unordered_map<std::string, std::unique_ptr<Statement>> cache_;
 };
 

@@ -75,7 +75,8 @@ void Metrics::record_job(const std::string& kind, const std::string& outcome, do
   job_durations_[kind].observe(seconds);
 }
 
-std::string Metrics::render(std::int64_t database_bytes, int jobs_queued, int jobs_running) const {
+std::string Metrics::render(const StorageFigures& storage, int jobs_queued,
+                            int jobs_running) const {
   std::lock_guard lock(mutex_);
   std::string out;
   out += "# HELP vvt_http_requests_total HTTP requests by route template, method and status.\n";
@@ -109,7 +110,21 @@ std::string Metrics::render(std::int64_t database_bytes, int jobs_queued, int jo
   out += "vvt_imports_in_progress " + std::to_string(imports_in_progress.load()) + "\n";
   out += "# HELP vvt_database_size_bytes SQLite main file plus write-ahead log.\n";
   out += "# TYPE vvt_database_size_bytes gauge\n";
-  out += "vvt_database_size_bytes " + std::to_string(database_bytes) + "\n";
+  out += "vvt_database_size_bytes " + std::to_string(storage.database_bytes) + "\n";
+  out += "# HELP vvt_database_log_bytes SQLite write-ahead log.\n";
+  out += "# TYPE vvt_database_log_bytes gauge\n";
+  out += "vvt_database_log_bytes " + std::to_string(storage.log_bytes) + "\n";
+  out += "# HELP vvt_database_checkpoints_total Write-ahead log checkpoints by mode.\n";
+  out += "# TYPE vvt_database_checkpoints_total counter\n";
+  out += "vvt_database_checkpoints_total{mode=\"passive\"} " + std::to_string(storage.checkpoints) +
+         "\n";
+  out += "vvt_database_checkpoints_total{mode=\"restart\"} " +
+         std::to_string(storage.restart_checkpoints) + "\n";
+  out +=
+      "# HELP vvt_database_checkpoints_incomplete_total Checkpoints that left part of the log.\n";
+  out += "# TYPE vvt_database_checkpoints_incomplete_total counter\n";
+  out += "vvt_database_checkpoints_incomplete_total " +
+         std::to_string(storage.incomplete_checkpoints) + "\n";
   return out;
 }
 

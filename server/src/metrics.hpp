@@ -1,6 +1,7 @@
 #pragma once
 // Prometheus metrics: requests by route and status, request latency histogram, jobs by kind and
-// outcome, job duration histograms, gauges (database size, jobs in flight, imports in progress).
+// outcome, job duration histograms, gauges (database and log size, checkpoints, jobs in flight,
+// imports in progress).
 
 #include <array>
 #include <atomic>
@@ -9,6 +10,8 @@
 #include <mutex>
 #include <string>
 #include <tuple>
+
+#include "storage_figures.hpp"
 
 namespace vvt::server {
 
@@ -37,7 +40,7 @@ class Metrics {
   std::atomic<int> imports_in_progress{0};
 
   // The exposition text; the caller supplies the gauges it knows.
-  std::string render(std::int64_t database_bytes, int jobs_queued, int jobs_running) const;
+  std::string render(const StorageFigures& storage, int jobs_queued, int jobs_running) const;
 
  private:
   mutable std::mutex mutex_;

@@ -9,7 +9,7 @@ class SqliteStorageStatus final : public StorageStatus {
   explicit SqliteStorageStatus(Store& store) : store_(store) {}
   bool healthy() override { return store_.healthy(); }
   int schema_version() override { return store_.schema_version(); }
-  std::int64_t size_bytes() override { return store_.size_bytes(); }
+  StorageFigures figures() override { return store_.figures(); }
 
  private:
   Store& store_;

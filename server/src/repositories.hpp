@@ -15,6 +15,7 @@
 #include "idempotency_repository.hpp"
 #include "job_repository.hpp"
 #include "model_repository.hpp"
+#include "storage_figures.hpp"
 #include "store.hpp"
 #include "token_repository.hpp"
 #include "unit_of_work.hpp"
@@ -27,7 +28,7 @@ class StorageStatus {
   virtual ~StorageStatus() = default;
   virtual bool healthy() = 0;  // a query answers
   virtual int schema_version() = 0;
-  virtual std::int64_t size_bytes() = 0;
+  virtual StorageFigures figures() = 0;
 };
 
 struct Repositories {

@@ -28,8 +28,7 @@ void add_system_routes(Router& router, AppContext& app) {
     check_query(ctx.request, {});
     Response r;
     r.content_type = "text/plain; version=0.0.4; charset=utf-8";
-    r.body =
-        app.metrics.render(app.repos.status.size_bytes(), app.jobs.queued(), app.jobs.running());
+    r.body = app.metrics.render(app.repos.status.figures(), app.jobs.queued(), app.jobs.running());
     return r;
   });
 

@@ -10,7 +10,9 @@ namespace vvt::server {
 
 thread_local Store* Store::holding_writer_ = nullptr;
 
-Store::Store(const std::string& path, int readers) : path_(path), writer_(path) {
+Store::Store(const std::string& path, int readers, WalPolicy wal)
+    : path_(path), wal_(wal), writer_(path) {
+  writer_.exec("PRAGMA journal_size_limit=" + std::to_string(wal_.size_limit_bytes));
   version_ = apply_migrations(writer_, embedded_migrations());
   // Opened after the migrations, so that no reader ever sees an older schema.
   for (int i = 0; i < std::max(readers, 1); ++i) {
@@ -34,14 +36,39 @@ Store::Lease::~Lease() {
   store.pool_free_.notify_one();
 }
 
-std::int64_t Store::size_bytes() {
-  std::int64_t total = 0;
-  for (const auto& file : {path_, path_ + "-wal"}) {
-    std::error_code ec;
-    const auto size = std::filesystem::file_size(file, ec);
-    if (!ec) total += static_cast<std::int64_t>(size);
+void Store::checkpoint_if_due() noexcept {
+  const int frames = writer_.wal_frames();
+  if (frames < wal_.checkpoint_frames) return;
+  const auto now = std::chrono::steady_clock::now();
+  const bool restart = frames >= wal_.restart_frames && now >= next_restart_;
+  bool complete = false;
+  try {
+    complete =
+        restart
+            ? writer_.checkpoint(Database::CheckpointMode::restart, wal_.restart_wait).complete()
+            : writer_.checkpoint(Database::CheckpointMode::passive).complete();
+  } catch (const DbError&) {
+    // The write itself has committed; the next write tries again.
   }
-  return total;
+  if (restart && !complete) next_restart_ = now + wal_.restart_retry;
+  std::lock_guard lock(counters_mutex_);
+  ++(restart ? counters_.restart_checkpoints : counters_.checkpoints);
+  if (!complete) ++counters_.incomplete_checkpoints;
+}
+
+StorageFigures Store::figures() {
+  StorageFigures f;
+  {
+    std::lock_guard lock(counters_mutex_);
+    f = counters_;
+  }
+  std::error_code ec;
+  const auto main_file = std::filesystem::file_size(path_, ec);
+  if (!ec) f.database_bytes = static_cast<std::int64_t>(main_file);
+  const auto log_file = std::filesystem::file_size(path_ + "-wal", ec);
+  if (!ec) f.log_bytes = static_cast<std::int64_t>(log_file);
+  f.database_bytes += f.log_bytes;
+  return f;
 }
 
 bool Store::healthy() {

@@ -7,7 +7,7 @@
 # server's peak RSS over the run, REST p50/p99 (GET /api/v1/benches/1 over a new connection,
 # sampled every 50 ms meanwhile), the benches' loop jitter as reported in their status (the
 # lateness of each bench's own tick start: p99 median over the benches, worst p99, max) and
-# overruns, the experiments' wall time against their bench time (whether the fleet kept real time),
+# overruns, the write-ahead log's peak size and the server's checkpoints, the experiments' wall time against their bench time (whether the fleet kept real time),
 # and the load average before and after.
 # Usage: [FLEET_THREADS=K] tests/bench/fleet_bench.sh [N=200] [DURATION=60] [BUILD=build/release]
 set -euo pipefail
@@ -80,9 +80,9 @@ agent_ticks0=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t0=$(date +%s.%N)
 plan="{\"plan\":{\"kind\":\"prbs_id\",\"prbs_order\":13,\"settle_s\":0.5,\"duration_s\":$duration},\"seed\":1}"
 setup experiments "$n" "$plan"
-python3 - "$api" "$token" "$n" "$duration" "$server_pid" <<'PY'
-import json, sys, time, urllib.request
-api, token, n, duration, pid = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), sys.argv[5]
+python3 - "$api" "$token" "$n" "$duration" "$server_pid" "$work/v.db-wal" <<'PY'
+import json, os, sys, time, urllib.request
+api, token, n, duration, pid, wal = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), sys.argv[5], sys.argv[6]
 def get(path):
     r = urllib.request.Request(api + path, headers={"Authorization": "Bearer " + token})
     return json.load(urllib.request.urlopen(r))
@@ -92,7 +92,7 @@ def get_all(path):  # every page of a list
         page = get(f"{path}?limit=1000&offset={len(items)}")["items"]
         items += page
         if len(page) < 1000: return items
-lat, rss = [], 0
+lat, rss, wal_peak = [], 0, 0
 # Until every experiment has ended (a fleet that lags real time takes longer), at most 10 times
 # its bench time.
 end = time.time() + 10 * (duration + 0.5) + 30
@@ -100,6 +100,7 @@ done = 0
 while time.time() < end:
     t = time.perf_counter(); get("/benches/1"); lat.append(time.perf_counter() - t)
     rss = max(rss, int(open(f"/proc/{pid}/status").read().split("VmRSS:")[1].split()[0]))
+    wal_peak = max(wal_peak, os.path.getsize(wal) if os.path.exists(wal) else 0)
     if len(lat) % 40 == 0:
         exps = get_all("/experiments")
         done = sum(e["status"] != "running" for e in exps)
@@ -117,7 +118,10 @@ print(f"benches {n}, {duration:.0f} s each: complete {complete}/{n}, still runni
       f"(others: {[(e['status'], e['error']) for e in exps if e['status'] not in ('complete', 'running')][:3]})")
 print(f"REST GET /benches/1 during the run: {len(lat)} requests, p50 {1000*lat[len(lat)//2]:.2f} ms, "
       f"p99 {1000*lat[int(0.99*(len(lat)-1))]:.2f} ms")
-print(f"server peak RSS {rss/1024:.0f} MiB")
+print(f"server peak RSS {rss/1024:.0f} MiB, peak WAL {wal_peak/2**20:.1f} MiB")
+r = urllib.request.Request(api.replace("/api/v1", "") + "/metrics", headers={"Authorization": "Bearer " + token})
+metrics = urllib.request.urlopen(r).read().decode()
+print("server checkpoints: " + ", ".join(l for l in metrics.splitlines() if l.startswith("vvt_database_checkpoint")))
 # Did the fleet keep real time? An experiment lasts settle + record = DURATION + 0.5 s of bench
 # time; its wall time (started_at to finished_at, as the server stored them) is longer when the
 # benches miss deadlines.

@@ -1,10 +1,12 @@
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <future>
 #include <stdexcept>
 #include <thread>
+#include <vector>
 
 #include "io_thread.hpp"
 #include "migrations.hpp"
@@ -188,6 +190,70 @@ TEST_F(StoreTest, TransactionRollsBackUnlessCommitted) {
   auto s = db.prepare("SELECT COUNT(*) FROM t");
   ASSERT_TRUE(s->step());
   EXPECT_EQ(s->int64(0), 0);
+}
+
+// Writes of ~3 KB each (a page and an overflow page, like a sample batch), `count` of them. When
+// `select_open` is set the transaction commits while a SELECT of the same connection has stepped
+// to a row and is not reset yet (the agent append did that with its last_seq lookup): SQLite's
+// auto-checkpoint inside COMMIT then silently fails, and the log grew ~95 MB/s in a fleet run.
+void write_batches(Store& store, int count, bool select_open) {
+  store.write(
+      [](Database& db) { db.exec("CREATE TABLE IF NOT EXISTS batch(id INTEGER PRIMARY KEY, b)"); });
+  const std::vector<std::byte> payload(3000, std::byte{7});
+  for (int i = 0; i < count; ++i) {
+    store.write([&](Database& db) {
+      Transaction tx(db);
+      auto last = db.prepare("SELECT COUNT(*) FROM schema_migrations");
+      if (select_open) {
+        ASSERT_TRUE(last->step());
+      }
+      db.prepare("INSERT INTO batch(b) VALUES (?)")->bind_blob(1, payload).run();
+      tx.commit();
+    });
+  }
+}
+
+TEST_F(StoreTest, TheLogStaysBoundedWhenAStatementIsStillSteppingAtCommit) {
+  Store store(db_path());
+  write_batches(store, 4000, true);  // ~8,000 frames, ~33 MB of log without a checkpoint
+  const auto f = store.figures();
+  EXPECT_GT(f.checkpoints, 0);
+  // The log restarts after each checkpoint of ~1,000 frames: it stays near 4 MB.
+  EXPECT_LT(f.log_bytes, std::int64_t{8} << 20) << "checkpoints " << f.checkpoints;
+}
+
+// Two readers that always hold a snapshot (back to back, overlapping): a passive checkpoint
+// copies the log but the log cannot restart while a reader uses it, so it would grow for ever.
+// From restart_frames on the checkpoint waits for the readers.
+TEST_F(StoreTest, ReadersAlwaysHoldingASnapshotDoNotGrowTheLogBeyondTheRestartBound) {
+  WalPolicy policy;
+  policy.restart_frames = 3000;
+  policy.restart_retry = std::chrono::milliseconds{0};  // a restart the readers starved: retry
+  policy.size_limit_bytes = std::int64_t{4} << 20;
+  Store store(db_path(), 2, policy);
+  store.write(
+      [](Database& db) { db.exec("CREATE TABLE IF NOT EXISTS batch(id INTEGER PRIMARY KEY, b)"); });
+  std::atomic<bool> stop{false};
+  std::vector<std::thread> readers;
+  for (int r = 0; r < 2; ++r) {
+    readers.emplace_back([&, r] {
+      if (r == 1) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      while (!stop) {
+        store.read([](Database& db) {
+          auto s = db.prepare("SELECT id FROM batch ORDER BY id DESC LIMIT 1");
+          s->step();
+          std::this_thread::sleep_for(std::chrono::milliseconds(2));  // the snapshot is held
+        });
+      }
+    });
+  }
+  write_batches(store, 4000, false);
+  stop = true;
+  for (auto& t : readers) t.join();
+  const auto f = store.figures();
+  EXPECT_GT(f.restart_checkpoints, 0);
+  // restart_frames pages plus what one write adds, and the file cut back to the limit.
+  EXPECT_LE(f.log_bytes, (3000 + 100) * std::int64_t{4096}) << "restarts " << f.restart_checkpoints;
 }
 
 }  // namespace
