@@ -55,18 +55,12 @@ setup benches "$n" >"$work/fleet.txt"
 "$build/agent/vvt-agent" --server "ws://127.0.0.1:$port" --fleet-file "$work/fleet.txt" \
   "${fleet_threads[@]}" --realtime >"$work/agent.log" 2>&1 &
 agent_pid=$!
-python3 - "$api" "$token" "$n" <<'PY'
-import json, sys, time, urllib.request
+PYTHONPATH=tests/bench python3 - "$api" "$token" "$n" <<'PY'
+import sys, time
+from rest_client import Rest
 api, token, n = sys.argv[1], sys.argv[2], int(sys.argv[3])
-def get(path):
-    r = urllib.request.Request(api + path, headers={"Authorization": "Bearer " + token})
-    return json.load(urllib.request.urlopen(r))
-def get_all(path):  # every page of a list
-    items = []
-    while True:
-        page = get(f"{path}?limit=1000&offset={len(items)}")["items"]
-        items += page
-        if len(page) < 1000: return items
+rest = Rest(api, token)
+get, get_all = rest.get, rest.get_all
 deadline = time.time() + 120
 while time.time() < deadline:
     live = get_all("/benches")
@@ -80,18 +74,12 @@ agent_ticks0=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t0=$(date +%s.%N)
 plan="{\"plan\":{\"kind\":\"prbs_id\",\"prbs_order\":13,\"settle_s\":0.5,\"duration_s\":$duration},\"seed\":1}"
 setup experiments "$n" "$plan"
-python3 - "$api" "$token" "$n" "$duration" "$server_pid" "$work/v.db-wal" <<'PY'
-import json, os, sys, time, urllib.request
+PYTHONPATH=tests/bench python3 - "$api" "$token" "$n" "$duration" "$server_pid" "$work/v.db-wal" <<'PY'
+import os, sys, time, urllib.request
+from rest_client import Rest
 api, token, n, duration, pid, wal = sys.argv[1], sys.argv[2], int(sys.argv[3]), float(sys.argv[4]), sys.argv[5], sys.argv[6]
-def get(path):
-    r = urllib.request.Request(api + path, headers={"Authorization": "Bearer " + token})
-    return json.load(urllib.request.urlopen(r))
-def get_all(path):  # every page of a list
-    items = []
-    while True:
-        page = get(f"{path}?limit=1000&offset={len(items)}")["items"]
-        items += page
-        if len(page) < 1000: return items
+rest = Rest(api, token)
+get, get_all = rest.get, rest.get_all
 lat, rss, wal_peak = [], 0, 0
 # Until every experiment has ended (a fleet that lags real time takes longer), at most 10 times
 # its bench time.

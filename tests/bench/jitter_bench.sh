@@ -12,10 +12,7 @@
 # same time at the same priority (SCHED_FIFO 80, mlockall) and period (5 ms): the wake-up latency
 # of a thread that does nothing else, the platform's floor under the same load, printed with the
 # same p99/max. Targets: p99 < 200 us, max < 1 ms.
-# The server does not checkpoint its SQLite WAL under this load (the file grows ~95 MB/s with 200
-# benches streaming and filled the disk after 5.5 min): the script runs `PRAGMA
-# wal_checkpoint(TRUNCATE)` with the sqlite3 CLI every 3 s and prints how long those took (the
-# server's writes wait meanwhile; the agents' loops never wait on the network).
+# At the end it prints the server's write-ahead log size and checkpoint counts (/metrics).
 # Usage: tests/bench/jitter_bench.sh [DURATION=600] [FLEET=200] [BUILD=build/release]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
@@ -30,12 +27,6 @@ load0=$(cut -d' ' -f1-3 /proc/loadavg)
 "$build/server/vvt-server" --port 0 --db "$work/v.db" --admin-token "$token" \
   --max-connections-per-client 4096 >"$work/server.log" 2>&1 &
 for _ in $(seq 100); do grep -q listening "$work/server.log" && break; sleep 0.1; done
-command -v sqlite3 >/dev/null || { echo "jitter_bench.sh needs the sqlite3 CLI (WAL checkpoints)"; exit 1; }
-(while sleep 3; do
-  s=$(date +%s.%N)
-  sqlite3 -cmd '.timeout 10000' "$work/v.db" 'PRAGMA wal_checkpoint(TRUNCATE);' >/dev/null 2>&1 || true
-  echo "$(date +%s.%N) - $s" | bc >>"$work/checkpoints.txt"
-done) &
 port=$(grep -o '127.0.0.1:[0-9]*' "$work/server.log" | head -1 | cut -d: -f2)
 api="http://127.0.0.1:$port/api/v1"
 auth=(-H "Authorization: Bearer $token" -H "Content-Type: application/json")
@@ -116,7 +107,8 @@ print(f"experiments still running at the end: {sum(e['status'] == 'running' for 
       f"{len(exps)}; ended otherwise: {[(e['id'], e['status']) for e in exps if e['status'] != 'running'][:5]}")
 PY
 grep -m1 -i 'warning' "$work/rt.log" || true
-sort -n "$work/checkpoints.txt" | awk '{n++; t+=$1; m=$1} END {printf "WAL checkpoints: %d, %.1f s in all, longest %.2f s\n", n, t, m}'
+echo "server WAL at the end $(du -h "$work/v.db-wal" | cut -f1); $(curl -sf "http://127.0.0.1:$port/metrics" |
+  grep '^vvt_database_checkpoint' | tr '\n' ' ')"
 if [ -s "$work/cyclictest.txt" ]; then
   python3 - "$work/cyclictest.txt" <<'PY'
 import sys

@@ -14,6 +14,11 @@ export class ApiError extends Error {
   }
 }
 
+// An error as the user reads it: the server's reason and, for a problem, the field it names.
+export function problemText(err) {
+  return `${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`;
+}
+
 export const auth = {
   get token() { return sessionStorage.getItem(KEY); },
   get role() { return sessionStorage.getItem(ROLE); },

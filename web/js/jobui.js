@@ -1,6 +1,6 @@
 // Submitting a job and watching it: a progress bar, its status, and a link to the job.
 import { h } from './dom.js';
-import { post, waitJob } from './api.js';
+import { post, waitJob, problemText } from './api.js';
 
 export function jobPanel() {
   const el = h('div', { class: 'job-panel', 'aria-live': 'polite' });
@@ -16,7 +16,7 @@ export async function runJob(ctx, panel, request) {
   try {
     job = await post('jobs', request);
   } catch (e) {
-    panel.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, `Refused: ${e.message}${e.problem?.field ? ` (${e.problem.field})` : ''}`));
+    panel.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, `Refused: ${problemText(e)}`));
     throw e;
   }
   const link = h('a', { href: `#/jobs/${job.id}` }, `job ${job.id}`);

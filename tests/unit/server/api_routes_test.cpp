@@ -342,6 +342,9 @@ TEST_F(ServerTest, MetricsCountRequestsByRouteAndStatus) {
   EXPECT_NE(r.body.find("vvt_http_request_duration_seconds_bucket{le=\"+Inf\"} 2"),
             std::string::npos);
   EXPECT_NE(r.body.find("vvt_database_size_bytes "), std::string::npos);
+  EXPECT_NE(r.body.find("vvt_database_log_bytes "), std::string::npos);
+  EXPECT_NE(r.body.find("vvt_database_checkpoints_total{mode=\"passive\"} "), std::string::npos);
+  EXPECT_NE(r.body.find("vvt_database_checkpoints_incomplete_total "), std::string::npos);
 }
 
 TEST_F(ServerTest, UnknownMethodsShareOneMetricsLabel) {

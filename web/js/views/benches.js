@@ -2,7 +2,7 @@
 // bench_status once a second, no telemetry; REST polling only while the stream is down); one bench
 // with its live status, r/u/y plot and progress from the stream (with its telemetry).
 import { h, append, fmt, date, opPoint, dl, table, field, select, status } from '../dom.js';
-import { get, all, post, del, auth } from '../api.js';
+import { get, all, post, del, auth, problemText } from '../api.js';
 import { stream } from '../stream.js';
 import { LivePlot } from '../live.js';
 
@@ -201,7 +201,7 @@ function benchControls(b, onStarted) {
     kp: n('kp', '0.1'), periods: n('periods', '1', { step: 1, min: 1 }), settle: n('settle_s', '2'), seed: n('seed', '1', { step: 1, min: 0 }),
     name: h('input', { name: 'name', size: 16 }) };
   const op = { rpm: n('rpm', b.operating_point?.rpm ?? 1500), psi: n('oil_psi', b.operating_point?.oil_psi ?? 60), temp: n('oil_temp_c', b.operating_point?.oil_temp_c ?? 90) };
-  const run = async (fn, ok) => { try { const r = await fn(); say('ok', ok(r)); } catch (err) { say('error', `${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`); } };
+  const run = async (fn, ok) => { try { const r = await fn(); say('ok', ok(r)); } catch (err) { say('error', problemText(err)); } };
   return h('section', { class: 'card', id: 'bench-controls' }, h('h2', {}, 'Run on this bench'),
     h('form', { class: 'form', id: 'prbs-form', onsubmit: (e) => {
       e.preventDefault();

@@ -1,6 +1,6 @@
 // Experiments: list with filters, one experiment (metadata, r/y and u plots), CSV import/export.
 import { h, append, fmt, num, date, opPoint, dl, table, field, select, status, download } from '../dom.js';
-import { get, all, post, del, request, auth, ApiError } from '../api.js';
+import { get, all, post, del, request, auth, ApiError, problemText } from '../api.js';
 import { chart } from '../plot.js';
 
 // The list's filters, named as GET /experiments names them, so the deep link
@@ -69,7 +69,7 @@ export async function list(view, ctx) {
       h('button', { type: 'submit', class: 'secondary' }, 'Apply'),
       qs ? h('a', { href: '#/experiments', id: 'exp-clear' }, 'Clear filters') : null),
     refused ? h('p', { class: 'msg error', role: 'alert', id: 'exp-refused' },
-      `Filter refused: ${refused.message}${refused.problem?.field ? ` (${refused.problem.field})` : ''}`) : null,
+      `Filter refused: ${problemText(refused)}`) : null,
     h('p', { class: 'muted', id: 'exp-count' }, count(items.length, qs)),
     h('div', { class: 'table-wrap' }, h('table', { id: 'experiments' },
       h('thead', {}, h('tr', {}, ['id', 'name', 'kind', 'status', 'bench', 'operating point', 'duration (s)', 'kp (V/deg)', 'created'].map((x) => h('th', { scope: 'col' }, x)))),
@@ -99,7 +99,7 @@ function importForm(benches) {
       const exp = await post(`experiments${qs.toString() ? '?' + qs : ''}`, text, { type: 'text/csv' });
       location.hash = `#/experiments/${exp.id}`;
     } catch (err) {
-      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, `Import refused: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`));
+      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert' }, `Import refused: ${problemText(err)}`));
     }
   } }, field('Experiment CSV', file), field('Name', name), field('Bench', bench),
   h('button', { type: 'submit', 'data-write': 'import' }, 'Import CSV'));

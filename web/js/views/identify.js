@@ -3,7 +3,8 @@
 // the order, Fig. 7; the model's own Bode, Figs. 8/10, and its family's, Fig. 13; the engine-cycle
 // mode and its removal; the closed-loop validation against an experiment, Figs. 11-12).
 import { h, fmt, num, date, opPoint, dl, table, field, select, poly } from '../dom.js';
-import { get, all, auth, ApiError } from '../api.js';
+import { get, all, auth } from '../api.js';
+import { latestRequest } from '../query_panel.js';
 import { chart } from '../plot.js';
 import { jobPanel, runJob, madeBy } from '../jobui.js';
 import { bodeCharts, bodePair, engineCycleMarkers } from './families.js';
@@ -142,36 +143,16 @@ async function modelBode(view, ctx, m) {
   const msg = h('div', { id: 'bode-msg', role: 'status' });
   const result = h('div', { id: 'model-bode-result', class: 'grid2', 'data-state': 'none' });
   let figs = [];
-  let asked = 0;  // a newer request wins over an older one still on its way
-  async function load(params) {
-    const qs = params.toString();
-    const mine = ++asked;
-    result.dataset.state = 'loading';
-    result.setAttribute('aria-busy', 'true');
-    let bode = null, err = null;
-    try { bode = await get(`models/${m.id}/bode${qs ? '?' + qs : ''}`); } catch (e) { err = e; }
-    if (!ctx.alive() || mine !== asked) return;
-    result.removeAttribute('aria-busy');
-    result.dataset.query = qs;
-    for (const f of figs) f.destroy();
-    figs = [];
-    if (err) {
-      result.replaceChildren();
-      result.dataset.state = 'refused';
-      const refused = err instanceof ApiError && err.status >= 400 && err.status < 500;
-      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert', id: 'bode-refused' },
-        `${refused ? 'Bode refused' : 'Bode failed'}: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`));
-      return;
-    }
-    msg.replaceChildren();
-    for (const d of domains) d.checked = d.value === bode.domain;  // the domain the server drew
-    figs = bodePair(ctx, { id: 'plot-model-bode', title: ` (${bode.domain})`, frequencies_hz: bode.frequencies_hz,
-      curves: [{ label: `model ${m.id}, ${bode.domain}`, width: 2, magnitude_db: bode.magnitude_db, phase_deg: bode.phase_deg }],
-      markers: engineCycleMarkers([bode.operating_point]) });
-    result.replaceChildren(...figs);
-    result.dataset.state = 'shown';
-    result.dataset.domain = bode.domain;
-  }
+  const load = latestRequest(ctx, { path: `models/${m.id}/bode`, result, msg, what: 'Bode', alertId: 'bode-refused',
+    clear: () => { for (const f of figs) f.destroy(); figs = []; },
+    show: (bode) => {
+      for (const d of domains) d.checked = d.value === bode.domain;  // the domain the server drew
+      figs = bodePair(ctx, { id: 'plot-model-bode', title: ` (${bode.domain})`, frequencies_hz: bode.frequencies_hz,
+        curves: [{ label: `model ${m.id}, ${bode.domain}`, width: 2, magnitude_db: bode.magnitude_db, phase_deg: bode.phase_deg }],
+        markers: engineCycleMarkers([bode.operating_point]) });
+      result.replaceChildren(...figs);
+      result.dataset.domain = bode.domain;
+    } });
   const apply = () => {
     const params = new URLSearchParams(BODE.map((k) => [k, k === 'domain' ? domains.find((d) => d.checked)?.value : range[k].value.trim()]).filter(([, x]) => x));
     ctx.updateQuery(Object.fromEntries(BODE.map((k) => [k, params.get(k)])));
@@ -208,46 +189,26 @@ async function validation(view, ctx, m) {
   const msg = h('div', { id: 'validation-msg', role: 'status' });
   const result = h('div', { id: 'validation-result', 'data-state': 'none' });
   let fig = null;
-  let asked = 0;  // a newer request wins over an older one still on its way
-  async function load(params) {
-    const qs = params.toString();
-    const mine = ++asked;
-    result.dataset.state = 'loading';
-    result.setAttribute('aria-busy', 'true');
-    let v = null, err = null;
-    try { v = await get(`models/${m.id}/validation${qs ? '?' + qs : ''}`); } catch (e) { err = e; }
-    if (!ctx.alive() || mine !== asked) return;
-    result.removeAttribute('aria-busy');
-    result.dataset.query = qs;
-    fig?.destroy();
-    fig = null;
-    if (err) {
-      result.replaceChildren();
-      result.dataset.state = 'refused';
-      const refused = err instanceof ApiError && err.status >= 400 && err.status < 500;
-      msg.replaceChildren(h('p', { class: 'msg error', role: 'alert', id: 'validation-refused' },
-        `${refused ? 'Validation refused' : 'Validation failed'}: ${err.message}${err.problem?.field ? ` (${err.problem.field})` : ''}`));
-      return;
-    }
-    msg.replaceChildren();
-    const t0 = v.y_time[0], t1 = v.y_time[v.y_time.length - 1];
-    const settleAt = t0 + v.settle_s;
-    fig = chart(ctx, { id: 'plot-validation', title: `Closed-loop validation on experiment ${v.experiment_id} (Figs. 11-12)`,
-      x: { label: 'time (s)' }, y: { label: 'cam phase (deg)' }, height: 300,
-      series: [{ label: 'reference r', color: '#b8bfc6', width: 1 }, { label: 'measured y', color: '#1f5fbf' }, { label: 'model y', color: '#c0392b', width: 2 }],
-      data: [v.y_time, v.r, v.y_measured, v.y_model],
-      markers: settleAt > t0 && settleAt < t1 ? [{ x: settleAt, label: `settle ${fmt(v.settle_s)} s` }] : [] });
-    result.replaceChildren(dl([
-      ['experiment', h('a', { href: `#/experiments/${v.experiment_id}`, id: 'validation-experiment' }, String(v.experiment_id))],
-      ['P gain kp (V/deg)', h('span', { id: 'validation-kp' }, num(v.kp))],
-      ['settle time (s)', h('span', { id: 'validation-settle' }, num(v.settle_s))],
-      ['output NRMSE after the settle time', h('span', { id: 'validation-nrmse' }, num(v.nrmse))],
-      ['output offset (deg)', h('span', { id: 'validation-offset' }, num(v.output_offset))],
-      ['samples compared', h('span', { id: 'validation-compared' }, num(v.compared))],
-    ]), fig);
-    result.dataset.state = 'shown';
-    result.dataset.experiment = String(v.experiment_id);
-  }
+  const load = latestRequest(ctx, { path: `models/${m.id}/validation`, result, msg, what: 'Validation', alertId: 'validation-refused',
+    clear: () => { fig?.destroy(); fig = null; },
+    show: (v) => {
+      const t0 = v.y_time[0], t1 = v.y_time[v.y_time.length - 1];
+      const settleAt = t0 + v.settle_s;
+      fig = chart(ctx, { id: 'plot-validation', title: `Closed-loop validation on experiment ${v.experiment_id} (Figs. 11-12)`,
+        x: { label: 'time (s)' }, y: { label: 'cam phase (deg)' }, height: 300,
+        series: [{ label: 'reference r', color: '#b8bfc6', width: 1 }, { label: 'measured y', color: '#1f5fbf' }, { label: 'model y', color: '#c0392b', width: 2 }],
+        data: [v.y_time, v.r, v.y_measured, v.y_model],
+        markers: settleAt > t0 && settleAt < t1 ? [{ x: settleAt, label: `settle ${fmt(v.settle_s)} s` }] : [] });
+      result.replaceChildren(dl([
+        ['experiment', h('a', { href: `#/experiments/${v.experiment_id}`, id: 'validation-experiment' }, String(v.experiment_id))],
+        ['P gain kp (V/deg)', h('span', { id: 'validation-kp' }, num(v.kp))],
+        ['settle time (s)', h('span', { id: 'validation-settle' }, num(v.settle_s))],
+        ['output NRMSE after the settle time', h('span', { id: 'validation-nrmse' }, num(v.nrmse))],
+        ['output offset (deg)', h('span', { id: 'validation-offset' }, num(v.output_offset))],
+        ['samples compared', h('span', { id: 'validation-compared' }, num(v.compared))],
+      ]), fig);
+      result.dataset.experiment = String(v.experiment_id);
+    } });
   const form = h('form', { class: 'form', id: 'validation-form', 'aria-label': 'Validation parameters', onsubmit: (e) => {
     e.preventDefault();
     const params = new URLSearchParams(VALIDATION.map((k) => [k, f[k].value.trim()]).filter(([, x]) => x));
