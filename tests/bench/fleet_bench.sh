@@ -17,7 +17,8 @@ duration=${2:-60}
 build=${3:-build/release}
 work=$(mktemp -d)
 token=fleet-bench-admin-token-0123456789
-trap 'kill $(jobs -p) 2>/dev/null || true; rm -rf "$work"' EXIT
+# FLEET_KEEP=1 keeps the server's and agent's logs and the database (the folder is printed).
+trap 'kill $(jobs -p) 2>/dev/null || true; if [ -n "${FLEET_KEEP:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi' EXIT
 load0=$(cut -d' ' -f1-3 /proc/loadavg)
 fleet_threads=()
 if [ -n "${FLEET_THREADS:-}" ]; then fleet_threads=(--fleet-threads "$FLEET_THREADS"); fi
@@ -37,18 +38,28 @@ setup() {
 import http.client, json, sys
 port, token, what, n = sys.argv[1], sys.argv[2], sys.argv[3], int(sys.argv[4])
 c = http.client.HTTPConnection("127.0.0.1", int(port))
+import time
+retried = 0
 def post(path, body):
-    c.request("POST", "/api/v1" + path, json.dumps(body),
-              {"Authorization": "Bearer " + token, "Content-Type": "application/json"})
-    r = c.getresponse(); data = r.read()
-    if r.status != 201: sys.exit(f"POST {path}: HTTP {r.status} {data[:200]}")
-    return json.loads(data)
+    global retried
+    # 409 "no agent connected": the bench's link dropped under load and the agent reconnects
+    # (its samples are resent, so this is not loss); wait for it, at most 60 s.
+    deadline = time.time() + 60
+    while True:
+        c.request("POST", "/api/v1" + path, json.dumps(body),
+                  {"Authorization": "Bearer " + token, "Content-Type": "application/json"})
+        r = c.getresponse(); data = r.read()
+        if r.status == 201: return json.loads(data)
+        if r.status != 409 or time.time() > deadline: sys.exit(f"POST {path}: HTTP {r.status} {data[:200]}")
+        retried += 1
+        time.sleep(0.5)
 for i in range(1, n + 1):
     if what == "benches":
         b = post("/benches", {"name": f"fleet-{i}"})
         print(b["name"], b["agent_token"])
     else:  # experiments, on bench ids 1..n of this fresh database
         post(f"/benches/{i}/experiments", json.loads(sys.argv[5]))
+if retried: print(f"experiment starts retried on 409 (bench link down): {retried}", file=sys.stderr)
 PY
 }
 setup benches "$n" >"$work/fleet.txt"
