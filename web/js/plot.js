@@ -39,7 +39,7 @@ function markerPlugin(markers) {
 }
 
 // opts: {id, title, x: {label, log, range: [min, max], integer}, y: {label, log, zero}, series: [{label, color, points, width, dash}],
-//        data: [xs, ys...], markers: [{x, label}], height}
+//        data: [xs, ys...], markers: [{x, label}], bands: [{series: [upper, lower], fill}], height}
 export function chart(ctx, opts) {
   const holder = h('div', { class: 'plot' });
   const png = h('button', { type: 'button', class: 'small', onclick: () => exportPng() }, 'PNG');
@@ -70,6 +70,8 @@ export function chart(ctx, opts) {
     legend: { live: true },
     cursor: { drag: { x: true, y: false } },
     plugins: opts.markers?.length ? [markerPlugin(opts.markers)] : [],
+    // A shaded band between two series (indices into opts.series): [{series: [upper, lower], fill}].
+    bands: (opts.bands || []).map((b) => ({ series: [b.series[0] + 1, b.series[1] + 1], fill: b.fill })),
   };
   let u = null;
   const ro = new ResizeObserver(() => {
