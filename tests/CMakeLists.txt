@@ -65,6 +65,13 @@ vvt_unit_test_area(api vvt_api)
 vvt_unit_test_area(server vvt_server_lib vvt_http_client)
 vvt_unit_test_area(agent vvt_agent_lib)
 
+# The PostgreSQL backend's tests, against a private server that tests/support/postgres_server.cpp
+# starts (they skip where PostgreSQL is not installed).
+add_library(vvt_test_postgres STATIC support/postgres_server.cpp)
+target_include_directories(vvt_test_postgres PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(vvt_test_postgres PRIVATE vvt_warnings)
+vvt_unit_test_area(pg vvt_server_pg vvt_test_postgres)
+
 # Command-line tests: run the real vvtctl binary (tests/unit/cli/*.cpp spawn it).
 vvt_unit_test_area(cli vvt_api)
 if(TARGET test_cli)
@@ -112,4 +119,4 @@ target_link_libraries(make_fuzz_corpus PRIVATE vvt_api vvt_sim vvt_warnings)
 
 vvt_pch(test_linalg HEADERS <gtest/gtest.h> <Eigen/Dense> <nlohmann/json.hpp> <string> <vector>
         REUSERS test_lti test_ident test_control test_sim test_api test_cli test_server
-                test_integration test_agent)
+                test_integration test_agent test_pg)
