@@ -13,7 +13,7 @@ RUN apt-get update -qq \
  && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends \
       build-essential cmake ninja-build pkg-config ca-certificates curl jq \
       libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev libssl-dev \
-      libspdlog-dev \
+      libspdlog-dev libpq-dev \
  && rm -rf /var/lib/apt/lists/*
 WORKDIR /src
 COPY CMakeLists.txt CMakePresets.json ./

@@ -3,10 +3,13 @@
 # (or with sudo available). Skips apt entirely when everything is already installed.
 set -euo pipefail
 
+# postgresql: the tests of the PostgreSQL backend start a private server from its binaries
+# (tests/support/postgres_server.cpp); the cluster the package itself sets up is not used.
 packages=(
   build-essential cmake ninja-build ccache pkg-config git ca-certificates
   libeigen3-dev nlohmann-json3-dev libboost-dev libboost-system-dev libsqlite3-dev sqlite3 libssl-dev
   libspdlog-dev
+  libpq-dev postgresql
   googletest libgtest-dev libgmock-dev libbenchmark-dev
   clang-format curl jq
 )

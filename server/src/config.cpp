@@ -42,6 +42,13 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.port = static_cast<int>(parse_int(value, what, 0, 65535));
   } else if (key == "db") {
     if (value.empty()) throw ConfigError(what + ": empty path");
+    // Without this, SQLite would take the URL for a file name ("unable to open database file").
+    // The value is not echoed: a URL may carry a password.
+    if (value.starts_with("postgresql://") || value.starts_with("postgres://")) {
+      throw ConfigError(what +
+                        ": the PostgreSQL backend is not complete yet (issue 16: its repositories "
+                        "are still being written); give the path of a SQLite file");
+    }
     c.db = value;
   } else if (key == "web-root") {
     c.web_root = value;
