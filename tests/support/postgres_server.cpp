@@ -8,6 +8,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -148,8 +149,30 @@ std::unique_ptr<PostgresServer> PostgresServer::start(std::string* why_not) {
     throw std::runtime_error("postgres test server: pg_ctl start failed:\n" + read_tail(tool_log) +
                              read_tail(s->dir_ + "/server.log"));
   }
+  s->start_watchdog();
   s->start_time_ = since(t0);
   return s;
+}
+
+void PostgresServer::start_watchdog() {
+  int fds[2];
+  if (::pipe2(fds, O_CLOEXEC) != 0) throw std::runtime_error("postgres test server: pipe failed");
+  static const char* kScript =
+      "cat >/dev/null; if [ -d \"$1/data\" ]; then if [ \"$(id -u)\" = 0 ]; then "
+      "/usr/sbin/runuser -u postgres -- \"$2/pg_ctl\" stop -m immediate -D \"$1/data\"; else "
+      "\"$2/pg_ctl\" stop -m immediate -D \"$1/data\"; fi; fi >/dev/null 2>&1; rm -rf \"$1\"";
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("postgres test server: fork failed");
+  if (pid == 0) {
+    ::setsid();         // outlives a signal to the test's process group long enough to clean up
+    ::dup2(fds[0], 0);  // dup2 clears O_CLOEXEC on the copy; the write end closes at exec
+    ::execl("/bin/sh", "sh", "-c", kScript, "vvt-pg-watchdog", dir_.c_str(), bindir_.c_str(),
+            static_cast<char*>(nullptr));
+    ::_exit(127);
+  }
+  ::close(fds[0]);
+  watchdog_fd_ = fds[1];
+  watchdog_pid_ = pid;
 }
 
 PostgresServer* PostgresServer::shared(std::string* why_not) {
@@ -166,6 +189,12 @@ PostgresServer::~PostgresServer() {
   }
   std::error_code ec;
   if (!dir_.empty()) fs::remove_all(dir_, ec);
+  if (watchdog_fd_ >= 0) {
+    ::close(watchdog_fd_);  // EOF: the watchdog finds nothing left to do and exits
+    int status = 0;
+    while (::waitpid(watchdog_pid_, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
 }
 
 std::string PostgresServer::url(const std::string& database) const {

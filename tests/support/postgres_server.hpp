@@ -38,7 +38,12 @@ class PostgresServer {
 
  private:
   PostgresServer() = default;
+  // A child that stops the server and removes the folder when this process dies without the
+  // destructor (an ASan abort, a ctest timeout): it waits for EOF on a pipe only we hold.
+  void start_watchdog();
   std::string bindir_, dir_;
+  int watchdog_fd_ = -1;
+  int watchdog_pid_ = -1;
   int port_ = 0;
   int databases_ = 0;
   bool running_ = false;

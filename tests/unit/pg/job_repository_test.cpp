@@ -26,6 +26,10 @@ using nlohmann::json;
 
 enum class Backend { sqlite, postgresql };
 
+void PrintTo(Backend b, std::ostream* os) {
+  *os << (b == Backend::sqlite ? "sqlite" : "postgresql");
+}
+
 class JobRepositoryTest : public ::testing::TestWithParam<Backend> {
  protected:
   void SetUp() override {
