@@ -262,10 +262,13 @@ TEST(PgJobRepository, ReplicasClaimingOneJobAtOnceGetItOnce) {
   std::vector<std::thread> threads;
   for (int i = 0; i < kReplicas; ++i) {
     threads.emplace_back([&, i] {
+      // Appended, not "r" + ...: GCC 12 at -O3 reports a false -Wstringop-overflow for that.
+      std::string replica_id = std::to_string(i);
+      replica_id.insert(0, 1, 'r');
       ready.fetch_add(1);
       while (ready.load() < kReplicas) std::this_thread::yield();
       for (auto id : ids) {
-        if (replicas[i]->claim(id, "r" + std::to_string(i), 1000)) ++wins[i];
+        if (replicas[i]->claim(id, replica_id, 1000)) ++wins[i];
       }
     });
   }
