@@ -13,62 +13,24 @@
 #include <thread>
 #include <vector>
 
+#include "both_backends.hpp"
 #include "job_repository.hpp"
 #include "pg/pg_job_repository.hpp"
-#include "pg/pg_migrations.hpp"
 #include "postgres_server.hpp"
-#include "store.hpp"
 
 namespace vvt::server {
 namespace {
 
 using nlohmann::json;
 
-enum class Backend { sqlite, postgresql };
-
-void PrintTo(Backend b, std::ostream* os) {
-  *os << (b == Backend::sqlite ? "sqlite" : "postgresql");
-}
-
-class JobRepositoryTest : public ::testing::TestWithParam<Backend> {
+class JobRepositoryTest : public BothBackends<JobRepository> {
  protected:
-  void SetUp() override {
-    if (GetParam() == Backend::sqlite) {
-      path_ = (std::filesystem::temp_directory_path() /
-               ("vvt-jobrepo-" + std::to_string(::getpid()) + ".db"))
-                  .string();
-      store_ = std::make_unique<Store>(path_);
-      jobs_ = make_sqlite_job_repository(*store_);
-      return;
-    }
-    std::string why_not;
-    auto* server = vvt::testing::PostgresServer::shared(&why_not);
-    if (server == nullptr) GTEST_SKIP() << "PostgreSQL not available: " << why_not;
-    const std::string url = server->create_database();
-    {
-      pg::PgConnection c(url);
-      pg::apply_pg_migrations(c, pg::embedded_postgresql_migrations());
-    }
-    pool_ = std::make_unique<pg::PgPool>(url);
-    jobs_ = pg::make_pg_job_repository(*pool_);
-  }
-  void TearDown() override {
-    jobs_.reset();
-    store_.reset();
-    pool_.reset();
-    if (!path_.empty()) {
-      for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path_ + suffix);
-    }
-  }
+  JobRepositoryTest() : BothBackends(make_sqlite_job_repository, pg::make_pg_job_repository) {}
 
   JobRecord submit(const std::string& kind = "identify") {
     return jobs_->create(json{{"kind", kind}, {"n", 1}}, std::nullopt);
   }
-
-  std::string path_;
-  std::unique_ptr<Store> store_;
-  std::unique_ptr<pg::PgPool> pool_;
-  std::unique_ptr<JobRepository> jobs_;
+  std::unique_ptr<JobRepository>& jobs_ = repo;
 };
 
 TEST_P(JobRepositoryTest, CreateGetAndListWithFiltersAndPages) {
@@ -212,10 +174,7 @@ TEST_P(JobRepositoryTest, HeartbeatRenewsItsLeasesAndFailsExpiredOnes) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Backends, JobRepositoryTest,
-                         ::testing::Values(Backend::sqlite, Backend::postgresql),
-                         [](const auto& backend) {
-                           return backend.param == Backend::sqlite ? "sqlite" : "postgresql";
-                         });
+                         ::testing::Values(Backend::sqlite, Backend::postgresql), backend_name);
 
 TEST(PgPool, AConnectionTheServerDroppedIsReplaced) {
   VVT_REQUIRE_POSTGRES(server);
@@ -240,12 +199,9 @@ TEST(PgPool, AConnectionTheServerDroppedIsReplaced) {
 }
 
 TEST(PgJobRepository, ReplicasClaimingOneJobAtOnceGetItOnce) {
-  VVT_REQUIRE_POSTGRES(server);
-  const std::string url = server->create_database();
-  {
-    pg::PgConnection c(url);
-    pg::apply_pg_migrations(c, pg::embedded_postgresql_migrations());
-  }
+  std::string why_not;
+  const std::string url = fresh_pg_database(&why_not);
+  if (url.empty()) GTEST_SKIP() << "PostgreSQL not available: " << why_not;
   constexpr int kReplicas = 4, kJobs = 20;
   std::vector<std::unique_ptr<pg::PgPool>> pools;
   std::vector<std::unique_ptr<JobRepository>> replicas;
