@@ -4,6 +4,7 @@
 #include <fcntl.h>
 #include <netinet/in.h>
 #include <pwd.h>
+#include <sys/file.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -12,6 +13,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -95,6 +97,45 @@ int run_pg_tool(const std::vector<std::string>& args, const std::string& log) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128;
 }
 
+void initdb(const std::string& bindir, const std::string& data, const std::string& log) {
+  if (run_pg_tool({bindir + "/initdb", "-D", data, "-U", "vvt", "--auth=trust", "--no-sync",
+                   "--encoding=UTF8", "--locale=C"},
+                  log) != 0) {
+    throw std::runtime_error("postgres test server: initdb failed:\n" + read_tail(log));
+  }
+}
+
+// An initdb'd cluster that the test processes copy, made once per machine, user and PostgreSQL
+// installation under a file lock (ctest runs test processes side by side) and kept in the temp
+// folder: $TMP/vvt-pg-cluster-UID-HASH/data, HASH of the bindir and the initdb flags' version.
+std::string cached_cluster(const std::string& bindir, const passwd* pg_user) {
+  constexpr const char* kFlagsVersion = "1";  // bump when initdb's arguments change
+  const auto key = std::hash<std::string>{}(bindir + "|" + kFlagsVersion);
+  const fs::path base =
+      fs::temp_directory_path() /
+      ("vvt-pg-cluster-" + std::to_string(::geteuid()) + "-" + std::to_string(key % 1000000007));
+  const std::string lock_path = base.string() + ".lock";
+  const int lock = ::open(lock_path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0600);
+  if (lock < 0 || ::flock(lock, LOCK_EX) != 0) {
+    throw std::runtime_error("postgres test server: cannot lock " + lock_path);
+  }
+  struct Unlock {
+    int fd;
+    ~Unlock() { ::close(fd); }
+  } unlock{lock};
+  if (!fs::exists(base / "ready")) {
+    std::error_code ec;
+    fs::remove_all(base, ec);  // a half-made one (its maker died)
+    fs::create_directory(base);
+    if (pg_user != nullptr && ::chown(base.c_str(), pg_user->pw_uid, pg_user->pw_gid) != 0) {
+      throw std::runtime_error("postgres test server: cannot chown " + base.string());
+    }
+    initdb(bindir, (base / "data").string(), (base / "initdb.log").string());
+    std::ofstream(base / "ready") << bindir << "\n";
+  }
+  return (base / "data").string();
+}
+
 using Clock = std::chrono::steady_clock;
 std::chrono::milliseconds since(Clock::time_point t0) {
   return std::chrono::duration_cast<std::chrono::milliseconds>(Clock::now() - t0);
@@ -130,10 +171,13 @@ std::unique_ptr<PostgresServer> PostgresServer::start(std::string* why_not) {
     throw std::runtime_error("postgres test server: cannot chown " + s->dir_ + " to postgres");
   }
   const std::string data = s->dir_ + "/data", tool_log = s->dir_ + "/tools.log";
-  if (run_pg_tool({s->bindir_ + "/initdb", "-D", data, "-U", "vvt", "--auth=trust", "--no-sync",
-                   "--encoding=UTF8", "--locale=C"},
-                  tool_log) != 0) {
-    throw std::runtime_error("postgres test server: initdb failed:\n" + read_tail(tool_log));
+  // A copy of the cached cluster (0.06 s) instead of initdb (0.8 s) in every test process.
+  const std::string cached = cached_cluster(s->bindir_, pg_user);
+  if (run_pg_tool({"/bin/cp", "-a", cached, data}, tool_log) != 0) {
+    std::error_code ec;  // a damaged cache (a temp cleaner): the next start makes it again
+    fs::remove(fs::path(cached).parent_path() / "ready", ec);
+    throw std::runtime_error("postgres test server: cannot copy " + cached + ":\n" +
+                             read_tail(tool_log));
   }
   // The port may be taken between our probe and the server's bind (another test process): retry.
   for (int attempt = 0; attempt < 3 && !s->running_; ++attempt) {

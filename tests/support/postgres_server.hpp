@@ -1,7 +1,8 @@
 #pragma once
-// A private PostgreSQL server for the tests: initdb and pg_ctl in a temporary folder, listening
-// on 127.0.0.1 on a free port (and on a unix socket in that folder), trust authentication for
-// the superuser "vvt", stopped and removed by the destructor. As root (here and in CI) the
+// A private PostgreSQL server for the tests: a copy of a cluster (initdb'd once per machine, kept
+// in the temp folder) started by pg_ctl in a temporary folder, listening on 127.0.0.1 on a free
+// port (and on a unix socket in that folder), trust authentication for the superuser "vvt",
+// stopped and the folder removed by the destructor. As root (here and in CI) the
 // PostgreSQL binaries run as the `postgres` system user that Debian's package creates, since
 // PostgreSQL refuses to run as root. Fast-and-unsafe settings (fsync off): test data only.
 //

@@ -31,7 +31,8 @@ TEST(PostgresServer, StartsAsNonRootOnLoopbackAndStops) {
   std::string why_not;
   auto server = vvt::testing::PostgresServer::start(&why_not);
   if (!server) GTEST_SKIP() << "PostgreSQL not available: " << why_not;
-  std::cout << "[ timing ] PostgreSQL initdb + start: " << server->start_time().count() << " ms\n";
+  std::cout << "[ timing ] PostgreSQL start (cached cluster copied, pg_ctl start): "
+            << server->start_time().count() << " ms\n";
   {
     PgConnection c(server->url());
     EXPECT_EQ(c.query("SELECT current_user").text(0, 0), "vvt");
