@@ -290,6 +290,47 @@ test('identification from the UI: the job runs and the numbers shown are the RES
   await page.context().close();
 });
 
+test('identification with the 95 % band from the UI: the refinement and the band shown are the REST model\'s', async () => {
+  const page = await openPage();
+  await signIn(page, 'operator', `#/identify?experiment=${seed.experiment}`);
+  await page.waitForSelector('#identify-form');
+  await page.fill('#identify-form input[name=order]', '2');
+  await page.selectOption('#identify-form select[name=refine]', 'oe');
+  await page.check('#identify-form input[name=uncertainty]');
+  await page.click('#identify-form button[type=submit]');
+  await settled(page, /^#\/models\/\d+$/, 60000);
+  const id = Number(page.url().match(/models\/(\d+)$/)[1]);
+  const m = await admin.get(`models/${id}`);
+  const job = (await admin.get('jobs?kind=identify&limit=1000')).items.find((j) => j.result?.model_id === id);
+  assert.deepEqual(job.request.params, { method: 'direct', covariance: 'markov', order: 2, refine: 'oe', uncertainty: true }, 'the form sent its parameters');
+  assert.ok(m.refinement && m.uncertainty, 'the REST model has its refinement and its band');
+  assert.equal(await page.$eval('#model-refinement', (e) => e.dataset.status), m.refinement.status);
+  await page.waitForSelector('#plot-uncertainty-mag[data-points]');
+  const band = await page.$eval('#model-uncertainty', (e) => ({ level: Number(e.dataset.level), method: e.dataset.method }));
+  assert.deepEqual(band, { level: m.uncertainty.level, method: m.uncertainty.method });
+  for (const plot of ['#plot-uncertainty-mag', '#plot-uncertainty-phase']) {
+    await page.waitForSelector(`${plot}[data-points]`);
+    const shown = await page.$eval(plot, (f) => {
+      const u = f.uplot;
+      return { points: Number(f.dataset.points), series: Number(f.dataset.series), bands: u.bands.length, x: Array.from(u.data[0]), ys: u.data.slice(1).map((d) => Array.from(d)) };
+    });
+    assert.equal(shown.points, m.uncertainty.bode.f_hz.length);
+    assert.equal(shown.series, 3);
+    assert.equal(shown.bands, 1, 'one shaded band, between the upper and the lower bound');
+    assert.deepEqual(shown.x, m.uncertainty.bode.f_hz);
+    const b = m.uncertainty.bode;
+    const expected = plot.endsWith('mag') ? [b.mag, b.mag_hi, b.mag_lo].map((xs) => xs.map((x) => 20 * Math.log10(x))) : [b.phase_deg, b.phase_hi_deg, b.phase_lo_deg];
+    for (let k = 0; k < 3; ++k) {
+      for (let i = 0; i < b.f_hz.length; i += 11) close(String(shown.ys[k][i]), expected[k][i], `${plot} series ${k} point ${i}`);
+    }
+    // The model lies inside its band at every frequency.
+    for (let i = 0; i < b.f_hz.length; ++i) assert.ok(shown.ys[2][i] <= shown.ys[0][i] + 1e-9 && shown.ys[0][i] <= shown.ys[1][i] + 1e-9, `${plot} at ${b.f_hz[i]} Hz`);
+  }
+  await page.screenshot({ path: join(artifacts, 'identification-band.png'), fullPage: true });
+  assert.deepEqual(page.problems, []);
+  await page.context().close();
+});
+
 test('OCC design and its analysis from the UI: the numbers shown are the REST results', async () => {
   const page = await openPage();
   await signIn(page, 'operator', `#/design?model=${seed.model}`);

@@ -22,6 +22,8 @@ export async function form(view, ctx) {
       order: h('input', { name: 'order', type: 'text', value: 'auto', size: 5, pattern: 'auto|[0-9]+' }),
       covariance: select('covariance', [['markov', 'markov (from the Markov parameters)'], ['data', 'data (plus the residual resonance)']], 'markov'),
       remove: h('input', { name: 'remove_mode_hz', type: 'number', step: 'any', min: 0, size: 7 }),
+      refine: select('refine', [['', "the server's default (oe)"], ['oe', 'oe (output-error refinement)'], ['none', "none (the cover's model)"]], ''),
+      uncertainty: h('input', { name: 'uncertainty', type: 'checkbox' }),
       kp: h('input', { name: 'kp', type: 'number', step: 'any', placeholder: "the CSV's kp", size: 8 }),
       name: h('input', { name: 'name', type: 'text', size: 20 }),
     };
@@ -33,6 +35,8 @@ export async function form(view, ctx) {
       if (f.markov.value) params.markov = Number(f.markov.value);
       if (f.remove.value) params.remove_mode_hz = Number(f.remove.value);
       if (f.kp.value) params.kp = Number(f.kp.value);
+      if (f.refine.value) params.refine = f.refine.value;
+      if (f.uncertainty.checked) params.uncertainty = true;
       const req = { kind: 'identify', experiment_id: Number(f.experiment.value), params };
       if (f.family.value) req.family_id = Number(f.family.value);
       if (f.name.value) req.name = f.name.value;
@@ -41,7 +45,8 @@ export async function form(view, ctx) {
     } },
     field('Experiment', f.experiment), field('Family', f.family), field('Method', f.method),
     field('Markov parameters q', f.markov), field('Order', f.order, 'a number or auto'), field('Covariance', f.covariance),
-    field('Remove mode (Hz)', f.remove), field('P gain kp (V/deg)', f.kp), field('Name', f.name),
+    field('Remove mode (Hz)', f.remove), field('Refinement', f.refine), field('95 % band', f.uncertainty, 'needs the oe refinement'),
+    field('P gain kp (V/deg)', f.kp), field('Name', f.name),
     h('button', { type: 'submit', 'data-write': 'identify', disabled: experiments.length ? null : true }, 'Run identification'));
     view.append(h('section', { class: 'card' }, h('h2', {}, 'Run an identification job'), formEl, panel));
   }
@@ -75,6 +80,8 @@ export async function model(view, ctx) {
       ['closed-loop output NRMSE', h('span', { id: 'fit-cl' }, num(fit.closed_loop_output_nrmse))],
       ['eigenvalue gap ratio', num(fit.eigenvalue_gap_ratio)], ['max pole magnitude', num(fit.max_pole_magnitude)],
       ['estimator', fit.estimator || '—'],
+      m.refinement ? ['output-error refinement', h('span', { id: 'model-refinement', 'data-status': m.refinement.status, 'data-applied': String(m.refinement.applied) },
+        `${m.refinement.status}${m.refinement.applied ? '' : ' (not applied)'}, ${fmt(m.refinement.iterations)} iterations, cost ${num(m.refinement.initial_cost)} → ${num(m.refinement.final_cost)}${m.refinement.reason ? `: ${m.refinement.reason}` : ''}`)] : null,
       ct ? ['G(s)', h('span', { class: 'mono', id: 'tf-continuous' }, `(${poly(ct.num, 's')}) / (${poly(ct.den, 's')})`)] : null,
       dt ? [`G(z), Ts ${fmt(m.ts)} s`, h('span', { class: 'mono', id: 'tf-discrete' }, `(${poly(dt.num, 'z')}) / (${poly(dt.den, 'z')})`)] : null,
       m.residual_resonance !== undefined ? ['residual resonance', m.residual_resonance ?
@@ -117,6 +124,8 @@ export async function model(view, ctx) {
   }
   await modelBode(view, ctx, m);
   if (!ctx.alive()) return;
+  const band = uncertaintyCard(ctx, m);
+  if (band) view.append(band);
   await validation(view, ctx, m);
   if (!ctx.alive()) return;
   if (m.family_id) {
@@ -167,6 +176,27 @@ async function modelBode(view, ctx, m) {
     h('p', { class: 'muted' }, 'Magnitude and unwrapped phase from the server; the dashed line is the engine-cycle frequency (rpm/120) of the model\'s operating point. Empty fields: the server\'s defaults.'),
     form, msg, result));
   await load(new URLSearchParams(BODE.filter((k) => q.get(k)).map((k) => [k, q.get(k)])));
+}
+
+// The band of the identified plant's frequency response (identify with uncertainty: true), as the
+// server computed it from the output-error refinement: magnitude in dB, phase in degrees, 0.1-20 Hz.
+function uncertaintyCard(ctx, m) {
+  const u = m.uncertainty;
+  if (!u?.bode?.f_hz?.length) return null;
+  const b = u.bode;
+  const db = (xs) => xs.map((x) => (x > 0 ? 20 * Math.log10(x) : null));
+  const pct = Math.round(u.level * 100);
+  const series = [{ label: 'model', color: '#1f5fbf', width: 2 },
+    { label: `${pct} % upper`, color: '#9db8e0', width: 1 }, { label: `${pct} % lower`, color: '#9db8e0', width: 1 }];
+  const plot = (id, title, y, data) => chart(ctx, { id, title, x: { label: 'f (Hz)', log: true }, y: { label: y }, series,
+    data: [b.f_hz, ...data], bands: [{ series: [1, 2], fill: 'rgba(31, 95, 191, 0.18)' }] });
+  const how = u.method === 'bootstrap' ? 'a bootstrap of the refinement' : "the delta method on the refinement's Jacobian";
+  return h('section', { class: 'card', id: 'model-uncertainty', 'data-level': String(u.level), 'data-method': u.method || '' },
+    h('h2', {}, `Uncertainty: the ${pct} % band`),
+    h('p', { class: 'muted' }, `The plant's frequency response lies inside the shaded band with ${pct} % confidence (${how}).`),
+    h('div', { class: 'grid2' },
+      plot('plot-uncertainty-mag', `Magnitude with the ${pct} % band`, 'dB', [db(b.mag), db(b.mag_hi), db(b.mag_lo)]),
+      plot('plot-uncertainty-phase', `Phase with the ${pct} % band`, 'deg', [b.phase_deg, b.phase_hi_deg, b.phase_lo_deg])));
 }
 
 // Closed-loop validation (Figs. 11-12): the server simulates the model in an experiment's own
