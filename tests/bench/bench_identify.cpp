@@ -54,6 +54,7 @@ void BM_IdentifyWhole(benchmark::State& state) {
   o.method = state.range(2) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
   o.markov_count = static_cast<int>(state.range(0));
   o.order = static_cast<int>(state.range(1));
+  o.refine = IdentifyRefinement::none;  // the cover alone (BM_IdentifyRefined adds the refinement)
   // A case whose data do not support a stable model at this (q, order) is reported, not aborted.
   try {
     identify(experiment().record, o);
@@ -68,10 +69,31 @@ BENCHMARK(BM_IdentifyWhole)
     ->ArgsProduct({{60, 90, 120}, {2, 4, 8}, {0, 1}})
     ->Unit(benchmark::kMillisecond);
 
+// The default identification: cover + closed-loop output-error refinement (issue 14: < 20 ms
+// CPU). Args: 0 = on grid (20 ms), 1 = off grid (900 rpm); uncertainty band off / on.
+void BM_IdentifyRefined(benchmark::State& state) {
+  const auto& rec = state.range(0) == 0 ? experiment().record : off_grid_experiment().record;
+  IdentifyOptions o;
+  o.order = 2;
+  o.refine = IdentifyRefinement::oe;
+  o.uncertainty = state.range(1) != 0;
+  const IdentificationResult first = identify(rec, o);
+  if (!first.refinement || !first.refinement->applied) {
+    state.SkipWithError("the refinement did not converge");
+    return;
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(identify(rec, o));
+  state.SetLabel(std::string(state.range(0) == 0 ? "20 ms" : "900 rpm") + ", " +
+                 std::to_string(first.refinement->iterations) + " iterations, " +
+                 std::to_string(first.refinement->evaluations) + " loop simulations");
+}
+BENCHMARK(BM_IdentifyRefined)->ArgsProduct({{0, 1}, {0, 1}})->Unit(benchmark::kMillisecond);
+
 void BM_IdentifyOffGrid(benchmark::State& state) {
   IdentifyOptions o;
   o.method = state.range(0) == 0 ? IdentifyMethod::direct : IdentifyMethod::indirect;
   o.order = 2;
+  o.refine = IdentifyRefinement::none;
   for (auto _ : state) benchmark::DoNotOptimize(identify(off_grid_experiment().record, o));
   state.SetLabel(label(o.method));
 }

@@ -9,11 +9,13 @@
 #include "vvt/ident/closed_loop_conversion.hpp"
 #include "vvt/ident/markov_estimation.hpp"
 #include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/loop/proportional_loop.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/interconnect.hpp"
 #include "vvt/lti/reduction.hpp"
 #include "vvt/lti/simulate.hpp"
+#include "vvt/lti/transfer_function.hpp"
 
 namespace vvt::ident {
 
@@ -23,6 +25,16 @@ const char* to_string(IdentifyMethod method) {
 
 const char* to_string(IdentifyCovariance covariance) {
   return covariance == IdentifyCovariance::data ? "data" : "markov";
+}
+
+const char* to_string(IdentifyRefinement refinement) {
+  return refinement == IdentifyRefinement::oe ? "oe" : "none";
+}
+
+IdentifyRefinement identify_refinement_from_string(const std::string& text) {
+  if (text == "oe") return IdentifyRefinement::oe;
+  if (text == "none") return IdentifyRefinement::none;
+  throw InvalidArgument("unknown refinement '" + text + "' (none | oe)");
 }
 
 const char* to_string(IdentifyWarningCode code) {
@@ -35,6 +47,8 @@ const char* to_string(IdentifyWarningCode code) {
       return "ill_conditioned_estimator";
     case IdentifyWarningCode::residual_correlated_with_excitation:
       return "residual_correlated_with_excitation";
+    case IdentifyWarningCode::refinement_failed:
+      return "refinement_failed";
   }
   return "unknown";
 }
@@ -59,6 +73,9 @@ constexpr double kMaxRateRatio = 50.0;
 constexpr double kDefaultImpulseSeconds = 1.5;
 constexpr double kWeakGapRatio = 10.0;
 constexpr double kWarnCondition = 1e4;
+constexpr int kUncertaintyPoints = 100;  // the Model JSON's band: 0.1-20 Hz, log-spaced
+constexpr double kUncertaintyLowHz = 0.1;
+constexpr double kUncertaintyHighHz = 20.0;
 
 double nrmse(const Eigen::VectorXd& reference, const Eigen::VectorXd& estimate) {
   const double spread = (reference.array() - reference.mean()).matrix().norm();
@@ -78,6 +95,18 @@ Eigen::VectorXd model_output_at(const lti::StateSpace& sys, const Eigen::VectorX
     const double next = k + 1 < y.rows() ? y(k + 1, 0) : y(k, 0);
     out(static_cast<Eigen::Index>(i)) = (1.0 - a) * y(k, 0) + a * next;
   }
+  return out;
+}
+
+// The continuous plant in the bench loop (u = kp (e - y_held), exact hold) at the given rows.
+Eigen::VectorXd exact_loop_output_at(const lti::StateSpace& plant, double kp,
+                                     const MultirateRecord& record, const Eigen::VectorXd& e,
+                                     const std::vector<Eigen::Index>& rows) {
+  loop::ProportionalLoop loop(record.y_time, record.input_period_s, record.r.size());
+  Eigen::VectorXd y;
+  loop.simulate(plant, kp, e, y);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(rows.size()));
+  for (size_t i = 0; i < rows.size(); ++i) out(static_cast<Eigen::Index>(i)) = y(rows[i]);
   return out;
 }
 
@@ -120,6 +149,12 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   }
   if (!(o.test_confidence > 0.0 && o.test_confidence < 1.0) || o.test_lags < 1) {
     throw InvalidArgument("residual tests need a confidence in (0, 1) and at least one lag");
+  }
+  if (o.uncertainty && o.refine != IdentifyRefinement::oe) {
+    throw InvalidArgument("uncertainty needs the output-error refinement (refine = oe)");
+  }
+  if (o.uncertainty && !(o.uncertainty_level > 0.0 && o.uncertainty_level < 1.0)) {
+    throw InvalidArgument("uncertainty level must be in (0, 1)");
   }
   // The PRBS excitation: r minus its nominal (midrange: the inverse PRBS takes nominal +- a).
   const double r_max = record.r.maxCoeff(), r_min = record.r.minCoeff();
@@ -292,6 +327,58 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
   result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
 
+  // Closed-loop output-error refinement of the cover's continuous plant (after any removal).
+  std::optional<lti::StateSpace> refined;
+  if (o.refine == IdentifyRefinement::oe) {
+    OutputErrorOptions ro = o.refinement;
+    ro.reference_nominal = nominal;
+    ro.first_tick = settle;
+    const OutputErrorFit f = refine_output_error(result.open_loop_continuous, record, o.kp, ro);
+    RefinementReport rep;
+    rep.method = o.refine;
+    rep.status = f.status;
+    rep.applied = f.converged();
+    rep.reason = f.reason;
+    rep.iterations = f.iterations;
+    rep.evaluations = f.evaluations;
+    rep.samples = f.samples;
+    rep.initial_cost = f.initial_cost;
+    rep.final_cost = f.final_cost;
+    rep.cost_reduction = f.cost_reduction();
+    rep.jacobian_condition = f.jacobian_condition;
+    result.refinement = rep;
+    if (f.converged()) {
+      refined = lti::to_state_space(f.plant);
+      result.open_loop_tf = f.plant;
+      result.open_loop_continuous = *refined;
+      result.open_loop = lti::c2d(*refined, T);
+      if (!o.remove_mode_hz) result.open_loop_full = result.open_loop;
+      result.closed_loop = lti::unity_feedback_loop(k, result.open_loop);
+      result.output_offset = f.output_offset;
+      result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
+      if (o.uncertainty) {
+        IdentifyUncertainty un;
+        un.level = o.uncertainty_level;
+        un.method = "delta";
+        std::vector<double> f_hz;
+        for (int i = 0; i < kUncertaintyPoints; ++i) {
+          f_hz.push_back(kUncertaintyLowHz *
+                         std::pow(kUncertaintyHighHz / kUncertaintyLowHz,
+                                  static_cast<double>(i) / (kUncertaintyPoints - 1)));
+        }
+        un.bode = frequency_response_band(f, f_hz, o.uncertainty_level);
+        un.parameter_names = f.parameter_names;
+        un.parameters = f.parameters;
+        un.parameter_covariance = f.covariance;
+        result.uncertainty = un;
+      }
+    } else {
+      result.warnings.push_back({IdentifyWarningCode::refinement_failed,
+                                 std::string("output-error refinement ") + to_string(f.status) +
+                                     ": " + f.reason + "; the q-Markov Cover model is returned"});
+    }
+  }
+
   // Closed-loop output fit: the closed-loop model driven by the excitation, at the output
   // instants after the transient, plus the operating point fitted as their mean difference; its
   // residual is what the residual tests examine.
@@ -306,7 +393,9 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
     if (rows.size() < 2) rows.clear();
     if (!rows.empty()) {
-      Eigen::VectorXd predicted = model_output_at(result.closed_loop, e, instants, rows);
+      // The refined plant in the exact multirate loop; the cover's closed loop (LTI) otherwise.
+      Eigen::VectorXd predicted = refined ? exact_loop_output_at(*refined, o.kp, record, e, rows)
+                                          : model_output_at(result.closed_loop, e, instants, rows);
       Eigen::VectorXd measured(predicted.size());
       Eigen::VectorXi row_ticks(predicted.size());
       for (size_t i = 0; i < rows.size(); ++i) {

@@ -52,10 +52,12 @@ struct PlantCase {
   int every_ticks;
 };
 
-double identified_error(const PlantCase& c, const SyntheticExperiment& ex, IdentifyMethod method) {
+double identified_error(const PlantCase& c, const SyntheticExperiment& ex, IdentifyMethod method,
+                        IdentifyRefinement refine = IdentifyOptions{}.refine) {
   const lti::StateSpace truth = lti::to_state_space(paper_tf(c.model));
   IdentifyOptions o;
   o.method = method;
+  o.refine = refine;
   o.order = 2;
   const IdentificationResult r = identify(ex.record, o);
   EXPECT_EQ(r.order, 2);
@@ -87,15 +89,16 @@ TEST_P(SecondOrderPlants, DefaultMethodWithinTenPercent) {
 }
 
 // The default method must earn its place: on the same experiments (three seeds, both methods on
-// each), the direct method's mean error is no larger than the indirect one's.
+// each), the direct method's mean error is no larger than the indirect one's. The cover's models
+// are compared: the output-error refinement takes both to the same minimum.
 TEST_P(SecondOrderPlants, DefaultDirectMethodIsTheMoreAccurateOnAverage) {
   ASSERT_EQ(IdentifyOptions{}.method, IdentifyMethod::direct);
   const PlantCase c = GetParam();
   double direct = 0.0, indirect = 0.0;
   for (std::uint64_t seed : {11, 12, 13}) {
     const SyntheticExperiment ex = experiment(c, seed);
-    direct += identified_error(c, ex, IdentifyMethod::direct) / 3.0;
-    indirect += identified_error(c, ex, IdentifyMethod::indirect) / 3.0;
+    direct += identified_error(c, ex, IdentifyMethod::direct, IdentifyRefinement::none) / 3.0;
+    indirect += identified_error(c, ex, IdentifyMethod::indirect, IdentifyRefinement::none) / 3.0;
   }
   std::printf("[accuracy] %s every %d ticks, mean of 3 seeds: direct %.4f  indirect %.4f\n",
               c.model, c.every_ticks, direct, indirect);

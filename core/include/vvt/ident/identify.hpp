@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include "vvt/ident/multirate_record.hpp"
+#include "vvt/ident/output_error_refinement.hpp"
 #include "vvt/ident/residual_resonance.hpp"
 #include "vvt/ident/residual_tests.hpp"
 #include "vvt/lti/state_space.hpp"
@@ -35,8 +36,19 @@ enum class IdentifyCovariance {
   data,
 };
 
+// What follows the q-Markov Cover model (output_error_refinement.hpp).
+enum class IdentifyRefinement {
+  none,  // the cover's model as it is
+  // Closed-loop output error: the plant's continuous coefficients and y_op fitted by
+  // Levenberg-Marquardt to the measured phase of the loop simulated from r.
+  oe,
+};
+
 const char* to_string(IdentifyMethod method);
 const char* to_string(IdentifyCovariance covariance);
+const char* to_string(IdentifyRefinement refinement);
+// "none" | "oe"; InvalidArgument otherwise.
+IdentifyRefinement identify_refinement_from_string(const std::string& text);
 // "markov" | "data"; InvalidArgument otherwise.
 IdentifyCovariance identify_covariance_from_string(const std::string& text);
 // "indirect" | "direct"; InvalidArgument otherwise.
@@ -58,6 +70,12 @@ struct IdentifyOptions {
   // Residual tests (IdentificationResult::diagnostics): confidence level and number of lags.
   double test_confidence = 0.99;
   int test_lags = 20;
+  IdentifyRefinement refine = IdentifyRefinement::oe;
+  OutputErrorOptions refinement;  // reference_nominal and first_tick are set by identify()
+  // Frequency-response and parameter uncertainty of the refined model (IdentificationResult::
+  // uncertainty); needs refine = oe.
+  bool uncertainty = false;
+  double uncertainty_level = 0.95;
 };
 
 // Something the caller should know about a result that was returned: a code a program can act on
@@ -78,6 +96,9 @@ enum class IdentifyWarningCode {
   // (diagnostics.cross_correlation): part of the excitation's effect on y is not in the model
   // (bias: e.g. the periodic loop of the indirect method, or a too low order).
   residual_correlated_with_excitation,
+  // The output-error refinement did not converge or was refused (refinement.reason): the model
+  // returned is the q-Markov Cover's, unrefined.
+  refinement_failed,
 };
 const char* to_string(IdentifyWarningCode code);
 
@@ -113,6 +134,32 @@ struct IdentifyDiagnostics {
   ResidualTest cross_correlation;  // residual vs the excitation, tick lags 0 .. test_lags - 1
 };
 
+// How the output-error refinement went (set when IdentifyOptions::refine != none).
+struct RefinementReport {
+  IdentifyRefinement method = IdentifyRefinement::oe;
+  OutputErrorStatus status = OutputErrorStatus::no_descent;
+  bool applied = false;  // the model returned is the refined one (status == converged)
+  std::string reason;    // why not, when not applied
+  int iterations = 0;
+  int evaluations = 0;        // loop simulations
+  int samples = 0;            // measurements in the cost
+  double initial_cost = 0.0;  // mean squared residual (deg^2), cover model with y_op fitted
+  double final_cost = 0.0;
+  double cost_reduction = 0.0;      // 1 - final / initial
+  double jacobian_condition = 0.0;  // column-scaled Jacobian (SVD)
+};
+
+// Delta-method uncertainty of the refined model (from its Jacobian and the residual's
+// autocovariance): the pointwise band of the frequency response and the parameter covariance.
+struct IdentifyUncertainty {
+  double level = 0.95;
+  std::string method = "delta";
+  FrequencyBand bode;                        // 100 log-spaced points 0.1-20 Hz, |G| in deg/V
+  std::vector<std::string> parameter_names;  // a_{n-1} .. a_0, b_{n-1} .. b_0, y_op
+  Eigen::VectorXd parameters;
+  Eigen::MatrixXd parameter_covariance;
+};
+
 struct IdentificationResult {
   IdentifyMethod method = IdentifyMethod::direct;
   lti::StateSpace open_loop;             // discrete, ts = input period (after resonance removal)
@@ -131,6 +178,8 @@ struct IdentificationResult {
   ResidualResonance residual_resonance;  // covariance == data only
   FitMetrics fit;
   IdentifyDiagnostics diagnostics;
+  std::optional<RefinementReport> refinement;
+  std::optional<IdentifyUncertainty> uncertainty;
   std::vector<IdentifyWarning> warnings;
 };
 

@@ -1,0 +1,84 @@
+// Issue 14's accuracy target, measured: the max relative frequency-response error over 0.1-5 Hz
+// of the identified plant on the seeded plant set (tests/support/phaser_plant_set.hpp), every
+// plant at every rate ratio 2-8, q-Markov Cover only and with the output-error refinement, and the
+// refinement's cost. Prints one line per cell and the distributions.
+//   ./identify_accuracy [PLANTS=21] [METHOD=direct|indirect]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "phaser_plant_set.hpp"
+#include "vvt/ident/identify.hpp"
+
+namespace {
+
+void print_distribution(const char* name, std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  auto at = [&](double q) { return v[static_cast<std::size_t>(q * (v.size() - 1) + 0.5)]; };
+  const auto over = std::count_if(v.begin(), v.end(), [](double e) { return e > 0.03; });
+  std::printf("%-22s n %zu  median %.2f %%  p90 %.2f %%  max %.2f %%  > 3 %%: %ld\n", name,
+              v.size(), 100 * at(0.5), 100 * at(0.9), 100 * v.back(), static_cast<long>(over));
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace vvt;
+  const int plants = argc > 1 ? std::atoi(argv[1]) : 21;
+  const auto method =
+      argc > 2 ? ident::identify_method_from_string(argv[2]) : ident::IdentifyMethod::direct;
+  std::vector<double> before, after, iterations;
+  double cpu_total = 0.0;
+  int cells = 0;
+  for (int i = 0; i < plants; ++i) {
+    const test::RangePlant p = test::range_plant(i);
+    const lti::StateSpace truth = lti::to_state_space(p.tf);
+    for (int ratio = 2; ratio <= 8; ++ratio) {
+      const auto ex = ident::simulate_prbs_experiment(
+          truth, test::range_experiment(ratio, 1000u + static_cast<unsigned>(i * 10 + ratio)));
+      ident::IdentifyOptions o;
+      o.method = method;
+      o.order = 2;
+      o.refine = ident::IdentifyRefinement::none;
+      double e0 = -1.0, e1 = -1.0;
+      std::string note;
+      try {
+        e0 = test::max_relative_error_band(ident::identify(ex.record, o).open_loop_continuous,
+                                           truth);
+        o.refine = ident::IdentifyRefinement::oe;
+        const auto c0 = std::clock();
+        const auto r = ident::identify(ex.record, o);
+        cpu_total += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        ++cells;
+        e1 = test::max_relative_error_band(r.open_loop_continuous, truth);
+        if (r.refinement) {
+          iterations.push_back(r.refinement->iterations);
+          char buf[160];
+          std::snprintf(buf, sizeof buf, "%s it %d cost %.4f -> %.4f cond %.1f",
+                        ident::to_string(r.refinement->status), r.refinement->iterations,
+                        r.refinement->initial_cost, r.refinement->final_cost,
+                        r.refinement->jacobian_condition);
+          note = buf;
+        }
+      } catch (const std::exception& e) {
+        note = e.what();
+      }
+      if (e0 >= 0.0) before.push_back(e0);
+      if (e1 >= 0.0) after.push_back(e1);
+      std::printf("%-52s N %d  cover %6.2f %%  oe %6.2f %%  %s\n", p.label.c_str(), ratio, 100 * e0,
+                  100 * e1, note.c_str());
+    }
+  }
+  print_distribution("q-Markov Cover", before);
+  print_distribution("with oe refinement", after);
+  std::sort(iterations.begin(), iterations.end());
+  if (!iterations.empty())
+    std::printf("iterations median %.0f max %.0f; mean CPU per identify (oe) %.2f ms\n",
+                iterations[iterations.size() / 2], iterations.back(),
+                cells ? 1e3 * cpu_total / cells : 0.0);
+  return 0;
+}
