@@ -1449,7 +1449,12 @@ components:
         identify: experiment_id, optional family_id and name; params as vvtctl identify: markov,
         order (integer or "auto"), method (indirect|direct), kp (default the CSV's "# kp:"),
         remove_mode_hz, covariance (markov: R_i from the Markov parameters, the default; data: plus the
-        residual's resonance, so 4th-order models carry the engine-cycle mode), and further reference_nominal, settle_s, impulse_length, max_auto_order,
+        residual's resonance, so 4th-order models carry the engine-cycle mode), refine (oe, the default:
+        closed-loop output-error refinement of the cover's plant, reported in the body's "refinement";
+        none: the cover's model), uncertainty (boolean, default false; needs refine oe: the body's
+        "uncertainty" {level, method, bode {f_hz, mag, mag_lo, mag_hi, phase_deg, phase_lo_deg,
+        phase_hi_deg}, parameter_names, parameters, parameter_covariance}, magnitudes in deg/V on
+        100 log-spaced points 0.1-20 Hz), and further reference_nominal, settle_s, impulse_length, max_auto_order,
         drift. Result {"model_id"}; the model body is the identification JSON.
         design: model_id, optional name; params as vvtctl design: variant (single|integrator|
         dual_input|pi; occ, occ_integrator, occ_dual_input also accepted), wp, v, r (1 or 2

@@ -65,6 +65,42 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
                                                          {"variance", res.variance}}
                                         : nlohmann::json(nullptr);
   }
+  if (r.refinement) {
+    const auto& f = *r.refinement;
+    j["refinement"] = {{"method", ident::to_string(f.method)},
+                       {"status", ident::to_string(f.status)},
+                       {"converged", f.status == ident::OutputErrorStatus::converged},
+                       {"applied", f.applied},
+                       {"reason", f.reason},
+                       {"iterations", f.iterations},
+                       {"evaluations", f.evaluations},
+                       {"samples", f.samples},
+                       {"initial_cost", finite_or_null(f.initial_cost)},
+                       {"final_cost", finite_or_null(f.final_cost)},
+                       {"cost_reduction", finite_or_null(f.cost_reduction)},
+                       {"jacobian_condition", finite_or_null(f.jacobian_condition)}};
+  }
+  if (r.uncertainty) {
+    const auto& u = *r.uncertainty;
+    auto list = [](const std::vector<double>& v) {
+      nlohmann::json a = nlohmann::json::array();
+      for (double x : v) a.push_back(finite_or_null(x));
+      return a;
+    };
+    j["uncertainty"] = {{"level", u.level},
+                        {"method", u.method},
+                        {"bode",
+                         {{"f_hz", list(u.bode.f_hz)},
+                          {"mag", list(u.bode.mag)},
+                          {"mag_lo", list(u.bode.mag_lo)},
+                          {"mag_hi", list(u.bode.mag_hi)},
+                          {"phase_deg", list(u.bode.phase_deg)},
+                          {"phase_lo_deg", list(u.bode.phase_lo_deg)},
+                          {"phase_hi_deg", list(u.bode.phase_hi_deg)}}},
+                        {"parameter_names", u.parameter_names},
+                        {"parameters", vector_to_json(u.parameters)},
+                        {"parameter_covariance", matrix_to_json(u.parameter_covariance)}};
+  }
   if (r.removed_mode_hz) {
     j["removed_mode_hz"] = *r.removed_mode_hz;
     j["open_loop_full"] = model_to_json(r.open_loop_full);

@@ -80,6 +80,17 @@ ident::IdentifyOptions identify_options(const json& params, std::optional<double
     o.impulse_length = static_cast<int>(*l);
   }
   if (auto d = in.optional_bool("drift")) o.drift = *d;
+  if (auto refine = in.optional_string("refine", 20)) {
+    if (*refine != "none" && *refine != "oe") {
+      throw unprocessable("params.refine must be none or oe", "params.refine");
+    }
+    o.refine = ident::identify_refinement_from_string(*refine);
+  }
+  if (auto u = in.optional_bool("uncertainty")) o.uncertainty = *u;
+  if (o.uncertainty && o.refine != ident::IdentifyRefinement::oe) {
+    throw unprocessable("params.uncertainty needs params.refine oe (the band is the refinement's)",
+                        "params.uncertainty");
+  }
   in.done();
   return o;
 }

@@ -1,5 +1,6 @@
 // vvtctl identify FILE.csv [--method indirect|direct] [--markov Q] [--order N|auto] [--kp K]
-//                          [--remove-mode-hz F] [--covariance markov|data]
+//                          [--remove-mode-hz F] [--covariance markov|data] [--refine oe|none]
+//                          [--uncertainty]
 // Reads an experiment CSV (design.md §3), identifies the open-loop plant by the multirate q-Markov
 // Cover and prints the identification JSON. Metadata kp / input_period_s apply when flags are
 // absent.
@@ -33,7 +34,8 @@ bool all_finite(const nlohmann::json& j) {
 
 int identify_command(Args args) {
   const ParsedArguments parsed(
-      args, {"method", "markov", "order", "kp", "remove-mode-hz", "covariance"}, {});
+      args, {"method", "markov", "order", "kp", "remove-mode-hz", "covariance", "refine"},
+      {"uncertainty"});
   if (parsed.positional().size() != 1) {
     throw UsageError("expected one experiment CSV file (vvtctl identify FILE.csv [options])");
   }
@@ -64,6 +66,14 @@ int identify_command(Args args) {
     if (!(*f > 0.0)) throw UsageError("--remove-mode-hz must be positive");
     options.remove_mode_hz = *f;
   }
+  if (auto refine = parsed.value("refine")) {
+    if (*refine != "oe" && *refine != "none")
+      throw UsageError("--refine must be oe or none, got '" + *refine + "'");
+    options.refine = vvt::ident::identify_refinement_from_string(*refine);
+  }
+  options.uncertainty = parsed.has("uncertainty");
+  if (options.uncertainty && options.refine != vvt::ident::IdentifyRefinement::oe)
+    throw UsageError("--uncertainty needs --refine oe (the band is the refinement's)");
 
   vvt::api::ExperimentCsv csv;
   try {

@@ -13,10 +13,15 @@ constexpr std::string_view kOnline =
 constexpr std::pair<std::string_view, std::string_view> kHelp[] = {
     {"identify",
      "identify FILE.csv [--method indirect|direct] [--markov Q] [--order N|auto] [--kp K]\n"
-     "                  [--remove-mode-hz F] [--covariance markov|data]\n"
+     "                  [--remove-mode-hz F] [--covariance markov|data] [--refine oe|none]\n"
+     "                  [--uncertainty]\n"
      "Identifies the open-loop plant of a closed-loop experiment CSV by the multirate q-Markov\n"
-     "Cover and prints the identification JSON. The CSV's metadata give kp and the input period\n"
-     "when the flags are absent. Defaults: --method indirect, --order auto.\n"},
+     "Cover, refines it by closed-loop output error (--refine oe: the plant's continuous\n"
+     "coefficients fitted to the measured phase of the bench loop simulated from r; none: the\n"
+     "cover's model) and prints the identification JSON. --uncertainty adds the refined model's\n"
+     "95 % frequency-response band and parameter covariance (\"uncertainty\"). The CSV's metadata\n"
+     "give kp and the input period when the flags are absent. Defaults: --method direct, --order\n"
+     "auto, --refine oe.\n"},
     {"design",
      "design (--model M.json | --num b0,b1,.. --den a0,a1,.. [--model-ts T])\n"
      "       --variant single|integrator|dual_input|pi [--domain continuous|discrete]\n"

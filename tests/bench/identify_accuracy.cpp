@@ -2,7 +2,7 @@
 // of the identified plant on the seeded plant set (tests/support/phaser_plant_set.hpp), every
 // plant at every rate ratio 2-8, q-Markov Cover only and with the output-error refinement, and the
 // refinement's cost. Prints one line per cell and the distributions.
-//   ./identify_accuracy [PLANTS=21] [METHOD=direct|indirect]
+//   ./identify_accuracy [PLANTS=21] [METHOD=direct|indirect] [AR ORDER=20] [AR PASSES=2]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -28,33 +28,46 @@ void print_distribution(const char* name, std::vector<double> v) {
 
 int main(int argc, char** argv) {
   using namespace vvt;
-  const int plants = argc > 1 ? std::atoi(argv[1]) : 21;
+  const int plants = argc > 1 ? std::atoi(argv[1]) : test::kRangePlants;
   const auto method =
       argc > 2 ? ident::identify_method_from_string(argv[2]) : ident::IdentifyMethod::direct;
   std::vector<double> before, after, iterations;
   double cpu_total = 0.0;
+  int mag_in = 0, phase_in = 0, band_points = 0;
   int cells = 0;
   for (int i = 0; i < plants; ++i) {
     const test::RangePlant p = test::range_plant(i);
     const lti::StateSpace truth = lti::to_state_space(p.tf);
     for (int ratio = 2; ratio <= 8; ++ratio) {
       const auto ex = ident::simulate_prbs_experiment(
-          truth, test::range_experiment(ratio, 1000u + static_cast<unsigned>(i * 10 + ratio)));
+          truth, test::range_experiment(ratio, test::range_seed(i, ratio)));
       ident::IdentifyOptions o;
       o.method = method;
       o.order = 2;
       o.refine = ident::IdentifyRefinement::none;
       double e0 = -1.0, e1 = -1.0;
-      std::string note;
+      std::string note, band_note;
       try {
         e0 = test::max_relative_error_band(ident::identify(ex.record, o).open_loop_continuous,
                                            truth);
         o.refine = ident::IdentifyRefinement::oe;
+        o.uncertainty = true;
+        if (argc > 3) o.refinement.noise_model_order = std::atoi(argv[3]);
+        if (argc > 4) o.refinement.noise_model_passes = std::atoi(argv[4]);
         const auto c0 = std::clock();
         const auto r = ident::identify(ex.record, o);
         cpu_total += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         ++cells;
         e1 = test::max_relative_error_band(r.open_loop_continuous, truth);
+        if (r.uncertainty) {
+          const test::BandCoverage c = test::band_coverage(r.uncertainty->bode, truth);
+          mag_in += c.magnitude_inside;
+          phase_in += c.phase_inside;
+          band_points += c.points;
+          char cov[64];
+          std::snprintf(cov, sizeof cov, " band %d/%d", c.magnitude_inside, c.phase_inside);
+          band_note = cov;
+        }
         if (r.refinement) {
           iterations.push_back(r.refinement->iterations);
           char buf[160];
@@ -70,7 +83,7 @@ int main(int argc, char** argv) {
       if (e0 >= 0.0) before.push_back(e0);
       if (e1 >= 0.0) after.push_back(e1);
       std::printf("%-52s N %d  cover %6.2f %%  oe %6.2f %%  %s\n", p.label.c_str(), ratio, 100 * e0,
-                  100 * e1, note.c_str());
+                  100 * e1, (note + band_note).c_str());
     }
   }
   print_distribution("q-Markov Cover", before);
@@ -80,5 +93,8 @@ int main(int argc, char** argv) {
     std::printf("iterations median %.0f max %.0f; mean CPU per identify (oe) %.2f ms\n",
                 iterations[iterations.size() / 2], iterations.back(),
                 cells ? 1e3 * cpu_total / cells : 0.0);
+  if (band_points > 0)
+    std::printf("95 %% band coverage (0.1-20 Hz, %d points): magnitude %.1f %%, phase %.1f %%\n",
+                band_points, 100.0 * mag_in / band_points, 100.0 * phase_in / band_points);
   return 0;
 }

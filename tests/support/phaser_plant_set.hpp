@@ -16,12 +16,15 @@
 #include <cmath>
 #include <complex>
 #include <cstdint>
+#include <cstdio>
+#include <numbers>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 
+#include "vvt/ident/output_error_refinement.hpp"
 #include "vvt/ident/synthetic_experiment.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/discretize.hpp"
@@ -92,6 +95,12 @@ inline RangePlant range_plant(int index) {
   }
 }
 
+// The set's size and each cell's noise seed (plant i at rate ratio N).
+inline constexpr int kRangePlants = 21;
+inline std::uint64_t range_seed(int index, int ratio) {
+  return 1000u + static_cast<std::uint64_t>(index * 10 + ratio);
+}
+
 // One inverse-PRBS-13 period (+-12 deg about 14 deg), measured every `ratio` ticks.
 inline ident::SyntheticExperimentOptions range_experiment(int ratio, std::uint64_t seed) {
   ident::SyntheticExperimentOptions o;
@@ -111,6 +120,27 @@ inline double max_relative_error_band(const lti::StateSpace& model, const lti::S
     worst = std::max(worst, std::abs(lti::frequency_response_siso(model, w) - g) / std::abs(g));
   }
   return worst;
+}
+
+// How many of a band's frequencies hold the true plant's magnitude and phase.
+struct BandCoverage {
+  int points = 0, magnitude_inside = 0, phase_inside = 0;
+};
+inline BandCoverage band_coverage(const ident::FrequencyBand& band, const lti::StateSpace& plant) {
+  BandCoverage c;
+  for (std::size_t k = 0; k < band.f_hz.size(); ++k) {
+    const std::complex<double> g =
+        lti::frequency_response_siso(plant, 2.0 * std::numbers::pi * band.f_hz[k]);
+    const double mag = std::abs(g);
+    // The true phase on the band's branch: the wrapped difference from the model's.
+    double d = std::arg(g) * 180.0 / std::numbers::pi - band.phase_deg[k];
+    d -= 360.0 * std::round(d / 360.0);
+    const double phase = band.phase_deg[k] + d;
+    ++c.points;
+    if (mag >= band.mag_lo[k] && mag <= band.mag_hi[k]) ++c.magnitude_inside;
+    if (phase >= band.phase_lo_deg[k] && phase <= band.phase_hi_deg[k]) ++c.phase_inside;
+  }
+  return c;
 }
 
 }  // namespace vvt::test

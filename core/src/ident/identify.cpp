@@ -71,7 +71,6 @@ constexpr int kMinTicks = 200;
 constexpr int kMinOutputSamples = 50;
 constexpr double kMaxRateRatio = 50.0;
 constexpr double kDefaultImpulseSeconds = 1.5;
-constexpr double kWeakGapRatio = 10.0;
 constexpr double kWarnCondition = 1e4;
 constexpr int kUncertaintyPoints = 100;  // the Model JSON's band: 0.1-20 Hz, log-spaced
 constexpr double kUncertaintyLowHz = 0.1;
@@ -288,7 +287,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
       realized.order < realized.eigenvalues.size() && realized.eigenvalues(realized.order) > 0.0
           ? realized.eigenvalues(realized.order - 1) / realized.eigenvalues(realized.order)
           : 0.0;
-  if (result.fit.eigenvalue_gap_ratio > 0.0 && result.fit.eigenvalue_gap_ratio < kWeakGapRatio) {
+  if (result.fit.eigenvalue_gap_ratio > 0.0 && result.fit.eigenvalue_gap_ratio < kOrderGapRatio) {
     result.warnings.push_back({IdentifyWarningCode::weak_order_gap,
                                "data-matrix eigenvalue gap lambda_n / lambda_n+1 = " +
                                    std::to_string(result.fit.eigenvalue_gap_ratio) + " at order " +

@@ -457,9 +457,9 @@ OutputErrorFit refine_output_error(const lti::StateSpace& start, const Multirate
   const Eigen::MatrixXd jtj_inv = jsvd.matrixV() *
                                   sv.array().square().inverse().matrix().asDiagonal() *
                                   jsvd.matrixV().transpose();
-  Eigen::MatrixXd cov_scaled = jtj_inv * middle * jtj_inv;
-  cov_scaled = 0.5 * (cov_scaled + cov_scaled.transpose());
-  fit.covariance = to_physical.asDiagonal() * cov_scaled * to_physical.asDiagonal();
+  const Eigen::MatrixXd cov =
+      to_physical.asDiagonal() * (jtj_inv * middle * jtj_inv) * to_physical.asDiagonal();
+  fit.covariance = 0.5 * (cov + cov.transpose());  // exactly symmetric
   return fit;
 }
 

@@ -56,23 +56,23 @@ Eigen::MatrixXd hankel_data_matrix(const Eigen::VectorXd& h, int q, double w) {
 }
 
 OrderSuggestion suggest_order(const Eigen::VectorXd& lambda, int max_order) {
-  OrderSuggestion best;
+  OrderSuggestion best, largest;
   if (lambda.size() == 0 || !(lambda(0) > 0.0)) return best;
   const double floor = lambda(0) * 1e3 * std::numeric_limits<double>::epsilon();
   const int top = std::min<int>(max_order, static_cast<int>(lambda.size()));
-  double best_gap = -1.0;
+  double largest_gap = -1.0;
   for (int n = 1; n <= top; ++n) {
     if (!(lambda(n - 1) > floor)) break;
     const bool last = n == lambda.size() || !(lambda(n) > floor);
     const double gap = last ? std::numeric_limits<double>::infinity() : lambda(n - 1) / lambda(n);
-    if (gap > best_gap) {
-      best_gap = gap;
-      best.order = n;
-      best.gap_ratio = gap;
+    if (gap >= kOrderGapRatio) best = {n, gap};  // the largest clear gap wins
+    if (gap > largest_gap) {
+      largest_gap = gap;
+      largest = {n, gap};
     }
     if (last) break;
   }
-  return best;
+  return best.order > 0 ? best : largest;
 }
 
 CoverResult q_markov_cover(const Eigen::VectorXd& h, const Eigen::VectorXd& r,

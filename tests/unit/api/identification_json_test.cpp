@@ -2,6 +2,8 @@
 // its wire fields and adds the typed diagnostics.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "vvt/api/identification_json.hpp"
 #include "vvt/ident/identify.hpp"
 #include "vvt/ident/synthetic_experiment.hpp"
@@ -52,6 +54,60 @@ TEST(IdentificationJson, CarriesTypedDiagnostics) {
   }
   // The direct method's residual is not correlated with the excitation.
   EXPECT_TRUE(d["cross_correlation"]["passed"].get<bool>()) << d.dump();
+}
+
+// The refinement's report and, when asked, the uncertainty band and covariance, in the units and
+// on the grid the Model JSON promises (issue 14).
+TEST(IdentificationJson, CarriesTheRefinementAndTheUncertainty) {
+  const lti::TransferFunction plant{Eigen::Vector2d(-0.06, 647.2),
+                                    Eigen::Vector3d(1.0, 7.615, 20.67), 0.0};
+  ident::SyntheticExperimentOptions so;
+  so.prbs = {11, 12.0, 1, 2};
+  so.noise_std_deg = 0.3;
+  const ident::SyntheticExperiment ex = ident::simulate_prbs_experiment(plant, so);
+  ident::IdentifyOptions o;
+  o.order = 2;
+  o.uncertainty = true;
+  const ident::IdentificationResult r = ident::identify(ex.record, o);
+  const nlohmann::json j = identification_to_json(r);
+  const nlohmann::json& f = j.at("refinement");
+  EXPECT_EQ(f.at("method"), "oe");
+  EXPECT_EQ(f.at("status"), "converged");
+  EXPECT_TRUE(f.at("converged").get<bool>());
+  EXPECT_TRUE(f.at("applied").get<bool>());
+  EXPECT_GT(f.at("iterations").get<int>(), 0);
+  EXPECT_LT(f.at("final_cost").get<double>(), f.at("initial_cost").get<double>());
+  EXPECT_NEAR(f.at("cost_reduction").get<double>(),
+              1.0 - f.at("final_cost").get<double>() / f.at("initial_cost").get<double>(), 1e-12);
+  EXPECT_GT(f.at("jacobian_condition").get<double>(), 1.0);
+  const nlohmann::json& u = j.at("uncertainty");
+  EXPECT_EQ(u.at("level"), 0.95);
+  EXPECT_EQ(u.at("method"), "delta");
+  const nlohmann::json& b = u.at("bode");
+  ASSERT_EQ(b.at("f_hz").size(), 100u);
+  EXPECT_DOUBLE_EQ(b.at("f_hz").front().get<double>(), 0.1);
+  EXPECT_NEAR(b.at("f_hz").back().get<double>(), 20.0, 1e-12);
+  // 20 Hz / 0.1 Hz over 99 steps: a constant ratio.
+  EXPECT_NEAR(b.at("f_hz")[1].get<double>() / b.at("f_hz")[0].get<double>(),
+              std::pow(200.0, 1.0 / 99.0), 1e-12);
+  for (std::size_t k = 0; k < 100; ++k) {
+    EXPECT_LT(b.at("mag_lo")[k].get<double>(), b.at("mag")[k].get<double>());
+    EXPECT_GT(b.at("mag_hi")[k].get<double>(), b.at("mag")[k].get<double>());
+    EXPECT_LT(b.at("phase_lo_deg")[k].get<double>(), b.at("phase_hi_deg")[k].get<double>());
+  }
+  // deg/V: at 0.1 Hz the magnitude is near the DC gain 647.2 / 20.67 = 31.3.
+  EXPECT_NEAR(b.at("mag")[0].get<double>(), 31.3, 1.5);
+  const nlohmann::json& cov = u.at("parameter_covariance");
+  ASSERT_EQ(cov.size(), 5u);  // a1, a0, b1, b0, y_op
+  EXPECT_EQ(u.at("parameter_names"), nlohmann::json({"a1", "a0", "b1", "b0", "y_op"}));
+  for (std::size_t i = 0; i < 5; ++i) {
+    EXPECT_GT(cov[i][i].get<double>(), 0.0);
+    for (std::size_t k = 0; k < 5; ++k)
+      EXPECT_DOUBLE_EQ(cov[i][k].get<double>(), cov[k][i].get<double>());
+  }
+  // Without the flag, no band.
+  o.uncertainty = false;
+  EXPECT_FALSE(identification_to_json(ident::identify(ex.record, o)).contains("uncertainty"));
 }
 
 }  // namespace identification_json_unit

@@ -103,6 +103,26 @@ TEST(IdentifyCli, DataCovarianceIsReported) {
   expect_one_line_error(bad, "--covariance");
 }
 
+TEST(IdentifyCli, RefinementIsTheDefaultAndUncertaintyIsAsked) {
+  const CliRun r = vvtctl("identify " + kExample + " --order 2 --uncertainty");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("refinement").at("method"), "oe");
+  EXPECT_TRUE(j.at("refinement").at("applied").get<bool>()) << j.at("refinement").dump();
+  EXPECT_EQ(j.at("uncertainty").at("bode").at("f_hz").size(), 100u);
+  const CliRun none = vvtctl("identify " + kExample + " --order 2 --refine none");
+  ASSERT_EQ(none.code, 0) << none.err;
+  const auto jn = nlohmann::json::parse(none.out);
+  EXPECT_FALSE(jn.contains("refinement"));
+  EXPECT_FALSE(jn.contains("uncertainty"));
+  const CliRun bad = vvtctl("identify " + kExample + " --refine lm");
+  EXPECT_EQ(bad.code, 2);
+  expect_one_line_error(bad, "--refine");
+  const CliRun conflict = vvtctl("identify " + kExample + " --refine none --uncertainty");
+  EXPECT_EQ(conflict.code, 2);
+  expect_one_line_error(conflict, "--uncertainty");
+}
+
 TEST(IdentifyCli, UnknownMethodIsAUsageError) {
   const CliRun r = vvtctl("identify " + kExample + " --method both");
   EXPECT_EQ(r.code, 2);

@@ -274,5 +274,29 @@ TEST(IdentifyMatrixSensors, ErrorsFollowTheSensorLevel) {
   std::printf("[sensor] worst error / bound %.3f\n", worst);
 }
 
+// The automatic order (order 0) on the matrix's experiments: the true plant is 2nd order, and
+// every cell at the paper's sensor (ratio 1-8 and 900 rpm, 1-3 periods, with and without lead-in,
+// both methods) must find 2. The largest-gap rule found 1 in 9 of these 108 cells.
+TEST(IdentifyMatrixOrder, AutomaticOrderFindsTheSecondOrderPlantInEveryCell) {
+  int cells = 0;
+  for (int ratio : {1, 2, 3, 4, 5, 6, 7, 8, 0}) {
+    for (int periods : {1, 2, 3}) {
+      for (bool lead : {false, true}) {
+        for (IdentifyMethod method : {IdentifyMethod::direct, IdentifyMethod::indirect}) {
+          const Cell c{ratio, periods, lead, OperatingPoint::nominal14, kPaper, method};
+          IdentifyOptions o;
+          o.method = method;
+          o.kp = kKp;
+          o.refine = IdentifyRefinement::none;
+          const IdentificationResult r = identify(run(c, 7).record, o);
+          EXPECT_EQ(r.order, 2) << label(c) << " gap " << r.fit.eigenvalue_gap_ratio;
+          ++cells;
+        }
+      }
+    }
+  }
+  EXPECT_EQ(cells, 108);
+}
+
 }  // namespace identify_matrix
 }  // namespace vvt::ident

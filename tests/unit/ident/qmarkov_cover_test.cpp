@@ -89,6 +89,24 @@ TEST(QMarkovCover, OrderSuggestionAtTheLargestGap) {
   lambda << 1.0, 0.5, 0.2, 0.0, 0.0, 0.0;
   EXPECT_EQ(suggest_order(lambda, 5).order, 3);
   EXPECT_TRUE(std::isinf(suggest_order(lambda, 5).gap_ratio));
+  // No gap reaches kOrderGapRatio: the largest one.
+  lambda << 1.0, 0.5, 0.1, 0.05, 0.02, 0.01;
+  EXPECT_EQ(suggest_order(lambda, 5).order, 2);
+  EXPECT_NEAR(suggest_order(lambda, 5).gap_ratio, 5.0, 1e-12);
+}
+
+// The data-matrix eigenvalues of `vvtctl simulate --plan prbs_id --rpm 1500 --oil-psi 60`
+// (seed 1, identified with the defaults): the phaser is 2nd order, and both its gaps are clear
+// (63x and 13x); the largest-gap rule alone chose 1.
+TEST(QMarkovCover, OrderSuggestionTakesTheLastClearGap) {
+  Eigen::VectorXd lambda(10);  // the first 10 of q = 60
+  lambda << 420.678, 6.70727, 0.513306, 0.503895, 0.457669, 0.424817, 0.105694, 0.102186, 0.0930592,
+      0.0923064;
+  const OrderSuggestion s = suggest_order(lambda, 8);
+  EXPECT_EQ(s.order, 2);
+  EXPECT_NEAR(s.gap_ratio, 6.70727 / 0.513306, 1e-9);
+  // 0.424817 / 0.105694 = 4.0 < 10: the noise floor's steps are not modes.
+  EXPECT_EQ(suggest_order(lambda, 1).order, 1);
 }
 
 TEST(QMarkovCover, NonIdentifiableDataAreRejected) {

@@ -94,6 +94,25 @@ TEST(ClosedLoopAcceptance, IdentifiedModelsLookLikeThePapers) {
   }
 }
 
+// Automatic order (issue 14): on the default `vvtctl simulate --plan prbs_id` experiments (seed 1)
+// the order chosen from the data is the phaser's 2, at both speeds. The largest-gap rule chose 1
+// at 1500 rpm / 60 psi (eigenvalues 420.7, 6.71, 0.51, ...; gaps 63x and 13x).
+TEST(ClosedLoopAcceptance, AutomaticOrderIsThePhasersSecond) {
+  for (double rpm : {1000.0, 1500.0}) {
+    ExperimentPlan plan;
+    plan.kind = PrbsIdPlan{};
+    const auto result = run_at(plan, rpm, 60.0);
+    ident::IdentifyOptions options;
+    options.kp = 0.1;
+    options.refine = ident::IdentifyRefinement::none;  // the order is the cover's choice
+    const auto r = ident::identify(result.record, options);
+    std::printf("%4.0f rpm automatic order %d (gap %.1f), eigenvalues %.4g %.4g %.4g\n", rpm,
+                r.order, r.fit.eigenvalue_gap_ratio, r.eigenvalues(0), r.eigenvalues(1),
+                r.eigenvalues(2));
+    EXPECT_EQ(r.order, 2) << rpm;
+  }
+}
+
 // The paper's 4th-order models carry the engine-cycle mode at rpm/120 Hz (Fig. 13). With output
 // covariances from the data (covariance=data: the residual's cam-torque resonance enters the
 // q-Markov data matrix) the identified 4th-order model must carry it too, within 10 %.

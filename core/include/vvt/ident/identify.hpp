@@ -57,7 +57,7 @@ IdentifyMethod identify_method_from_string(const std::string& text);
 struct IdentifyOptions {
   IdentifyMethod method = IdentifyMethod::direct;
   int markov_count = 0;    // q, number of Markov parameters matched by the cover; 0 = choose
-  int order = 0;           // model order n (closed loop = open loop); 0 = largest eigenvalue gap
+  int order = 0;           // model order n (closed loop = open loop); 0 = suggest_order
   int max_auto_order = 8;  // upper bound for the automatic order choice
   double kp = 0.1;         // bench P gain (V/deg), u = kp (r - y_held) + u_op
   std::optional<double> remove_mode_hz;  // remove the resonant pair nearest this frequency (Hz)

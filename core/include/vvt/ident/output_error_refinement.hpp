@@ -43,7 +43,7 @@ struct OutputErrorOptions {
   // fixed filter keeps the fit unbiased, the right one makes it efficient). 0 = plain output
   // error. Refitted noise_model_passes times.
   int noise_model_order = 20;
-  int noise_model_passes = 2;
+  int noise_model_passes = 1;  // 2 and 3 changed no figure on the plant set, and cost 25 %
   // Residual covariance for the parameter covariance: autocovariance lags in measurement samples
   // (Bartlett taper). 0 = chosen from the record (the 1.5 s impulse length).
   int covariance_lags = 0;

@@ -22,9 +22,14 @@ Eigen::MatrixXd cover_data_matrix(const Eigen::VectorXd& h, const Eigen::VectorX
 // an order-n system still gives rank n exactly (the Toeplitz form loses that at the truncation).
 Eigen::MatrixXd hankel_data_matrix(const Eigen::VectorXd& h, int q, double w = 1.0);
 
-// §3.2: order at the largest gap of log(lambda_i / lambda_{i+1}), i = 1 .. max_order, among the
-// positive eigenvalues (sorted descending); the gap ratio lambda_n / lambda_{n+1} is reported
-// (infinity if lambda_{n+1} <= 0).
+// A data-matrix eigenvalue gap lambda_n / lambda_{n+1} at least this large marks a clear order.
+inline constexpr double kOrderGapRatio = 10.0;
+
+// §3.2: among the positive eigenvalues (sorted descending), the largest n <= max_order whose gap
+// lambda_n / lambda_{n+1} is at least kOrderGapRatio; if there is none, the n of the largest gap.
+// (The largest gap alone picks 1 on the simulated phaser at 1500 rpm, lambda = 420.7, 6.71, 0.51,
+// ...: the fast pole's 13x gap is smaller than the slow one's 63x, yet both are modes.) The gap
+// ratio at n is reported (infinity if lambda_{n+1} <= 0).
 struct OrderSuggestion {
   int order = 0;
   double gap_ratio = 0.0;
