@@ -70,7 +70,6 @@ namespace {
 constexpr int kMinTicks = 200;
 constexpr int kMinOutputSamples = 50;
 constexpr double kMaxRateRatio = 50.0;
-constexpr double kDefaultImpulseSeconds = 1.5;
 constexpr double kWarnCondition = 1e4;
 constexpr int kUncertaintyPoints = 100;  // the Model JSON's band: 0.1-20 Hz, log-spaced
 constexpr double kUncertaintyLowHz = 0.1;
@@ -187,15 +186,16 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   }
 
   const int settle = static_cast<int>(std::lround(std::max(0.0, o.settle_s) / T));
+  if (!(o.impulse_length_s > 0.0) || !std::isfinite(o.impulse_length_s) || o.markov_per_rate < 1)
+    throw InvalidArgument("impulse_length_s must be positive and markov_per_rate at least 1");
   int lags = o.impulse_length > 0 ? o.impulse_length
-                                  : static_cast<int>(std::lround(kDefaultImpulseSeconds / T));
+                                  : static_cast<int>(std::lround(o.impulse_length_s / T));
   // Keep at least 3 usable output samples per estimated parameter.
   const int usable_ticks = static_cast<int>(ticks) - settle;
   const int max_lags = static_cast<int>(std::floor(usable_ticks / (1.0 + 3.0 * ratio)));
   if (o.impulse_length == 0) lags = std::min(lags, max_lags);
   const int nrate = std::max(1, static_cast<int>(std::lround(ratio)));
-  int q =
-      o.markov_count > 0 ? o.markov_count : 15 * nrate;  // Table 2: q = 60 at N = 4, 90 at N = 6
+  int q = o.markov_count > 0 ? o.markov_count : o.markov_per_rate * nrate;
   if (o.markov_count == 0) q = std::min(q, lags / 3);
   if (lags < 10 || q < 2) {
     throw DataError("too few samples: " + std::to_string(usable_ticks) +
@@ -273,7 +273,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
         Eigen::VectorXd::Constant(steady.y.size(), result.output_offset);
     const double slow_period = (record.y_time(rows.back()) - record.y_time(rows.front())) /
                                static_cast<double>(rows.size() - 1);
-    result.residual_resonance = fit_residual_resonance(residual, slow_period, T);
+    result.residual_resonance = fit_residual_resonance(residual, slow_period, T, o.resonance);
     const double mean = x.mean();
     const double w = (x.array() - mean).square().mean();  // input intensity of the realized map
     dq = hankel_data_matrix(h, q, w) + resonance_data_matrix(result.residual_resonance, q);

@@ -15,12 +15,6 @@ namespace vvt::ident {
 
 namespace {
 
-// A periodic disturbance is a line, not a decaying mode; as a model of it the resonance gets at
-// least this damping (keeps the realized model strictly stable).
-constexpr double kMinDamping = 0.02;
-// A line stands far above the mean periodogram level r_0: the largest of n/2 bins of white noise
-// exceeds 25 r_0 with probability about n e^-25 / 2.
-constexpr double kLineSignificance = 25.0;
 constexpr int kZeroPadding = 4;  // periodogram on a grid at least 4x finer than the DFT bins
 
 // |DFT|^2 / n of e at the normalised angle theta (rad per sample).
@@ -34,9 +28,16 @@ double periodogram_at(const Eigen::VectorXd& e, double theta) {
 }  // namespace
 
 ResidualResonance fit_residual_resonance(const Eigen::VectorXd& residual, double slow_period_s,
-                                         double fast_period_s) {
+                                         double fast_period_s,
+                                         const ResidualResonanceOptions& options) {
   if (!(slow_period_s > 0.0) || !(fast_period_s > 0.0)) {
     throw InvalidArgument("residual resonance: sample periods must be positive");
+  }
+  if (!(options.line_significance > 1.0) ||
+      !(options.min_damping > 0.0 && options.min_damping <= 0.5)) {
+    throw InvalidArgument(
+        "residual resonance: line significance must exceed 1 and the damping floor lie in (0, "
+        "0.5]");
   }
   const Eigen::Index n = residual.size();
   if (n < 32) throw InvalidArgument("residual resonance: need at least 32 residual samples");
@@ -78,9 +79,10 @@ ResidualResonance fit_residual_resonance(const Eigen::VectorXd& residual, double
   }
   const double theta = 0.5 * (a + b);
   const double peak_power = periodogram_at(e, theta);
-  if (!(peak_power > kLineSignificance * out.variance)) return out;
+  if (!(peak_power > options.line_significance * out.variance)) return out;
 
-  // Damping from the half-power width of the peak (zeta = width / (2 f)), at least kMinDamping.
+  // Damping from the half-power width of the peak (zeta = width / (2 f)), at least
+  // options.min_damping.
   Eigen::Index left = peak, right = peak;
   while (left > 1 && power(left) > 0.5 * power(peak)) --left;
   while (right < padded / 2 - 1 && power(right) > 0.5 * power(peak)) ++right;
@@ -88,7 +90,7 @@ ResidualResonance fit_residual_resonance(const Eigen::VectorXd& residual, double
   out.found = true;
   // A line of amplitude A gives |DFT|^2 = (n A / 2)^2: variance A^2 / 2 = 2 |DFT|^2 / n^2.
   out.variance = std::min(out.variance, 2.0 * peak_power / static_cast<double>(n));
-  out.damping = std::clamp(width / (2.0 * theta), kMinDamping, 0.5);
+  out.damping = std::clamp(width / (2.0 * theta), options.min_damping, 0.5);
   const double omega = theta / slow_period_s;  // rad/s, damped frequency
   out.frequency_hz = omega / (2.0 * std::numbers::pi);
   const double wn = omega / std::sqrt(1.0 - out.damping * out.damping);

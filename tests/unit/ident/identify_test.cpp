@@ -348,7 +348,33 @@ TEST(IdentifyBadInput, ZeroGain) {
   EXPECT_THROW(identify(rec, o), InvalidArgument);
 }
 
+// The hard-coded choices are options with the old values as defaults (issue 14).
+TEST(Identify, WindowChoicesAreOptionsWithThePapersDefaults) {
+  const SyntheticExperiment ex = experiment(PlantCase{"G_nominal_eq25", 4}, 3);
+  IdentifyOptions o;
+  o.order = 2;
+  o.refine = IdentifyRefinement::none;
+  const IdentificationResult d = identify(ex.record, o);
+  EXPECT_EQ(d.q, 60);               // 15 x N
+  EXPECT_EQ(d.markov.size(), 300);  // 1.5 s at 5 ms
+  o.markov_per_rate = 10;
+  o.impulse_length_s = 1.0;
+  const IdentificationResult c = identify(ex.record, o);
+  EXPECT_EQ(c.q, 40);
+  EXPECT_EQ(c.markov.size(), 200);
+  o.impulse_length_s = 0.0;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
+  o = IdentifyOptions{};
+  o.covariance = IdentifyCovariance::data;
+  o.resonance.min_damping = 0.0;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
+}
+
 TEST(IdentifyMethod, NamesRoundTrip) {
+  EXPECT_EQ(identify_refinement_from_string("oe"), IdentifyRefinement::oe);
+  EXPECT_EQ(identify_refinement_from_string("none"), IdentifyRefinement::none);
+  EXPECT_STREQ(to_string(IdentifyRefinement::oe), "oe");
+  EXPECT_THROW(identify_refinement_from_string("lm"), InvalidArgument);
   EXPECT_EQ(identify_method_from_string("direct"), IdentifyMethod::direct);
   EXPECT_EQ(identify_method_from_string("indirect"), IdentifyMethod::indirect);
   EXPECT_STREQ(to_string(IdentifyMethod::indirect), "indirect");

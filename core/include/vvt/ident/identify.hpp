@@ -56,17 +56,24 @@ IdentifyMethod identify_method_from_string(const std::string& text);
 
 struct IdentifyOptions {
   IdentifyMethod method = IdentifyMethod::direct;
-  int markov_count = 0;    // q, number of Markov parameters matched by the cover; 0 = choose
+  // q, number of Markov parameters matched by the cover; 0 = markov_per_rate x the rate ratio N
+  // (Table 2: q = 60 at N = 4, 90 at N = 6), at most a third of the impulse length.
+  int markov_count = 0;
+  int markov_per_rate = 15;
   int order = 0;           // model order n (closed loop = open loop); 0 = suggest_order
   int max_auto_order = 8;  // upper bound for the automatic order choice
   double kp = 0.1;         // bench P gain (V/deg), u = kp (r - y_held) + u_op
   std::optional<double> remove_mode_hz;  // remove the resonant pair nearest this frequency (Hz)
   // Nominal reference (deg) subtracted from r to get the PRBS excitation; unset = mean of r.
   std::optional<double> reference_nominal;
-  double settle_s = 0.0;   // discard this much data at the start (transient)
-  int impulse_length = 0;  // fast lags estimated; 0 = choose from the record length
-  bool drift = false;      // add a linear drift term to the least-squares estimators
+  double settle_s = 0.0;  // discard this much data at the start (transient)
+  // Fast lags of the impulse response estimated; 0 = impulse_length_s, at most what the record
+  // supports (3 usable output samples per lag).
+  int impulse_length = 0;
+  double impulse_length_s = 1.5;  // the closed loop has settled within it on the paper's plants
+  bool drift = false;             // add a linear drift term to the least-squares estimators
   IdentifyCovariance covariance = IdentifyCovariance::markov;
+  ResidualResonanceOptions resonance;  // covariance == data: when a residual line is a mode
   // Residual tests (IdentificationResult::diagnostics): confidence level and number of lags.
   double test_confidence = 0.99;
   int test_lags = 20;

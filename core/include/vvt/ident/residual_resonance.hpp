@@ -19,8 +19,17 @@
 
 namespace vvt::ident {
 
+struct ResidualResonanceOptions {
+  // A line stands out when its periodogram peak exceeds this many times the mean level: the
+  // largest of n/2 bins of white noise exceeds 25 x with probability about n e^-25 / 2.
+  double line_significance = 25.0;
+  // A periodic disturbance is a line, not a decaying mode; as a model of it the resonance gets at
+  // least this damping (keeps the realized model strictly stable).
+  double min_damping = 0.02;
+};
+
 struct ResidualResonance {
-  bool found = false;         // false: no line stands out of the residual (peak < 25 x mean level)
+  bool found = false;         // false: no line stands out of the residual (peak below significance)
   double frequency_hz = 0.0;  // of the continuous equivalent
   double damping = 0.0;       // zeta of the continuous equivalent
   double variance = 0.0;      // of the resonance (deg^2); the whole residual's if !found
@@ -29,9 +38,11 @@ struct ResidualResonance {
 };
 
 // residual: the slow-rate residual samples, spaced slow_period_s apart on average; fast_period_s:
-// the input period T. InvalidArgument for periods that are not positive or fewer than 32 samples.
+// the input period T. InvalidArgument for periods that are not positive, fewer than 32 samples or
+// options out of range (significance > 1, damping in (0, 0.5]).
 ResidualResonance fit_residual_resonance(const Eigen::VectorXd& residual, double slow_period_s,
-                                         double fast_period_s);
+                                         double fast_period_s,
+                                         const ResidualResonanceOptions& options = {});
 
 // The q x q data-matrix term of the resonance (zero if !found).
 Eigen::MatrixXd resonance_data_matrix(const ResidualResonance& resonance, int q);
