@@ -151,6 +151,13 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   if (o.uncertainty && o.refine != IdentifyRefinement::oe) {
     throw InvalidArgument("uncertainty needs the output-error refinement (refine = oe)");
   }
+  const bool disturbance_mode_kept =
+      o.covariance == IdentifyCovariance::data && !o.remove_mode_hz.has_value();
+  if (o.uncertainty && disturbance_mode_kept) {
+    throw InvalidArgument(
+        "uncertainty needs the refined plant: with covariance data, remove the resonance "
+        "(remove_mode_hz)");
+  }
   if (o.uncertainty && !(o.uncertainty_level > 0.0 && o.uncertainty_level < 1.0)) {
     throw InvalidArgument("uncertainty level must be in (0, 1)");
   }
@@ -328,7 +335,15 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
 
   // Closed-loop output-error refinement of the cover's continuous plant (after any removal).
   std::optional<lti::StateSpace> refined;
-  if (o.refine == IdentifyRefinement::oe) {
+  if (o.refine == IdentifyRefinement::oe && disturbance_mode_kept) {
+    RefinementReport rep;
+    rep.method = o.refine;
+    rep.status = OutputErrorStatus::skipped;
+    rep.reason =
+        "a data-covariance model keeps the residual's resonance, a disturbance mode the reference "
+        "does not excite; remove it (remove_mode_hz) to refine the plant";
+    result.refinement = rep;
+  } else if (o.refine == IdentifyRefinement::oe) {
     OutputErrorOptions ro = o.refinement;
     ro.reference_nominal = nominal;
     ro.first_tick = settle;

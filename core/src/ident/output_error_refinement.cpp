@@ -31,6 +31,8 @@ const char* to_string(OutputErrorStatus status) {
       return "no_descent";
     case OutputErrorStatus::insufficient_data:
       return "insufficient_data";
+    case OutputErrorStatus::skipped:
+      return "skipped";
   }
   return "unknown";
 }

@@ -127,6 +127,26 @@ TEST(OutputErrorRefinement, AFailedFitIsAWarningAndTheCoversModel) {
   EXPECT_THROW(identify(ex.record, bad), InvalidArgument);
 }
 
+// A data-covariance model that keeps its resonance is not refined (the mode is the residual's,
+// which r does not excite): said in the report, not warned, and the model is the cover's.
+TEST(OutputErrorRefinement, ADataCovarianceModelKeepsItsResonanceUnrefined) {
+  const lti::StateSpace truth = lti::to_state_space(test::range_plant(0).tf);
+  const SyntheticExperiment ex = simulate_prbs_experiment(truth, test::range_experiment(4, 9));
+  IdentifyOptions o;
+  o.order = 2;
+  o.covariance = IdentifyCovariance::data;
+  const IdentificationResult r = identify(ex.record, o);
+  ASSERT_TRUE(r.refinement.has_value());
+  EXPECT_EQ(r.refinement->status, OutputErrorStatus::skipped);
+  EXPECT_FALSE(r.refinement->applied);
+  EXPECT_FALSE(warned(r, IdentifyWarningCode::refinement_failed));
+  o.refine = IdentifyRefinement::none;
+  EXPECT_EQ(r.open_loop_tf.den, identify(ex.record, o).open_loop_tf.den);
+  o.refine = IdentifyRefinement::oe;
+  o.uncertainty = true;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
+}
+
 struct SetFigures {
   std::vector<double> cover, refined;
   std::vector<std::string> unidentified;

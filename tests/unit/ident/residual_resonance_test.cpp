@@ -105,6 +105,7 @@ TEST(ResidualResonance, IdentifyWithDataCovarianceOnANoiseOnlyLoop) {
   const SyntheticExperiment ex = simulate_prbs_experiment(plant, so);
   IdentifyOptions o;
   o.order = 2;
+  o.refine = IdentifyRefinement::none;  // the covers compared (a data model is not refined)
   const IdentificationResult markov = identify(ex.record, o);
   o.covariance = IdentifyCovariance::data;
   const IdentificationResult data = identify(ex.record, o);

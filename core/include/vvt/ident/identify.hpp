@@ -77,6 +77,8 @@ struct IdentifyOptions {
   // Residual tests (IdentificationResult::diagnostics): confidence level and number of lags.
   double test_confidence = 0.99;
   int test_lags = 20;
+  // The cover's plant after any resonance removal. Not attempted (status skipped) for a
+  // data-covariance model that keeps its resonance: that mode is a disturbance's.
   IdentifyRefinement refine = IdentifyRefinement::oe;
   OutputErrorOptions refinement;  // reference_nominal and first_tick are set by identify()
   // Frequency-response and parameter uncertainty of the refined model (IdentificationResult::

@@ -56,6 +56,9 @@ enum class OutputErrorStatus {
   unstable_start,     // the start model is not a stable continuous plant
   no_descent,         // no step lowered the cost (the start is a minimum to the step size)
   insufficient_data,  // fewer than 3 measurements per parameter after first_tick
+  // Not attempted by identify(): a data-covariance model with its resonance kept (that mode is the
+  // residual's, a disturbance r does not excite; the output error cannot place it).
+  skipped,
 };
 const char* to_string(OutputErrorStatus status);
 
