@@ -50,6 +50,10 @@ int main(int argc, char** argv) {
       try {
         e0 = test::max_relative_error_band(ident::identify(ex.record, o).open_loop_continuous,
                                            truth);
+      } catch (const std::exception& e) {
+        note = std::string("cover: ") + e.what() + "; ";
+      }
+      try {
         o.refine = ident::IdentifyRefinement::oe;
         o.uncertainty = true;
         if (argc > 3) o.refinement.noise_model_order = std::atoi(argv[3]);
@@ -75,10 +79,10 @@ int main(int argc, char** argv) {
                         ident::to_string(r.refinement->status), r.refinement->iterations,
                         r.refinement->initial_cost, r.refinement->final_cost,
                         r.refinement->jacobian_condition);
-          note = buf;
+          note += buf;
         }
       } catch (const std::exception& e) {
-        note = e.what();
+        note += e.what();
       }
       if (e0 >= 0.0) before.push_back(e0);
       if (e1 >= 0.0) after.push_back(e1);

@@ -330,7 +330,17 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     result.removed_mode_hz = removal.removed_frequency_hz;
   }
   result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
-  result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
+  // A cover model with a pole on the negative real axis (a spurious fast mode) has no ZOH
+  // equivalent. The refinement fits the continuous plant on the exact loop from any stable
+  // start, so it starts from the Tustin equivalent then; the ZOH error stands unless it converges.
+  std::optional<std::string> no_zoh_equivalent;
+  try {
+    result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
+  } catch (const NumericalError& no_zoh) {
+    if (o.refine != IdentifyRefinement::oe || disturbance_mode_kept) throw;
+    no_zoh_equivalent = no_zoh.what();
+    result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::tustin);
+  }
   result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
 
   // Closed-loop output-error refinement of the cover's continuous plant (after any removal).
@@ -386,6 +396,11 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
         un.parameter_covariance = f.covariance;
         result.uncertainty = un;
       }
+    } else if (no_zoh_equivalent) {
+      throw NumericalError(*no_zoh_equivalent +
+                           "; the output-error refinement from its Tustin equivalent did not "
+                           "converge either (" +
+                           to_string(f.status) + ": " + f.reason + ")");
     } else {
       result.warnings.push_back({IdentifyWarningCode::refinement_failed,
                                  std::string("output-error refinement ") + to_string(f.status) +

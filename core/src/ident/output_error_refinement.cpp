@@ -43,6 +43,7 @@ constexpr double kDefaultCovarianceSeconds = 1.5;  // the Markov estimators' imp
 constexpr double kRelativeDifferenceStep = 1e-7;
 constexpr double kInitialDamping = 1e-3;
 constexpr double kMaxDamping = 1e12;
+constexpr double kDivergedStart = 1e3;  // start RMS error over the measured spread: diverged
 
 // Monic A(s) = s^n + den(1) s^(n-1) + ... and B(s) (n coefficients, s^(n-1) first).
 struct Polynomials {
@@ -374,6 +375,20 @@ OutputErrorFit refine_output_error(const lti::StateSpace& start, const Multirate
     return fit;
   }
   theta(2 * n) = e.mean();  // the operating point that best fits the start
+  {
+    // A start whose bench loop diverges (the cover's model unstable in the multirate loop the
+    // experiment ran stably) is no start: nothing to descend from.
+    const double spread = std::sqrt((record.y.array() - record.y.mean()).square().mean());
+    const double rms = std::sqrt((e.array() - e.mean()).square().mean());
+    if (!(rms < kDivergedStart * (spread + 1.0))) {
+      fit.status = OutputErrorStatus::unstable_start;
+      fit.reason = "the start model's bench loop diverges (output error RMS " +
+                   std::to_string(rms) + " deg against a measured spread of " +
+                   std::to_string(spread) + " deg)";
+      fit.evaluations = problem.evaluations();
+      return fit;
+    }
+  }
   const Eigen::VectorXd theta_start = theta;
 
   // Output error first, then (noise_model_passes times) the noise model of its residual and the

@@ -35,7 +35,7 @@ struct OutputErrorOptions {
   double step_tolerance = 1e-7;
   // The column-scaled Jacobian's condition number above which the fit is refused (the data do
   // not determine the parameters: e.g. an order above the plant's).
-  double max_condition = 1e8;
+  double max_condition = 1e6;
   double reference_nominal = 0.0;  // r at rest (deg): the loop is driven by r - this
   int first_tick = 0;              // measurements before this tick are not in the cost
   // Noise model: an AR model of this order fitted to the output error, whose inverse whitens the
