@@ -108,6 +108,20 @@ Eigen::VectorXd exact_loop_output_at(const lti::StateSpace& plant, double kp,
   return out;
 }
 
+// A balanced realization of a refined transfer function: the companion form of a 4th-order plant
+// has coefficients up to 1e7 and makes the design's Riccati equations fail; the balanced one is
+// the same map in well-scaled states (the companion form if balancing is impossible).
+lti::StateSpace balanced_realization(const lti::TransferFunction& tf) {
+  const lti::StateSpace companion = lti::to_state_space(tf);
+  try {
+    return lti::balanced_truncation(companion, static_cast<int>(companion.order())).reduced;
+  } catch (const NumericalError&) {
+    return companion;
+  } catch (const InvalidArgument&) {
+    return companion;
+  }
+}
+
 OutputInstants subset(const OutputInstants& in, const std::vector<Eigen::Index>& rows) {
   OutputInstants out;
   const auto n = static_cast<Eigen::Index>(rows.size());
@@ -372,7 +386,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     rep.jacobian_condition = f.jacobian_condition;
     result.refinement = rep;
     if (f.converged()) {
-      refined = lti::to_state_space(f.plant);
+      refined = balanced_realization(f.plant);
       result.open_loop_tf = f.plant;
       result.open_loop_continuous = *refined;
       result.open_loop = lti::c2d(*refined, T);
