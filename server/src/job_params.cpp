@@ -91,6 +91,11 @@ ident::IdentifyOptions identify_options(const json& params, std::optional<double
     throw unprocessable("params.uncertainty needs params.refine oe (the band is the refinement's)",
                         "params.uncertainty");
   }
+  if (o.uncertainty && o.covariance == ident::IdentifyCovariance::data && !o.remove_mode_hz) {
+    throw unprocessable(
+        "params.uncertainty needs a refined plant: with covariance data, params.remove_mode_hz",
+        "params.uncertainty");
+  }
   in.done();
   return o;
 }

@@ -74,6 +74,10 @@ int identify_command(Args args) {
   options.uncertainty = parsed.has("uncertainty");
   if (options.uncertainty && options.refine != vvt::ident::IdentifyRefinement::oe)
     throw UsageError("--uncertainty needs --refine oe (the band is the refinement's)");
+  if (options.uncertainty && options.covariance == vvt::ident::IdentifyCovariance::data &&
+      !options.remove_mode_hz)
+    throw UsageError(
+        "--uncertainty with --covariance data needs --remove-mode-hz (a refined plant)");
 
   vvt::api::ExperimentCsv csv;
   try {

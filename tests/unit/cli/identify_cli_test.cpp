@@ -121,6 +121,9 @@ TEST(IdentifyCli, RefinementIsTheDefaultAndUncertaintyIsAsked) {
   const CliRun conflict = vvtctl("identify " + kExample + " --refine none --uncertainty");
   EXPECT_EQ(conflict.code, 2);
   expect_one_line_error(conflict, "--uncertainty");
+  const CliRun data = vvtctl("identify " + kExample + " --covariance data --uncertainty");
+  EXPECT_EQ(data.code, 2);
+  expect_one_line_error(data, "--remove-mode-hz");
 }
 
 TEST(IdentifyCli, UnknownMethodIsAUsageError) {
