@@ -9,11 +9,13 @@
 #include "vvt/ident/closed_loop_conversion.hpp"
 #include "vvt/ident/markov_estimation.hpp"
 #include "vvt/ident/qmarkov_cover.hpp"
+#include "vvt/loop/proportional_loop.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/discretize.hpp"
 #include "vvt/lti/interconnect.hpp"
 #include "vvt/lti/reduction.hpp"
 #include "vvt/lti/simulate.hpp"
+#include "vvt/lti/transfer_function.hpp"
 
 namespace vvt::ident {
 
@@ -23,6 +25,16 @@ const char* to_string(IdentifyMethod method) {
 
 const char* to_string(IdentifyCovariance covariance) {
   return covariance == IdentifyCovariance::data ? "data" : "markov";
+}
+
+const char* to_string(IdentifyRefinement refinement) {
+  return refinement == IdentifyRefinement::oe ? "oe" : "none";
+}
+
+IdentifyRefinement identify_refinement_from_string(const std::string& text) {
+  if (text == "oe") return IdentifyRefinement::oe;
+  if (text == "none") return IdentifyRefinement::none;
+  throw InvalidArgument("unknown refinement '" + text + "' (none | oe)");
 }
 
 const char* to_string(IdentifyWarningCode code) {
@@ -35,6 +47,8 @@ const char* to_string(IdentifyWarningCode code) {
       return "ill_conditioned_estimator";
     case IdentifyWarningCode::residual_correlated_with_excitation:
       return "residual_correlated_with_excitation";
+    case IdentifyWarningCode::refinement_failed:
+      return "refinement_failed";
   }
   return "unknown";
 }
@@ -56,9 +70,10 @@ namespace {
 constexpr int kMinTicks = 200;
 constexpr int kMinOutputSamples = 50;
 constexpr double kMaxRateRatio = 50.0;
-constexpr double kDefaultImpulseSeconds = 1.5;
-constexpr double kWeakGapRatio = 10.0;
 constexpr double kWarnCondition = 1e4;
+constexpr int kUncertaintyPoints = 100;  // the Model JSON's band: 0.1-20 Hz, log-spaced
+constexpr double kUncertaintyLowHz = 0.1;
+constexpr double kUncertaintyHighHz = 20.0;
 
 double nrmse(const Eigen::VectorXd& reference, const Eigen::VectorXd& estimate) {
   const double spread = (reference.array() - reference.mean()).matrix().norm();
@@ -79,6 +94,32 @@ Eigen::VectorXd model_output_at(const lti::StateSpace& sys, const Eigen::VectorX
     out(static_cast<Eigen::Index>(i)) = (1.0 - a) * y(k, 0) + a * next;
   }
   return out;
+}
+
+// The continuous plant in the bench loop (u = kp (e - y_held), exact hold) at the given rows.
+Eigen::VectorXd exact_loop_output_at(const lti::StateSpace& plant, double kp,
+                                     const MultirateRecord& record, const Eigen::VectorXd& e,
+                                     const std::vector<Eigen::Index>& rows) {
+  loop::ProportionalLoop loop(record.y_time, record.input_period_s, record.r.size());
+  Eigen::VectorXd y;
+  loop.simulate(plant, kp, e, y);
+  Eigen::VectorXd out(static_cast<Eigen::Index>(rows.size()));
+  for (size_t i = 0; i < rows.size(); ++i) out(static_cast<Eigen::Index>(i)) = y(rows[i]);
+  return out;
+}
+
+// A balanced realization of a refined transfer function: the companion form of a 4th-order plant
+// has coefficients up to 1e7 and makes the design's Riccati equations fail; the balanced one is
+// the same map in well-scaled states (the companion form if balancing is impossible).
+lti::StateSpace balanced_realization(const lti::TransferFunction& tf) {
+  const lti::StateSpace companion = lti::to_state_space(tf);
+  try {
+    return lti::balanced_truncation(companion, static_cast<int>(companion.order())).reduced;
+  } catch (const NumericalError&) {
+    return companion;
+  } catch (const InvalidArgument&) {
+    return companion;
+  }
 }
 
 OutputInstants subset(const OutputInstants& in, const std::vector<Eigen::Index>& rows) {
@@ -121,6 +162,19 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   if (!(o.test_confidence > 0.0 && o.test_confidence < 1.0) || o.test_lags < 1) {
     throw InvalidArgument("residual tests need a confidence in (0, 1) and at least one lag");
   }
+  if (o.uncertainty && o.refine != IdentifyRefinement::oe) {
+    throw InvalidArgument("uncertainty needs the output-error refinement (refine = oe)");
+  }
+  const bool disturbance_mode_kept =
+      o.covariance == IdentifyCovariance::data && !o.remove_mode_hz.has_value();
+  if (o.uncertainty && disturbance_mode_kept) {
+    throw InvalidArgument(
+        "uncertainty needs the refined plant: with covariance data, remove the resonance "
+        "(remove_mode_hz)");
+  }
+  if (o.uncertainty && !(o.uncertainty_level > 0.0 && o.uncertainty_level < 1.0)) {
+    throw InvalidArgument("uncertainty level must be in (0, 1)");
+  }
   // The PRBS excitation: r minus its nominal (midrange: the inverse PRBS takes nominal +- a).
   const double r_max = record.r.maxCoeff(), r_min = record.r.minCoeff();
   const double nominal = o.reference_nominal.value_or(0.5 * (r_max + r_min));
@@ -153,15 +207,16 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
   }
 
   const int settle = static_cast<int>(std::lround(std::max(0.0, o.settle_s) / T));
+  if (!(o.impulse_length_s > 0.0) || !std::isfinite(o.impulse_length_s) || o.markov_per_rate < 1)
+    throw InvalidArgument("impulse_length_s must be positive and markov_per_rate at least 1");
   int lags = o.impulse_length > 0 ? o.impulse_length
-                                  : static_cast<int>(std::lround(kDefaultImpulseSeconds / T));
+                                  : static_cast<int>(std::lround(o.impulse_length_s / T));
   // Keep at least 3 usable output samples per estimated parameter.
   const int usable_ticks = static_cast<int>(ticks) - settle;
   const int max_lags = static_cast<int>(std::floor(usable_ticks / (1.0 + 3.0 * ratio)));
   if (o.impulse_length == 0) lags = std::min(lags, max_lags);
   const int nrate = std::max(1, static_cast<int>(std::lround(ratio)));
-  int q =
-      o.markov_count > 0 ? o.markov_count : 15 * nrate;  // Table 2: q = 60 at N = 4, 90 at N = 6
+  int q = o.markov_count > 0 ? o.markov_count : o.markov_per_rate * nrate;
   if (o.markov_count == 0) q = std::min(q, lags / 3);
   if (lags < 10 || q < 2) {
     throw DataError("too few samples: " + std::to_string(usable_ticks) +
@@ -239,7 +294,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
         Eigen::VectorXd::Constant(steady.y.size(), result.output_offset);
     const double slow_period = (record.y_time(rows.back()) - record.y_time(rows.front())) /
                                static_cast<double>(rows.size() - 1);
-    result.residual_resonance = fit_residual_resonance(residual, slow_period, T);
+    result.residual_resonance = fit_residual_resonance(residual, slow_period, T, o.resonance);
     const double mean = x.mean();
     const double w = (x.array() - mean).square().mean();  // input intensity of the realized map
     dq = hankel_data_matrix(h, q, w) + resonance_data_matrix(result.residual_resonance, q);
@@ -253,7 +308,7 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
       realized.order < realized.eigenvalues.size() && realized.eigenvalues(realized.order) > 0.0
           ? realized.eigenvalues(realized.order - 1) / realized.eigenvalues(realized.order)
           : 0.0;
-  if (result.fit.eigenvalue_gap_ratio > 0.0 && result.fit.eigenvalue_gap_ratio < kWeakGapRatio) {
+  if (result.fit.eigenvalue_gap_ratio > 0.0 && result.fit.eigenvalue_gap_ratio < kOrderGapRatio) {
     result.warnings.push_back({IdentifyWarningCode::weak_order_gap,
                                "data-matrix eigenvalue gap lambda_n / lambda_n+1 = " +
                                    std::to_string(result.fit.eigenvalue_gap_ratio) + " at order " +
@@ -289,8 +344,83 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     result.removed_mode_hz = removal.removed_frequency_hz;
   }
   result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
-  result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
+  // A cover model with a pole on the negative real axis (a spurious fast mode) has no ZOH
+  // equivalent. The refinement fits the continuous plant on the exact loop from any stable
+  // start, so it starts from the Tustin equivalent then; the ZOH error stands unless it converges.
+  std::optional<std::string> no_zoh_equivalent;
+  try {
+    result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::zoh);
+  } catch (const NumericalError& no_zoh) {
+    if (o.refine != IdentifyRefinement::oe || disturbance_mode_kept) throw;
+    no_zoh_equivalent = no_zoh.what();
+    result.open_loop_continuous = lti::d2c(result.open_loop, lti::Discretization::tustin);
+  }
   result.open_loop_tf = lti::to_transfer_function(result.open_loop_continuous);
+
+  // Closed-loop output-error refinement of the cover's continuous plant (after any removal).
+  std::optional<lti::StateSpace> refined;
+  if (o.refine == IdentifyRefinement::oe && disturbance_mode_kept) {
+    RefinementReport rep;
+    rep.method = o.refine;
+    rep.status = OutputErrorStatus::skipped;
+    rep.reason =
+        "a data-covariance model keeps the residual's resonance, a disturbance mode the reference "
+        "does not excite; remove it (remove_mode_hz) to refine the plant";
+    result.refinement = rep;
+  } else if (o.refine == IdentifyRefinement::oe) {
+    OutputErrorOptions ro = o.refinement;
+    ro.reference_nominal = nominal;
+    ro.first_tick = settle;
+    const OutputErrorFit f = refine_output_error(result.open_loop_continuous, record, o.kp, ro);
+    RefinementReport rep;
+    rep.method = o.refine;
+    rep.status = f.status;
+    rep.applied = f.converged();
+    rep.reason = f.reason;
+    rep.iterations = f.iterations;
+    rep.evaluations = f.evaluations;
+    rep.samples = f.samples;
+    rep.initial_cost = f.initial_cost;
+    rep.final_cost = f.final_cost;
+    rep.cost_reduction = f.cost_reduction();
+    rep.jacobian_condition = f.jacobian_condition;
+    result.refinement = rep;
+    if (f.converged()) {
+      refined = balanced_realization(f.plant);
+      result.open_loop_tf = f.plant;
+      result.open_loop_continuous = *refined;
+      result.open_loop = lti::c2d(*refined, T);
+      if (!o.remove_mode_hz) result.open_loop_full = result.open_loop;
+      result.closed_loop = lti::unity_feedback_loop(k, result.open_loop);
+      result.output_offset = f.output_offset;
+      result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
+      if (o.uncertainty) {
+        IdentifyUncertainty un;
+        un.level = o.uncertainty_level;
+        un.method = "delta";
+        std::vector<double> f_hz;
+        for (int i = 0; i < kUncertaintyPoints; ++i) {
+          f_hz.push_back(kUncertaintyLowHz *
+                         std::pow(kUncertaintyHighHz / kUncertaintyLowHz,
+                                  static_cast<double>(i) / (kUncertaintyPoints - 1)));
+        }
+        un.bode = frequency_response_band(f, f_hz, o.uncertainty_level);
+        un.parameter_names = f.parameter_names;
+        un.parameters = f.parameters;
+        un.parameter_covariance = f.covariance;
+        result.uncertainty = un;
+      }
+    } else if (no_zoh_equivalent) {
+      throw NumericalError(*no_zoh_equivalent +
+                           "; the output-error refinement from its Tustin equivalent did not "
+                           "converge either (" +
+                           to_string(f.status) + ": " + f.reason + ")");
+    } else {
+      result.warnings.push_back({IdentifyWarningCode::refinement_failed,
+                                 std::string("output-error refinement ") + to_string(f.status) +
+                                     ": " + f.reason + "; the q-Markov Cover model is returned"});
+    }
+  }
 
   // Closed-loop output fit: the closed-loop model driven by the excitation, at the output
   // instants after the transient, plus the operating point fitted as their mean difference; its
@@ -306,7 +436,9 @@ IdentificationResult identify(const MultirateRecord& record, const IdentifyOptio
     std::vector<Eigen::Index> rows = steady_rows(instants, settle, lags);
     if (rows.size() < 2) rows.clear();
     if (!rows.empty()) {
-      Eigen::VectorXd predicted = model_output_at(result.closed_loop, e, instants, rows);
+      // The refined plant in the exact multirate loop; the cover's closed loop (LTI) otherwise.
+      Eigen::VectorXd predicted = refined ? exact_loop_output_at(*refined, o.kp, record, e, rows)
+                                          : model_output_at(result.closed_loop, e, instants, rows);
       Eigen::VectorXd measured(predicted.size());
       Eigen::VectorXi row_ticks(predicted.size());
       for (size_t i = 0; i < rows.size(); ++i) {

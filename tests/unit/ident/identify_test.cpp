@@ -52,10 +52,12 @@ struct PlantCase {
   int every_ticks;
 };
 
-double identified_error(const PlantCase& c, const SyntheticExperiment& ex, IdentifyMethod method) {
+double identified_error(const PlantCase& c, const SyntheticExperiment& ex, IdentifyMethod method,
+                        IdentifyRefinement refine = IdentifyOptions{}.refine) {
   const lti::StateSpace truth = lti::to_state_space(paper_tf(c.model));
   IdentifyOptions o;
   o.method = method;
+  o.refine = refine;
   o.order = 2;
   const IdentificationResult r = identify(ex.record, o);
   EXPECT_EQ(r.order, 2);
@@ -87,15 +89,16 @@ TEST_P(SecondOrderPlants, DefaultMethodWithinTenPercent) {
 }
 
 // The default method must earn its place: on the same experiments (three seeds, both methods on
-// each), the direct method's mean error is no larger than the indirect one's.
+// each), the direct method's mean error is no larger than the indirect one's. The cover's models
+// are compared: the output-error refinement takes both to the same minimum.
 TEST_P(SecondOrderPlants, DefaultDirectMethodIsTheMoreAccurateOnAverage) {
   ASSERT_EQ(IdentifyOptions{}.method, IdentifyMethod::direct);
   const PlantCase c = GetParam();
   double direct = 0.0, indirect = 0.0;
   for (std::uint64_t seed : {11, 12, 13}) {
     const SyntheticExperiment ex = experiment(c, seed);
-    direct += identified_error(c, ex, IdentifyMethod::direct) / 3.0;
-    indirect += identified_error(c, ex, IdentifyMethod::indirect) / 3.0;
+    direct += identified_error(c, ex, IdentifyMethod::direct, IdentifyRefinement::none) / 3.0;
+    indirect += identified_error(c, ex, IdentifyMethod::indirect, IdentifyRefinement::none) / 3.0;
   }
   std::printf("[accuracy] %s every %d ticks, mean of 3 seeds: direct %.4f  indirect %.4f\n",
               c.model, c.every_ticks, direct, indirect);
@@ -345,7 +348,33 @@ TEST(IdentifyBadInput, ZeroGain) {
   EXPECT_THROW(identify(rec, o), InvalidArgument);
 }
 
+// The hard-coded choices are options with the old values as defaults (issue 14).
+TEST(Identify, WindowChoicesAreOptionsWithThePapersDefaults) {
+  const SyntheticExperiment ex = experiment(PlantCase{"G_nominal_eq25", 4}, 3);
+  IdentifyOptions o;
+  o.order = 2;
+  o.refine = IdentifyRefinement::none;
+  const IdentificationResult d = identify(ex.record, o);
+  EXPECT_EQ(d.q, 60);               // 15 x N
+  EXPECT_EQ(d.markov.size(), 300);  // 1.5 s at 5 ms
+  o.markov_per_rate = 10;
+  o.impulse_length_s = 1.0;
+  const IdentificationResult c = identify(ex.record, o);
+  EXPECT_EQ(c.q, 40);
+  EXPECT_EQ(c.markov.size(), 200);
+  o.impulse_length_s = 0.0;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
+  o = IdentifyOptions{};
+  o.covariance = IdentifyCovariance::data;
+  o.resonance.min_damping = 0.0;
+  EXPECT_THROW(identify(ex.record, o), InvalidArgument);
+}
+
 TEST(IdentifyMethod, NamesRoundTrip) {
+  EXPECT_EQ(identify_refinement_from_string("oe"), IdentifyRefinement::oe);
+  EXPECT_EQ(identify_refinement_from_string("none"), IdentifyRefinement::none);
+  EXPECT_STREQ(to_string(IdentifyRefinement::oe), "oe");
+  EXPECT_THROW(identify_refinement_from_string("lm"), InvalidArgument);
   EXPECT_EQ(identify_method_from_string("direct"), IdentifyMethod::direct);
   EXPECT_EQ(identify_method_from_string("indirect"), IdentifyMethod::indirect);
   EXPECT_STREQ(to_string(IdentifyMethod::indirect), "indirect");
