@@ -305,6 +305,9 @@ test('identification with the 95 % band from the UI: the refinement and the band
   assert.deepEqual(job.request.params, { method: 'direct', covariance: 'markov', order: 2, refine: 'oe', uncertainty: true }, 'the form sent its parameters');
   assert.ok(m.refinement && m.uncertainty, 'the REST model has its refinement and its band');
   assert.equal(await page.$eval('#model-refinement', (e) => e.dataset.status), m.refinement.status);
+  close(await page.textContent('#refinement-initial-cost'), m.refinement.initial_cost, 'initial cost');
+  close(await page.textContent('#refinement-final-cost'), m.refinement.final_cost, 'final cost');
+  assert.ok(m.refinement.final_cost < m.refinement.initial_cost, 'the refinement lowered its cost');
   await page.waitForSelector('#plot-uncertainty-mag[data-points]');
   const band = await page.$eval('#model-uncertainty', (e) => ({ level: Number(e.dataset.level), method: e.dataset.method }));
   assert.deepEqual(band, { level: m.uncertainty.level, method: m.uncertainty.method });

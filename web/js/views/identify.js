@@ -81,7 +81,9 @@ export async function model(view, ctx) {
       ['eigenvalue gap ratio', num(fit.eigenvalue_gap_ratio)], ['max pole magnitude', num(fit.max_pole_magnitude)],
       ['estimator', fit.estimator || '—'],
       m.refinement ? ['output-error refinement', h('span', { id: 'model-refinement', 'data-status': m.refinement.status, 'data-applied': String(m.refinement.applied) },
-        `${m.refinement.status}${m.refinement.applied ? '' : ' (not applied)'}, ${fmt(m.refinement.iterations)} iterations, cost ${num(m.refinement.initial_cost)} → ${num(m.refinement.final_cost)}${m.refinement.reason ? `: ${m.refinement.reason}` : ''}`)] : null,
+        `${m.refinement.status}${m.refinement.applied ? '' : ' (not applied)'}, ${fmt(m.refinement.iterations)} iterations, cost `,
+        h('span', { id: 'refinement-initial-cost' }, fmt(m.refinement.initial_cost)), ' → ', h('span', { id: 'refinement-final-cost' }, fmt(m.refinement.final_cost)),
+        m.refinement.reason ? `: ${m.refinement.reason}` : '')] : null,
       ct ? ['G(s)', h('span', { class: 'mono', id: 'tf-continuous' }, `(${poly(ct.num, 's')}) / (${poly(ct.den, 's')})`)] : null,
       dt ? [`G(z), Ts ${fmt(m.ts)} s`, h('span', { class: 'mono', id: 'tf-discrete' }, `(${poly(dt.num, 'z')}) / (${poly(dt.den, 'z')})`)] : null,
       m.residual_resonance !== undefined ? ['residual resonance', m.residual_resonance ?
