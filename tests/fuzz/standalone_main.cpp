@@ -24,7 +24,17 @@
 #include <string>
 #include <vector>
 
-#if defined(__has_include)
+// The sanitizer runtime (and its death callback) is there only in a sanitized build; GCC ships
+// the header either way, so the header alone does not say (a release build failed to link).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VVT_SANITIZED_BUILD 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define VVT_SANITIZED_BUILD 1
+#endif
+#if defined(VVT_SANITIZED_BUILD) && defined(__has_include)
 #if __has_include(<sanitizer/common_interface_defs.h>)
 #include <sanitizer/common_interface_defs.h>
 #define VVT_HAVE_SANITIZER_API 1

@@ -278,7 +278,9 @@ TEST_F(ServerTest, JobSubmissionsAreCheckedBeforeTheyAreQueued) {
 
 TEST_F(ServerTest, ListsPaginate) {
   for (int i = 0; i < 5; ++i) {
-    ASSERT_EQ(post_json("/api/v1/families", {{"name", "f" + std::to_string(i)}}).status, 201);
+    std::string name = "f";  // appended: GCC 12 -O3 warns falsely on "f" + std::to_string(i)
+    name += std::to_string(i);
+    ASSERT_EQ(post_json("/api/v1/families", {{"name", name}}).status, 201);
   }
   auto page = body(call("GET", "/api/v1/families?limit=2&offset=2"));
   EXPECT_EQ(page["total"], 5);
@@ -348,7 +350,11 @@ TEST_F(ServerTest, MetricsCountRequestsByRouteAndStatus) {
 }
 
 TEST_F(ServerTest, UnknownMethodsShareOneMetricsLabel) {
-  for (int i = 0; i < 50; ++i) call("M" + std::to_string(i), "/api/v1/models");
+  for (int i = 0; i < 50; ++i) {
+    std::string method = "M";  // appended, as above
+    method += std::to_string(i);
+    call(method, "/api/v1/models");
+  }
   call("BREW", "/no/such/route");
   auto r = call("GET", "/metrics", "", "", "");
   ASSERT_EQ(r.status, 200);
