@@ -174,15 +174,15 @@ Database::Database(const std::string& path, Access access) : path_(path) {
 Database::CheckpointResult Database::checkpoint(CheckpointMode mode,
                                                 std::chrono::milliseconds wait) {
   CheckpointResult result;
-  sqlite3_busy_timeout(db_, static_cast<int>(wait.count()));
+  const bool restart = mode == CheckpointMode::restart;
+  if (restart) sqlite3_busy_timeout(db_, static_cast<int>(wait.count()));  // passive never waits
   const int rc = sqlite3_wal_checkpoint_v2(
-      db_, nullptr,
-      mode == CheckpointMode::restart ? SQLITE_CHECKPOINT_RESTART : SQLITE_CHECKPOINT_PASSIVE,
+      db_, nullptr, restart ? SQLITE_CHECKPOINT_RESTART : SQLITE_CHECKPOINT_PASSIVE,
       &result.log_frames, &result.checkpointed_frames);
-  sqlite3_busy_timeout(db_, kBusyTimeoutMs);
+  if (restart) sqlite3_busy_timeout(db_, kBusyTimeoutMs);
   if (rc == SQLITE_BUSY) {
     result.busy = true;
-  } else if (rc == SQLITE_OK && mode == CheckpointMode::restart) {
+  } else if (rc == SQLITE_OK && restart) {
     wal_frames_ = 0;  // the next commit writes from the log's start
   } else if (rc != SQLITE_OK) {
     throw DbError(std::string("checkpoint: ") + sqlite3_errmsg(db_), sqlite3_extended_errcode(db_));

@@ -119,8 +119,8 @@ class Database {
     int checkpointed_frames = 0;  // of those, copied into the database file
     bool complete() const { return !busy && checkpointed_frames == log_frames; }
   };
-  // sqlite3_wal_checkpoint_v2, waiting at most `wait` for readers and writers (instead of the
-  // connection's busy timeout); DbError on anything but SQLITE_OK / SQLITE_BUSY.
+  // sqlite3_wal_checkpoint_v2; a restart waits at most `wait` for readers and writers (instead of
+  // the connection's busy timeout). DbError on anything but SQLITE_OK / SQLITE_BUSY.
   CheckpointResult checkpoint(CheckpointMode mode,
                               std::chrono::milliseconds wait = std::chrono::milliseconds{0});
 

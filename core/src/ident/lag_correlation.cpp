@@ -41,6 +41,8 @@ void check_sample_count(size_t rows, Eigen::Index cols) {
   }
 }
 
+namespace {
+
 // The lag window of a signal at one output instant, in tick order: element t is the interpolated
 // value at lag first_lag + lags - 1 - t (so the window reversed is the regressor row).
 struct LagWindow {
@@ -52,11 +54,15 @@ LagWindow window_at(const OutputInstants& in, Eigen::Index j, const LeastSquares
   return {in.tick(j) - o.first_lag - o.lags + 1, in.frac(j)};
 }
 
+}  // namespace
+
 // Per-row weights of the constant, drift and output columns (drift 0 when not estimated).
 double drift_value(const OutputInstants& in, Eigen::Index j) {
   const double j_mid = 0.5 * static_cast<double>(in.tick.size() - 1);
   return (static_cast<double>(j) - j_mid) / std::max(1.0, j_mid);
 }
+
+namespace {
 
 // Sum over the rows of w_j v~_j(lag) for the weights 1, d_j, y_j (the columns of the result, in
 // lag order first_lag .. first_lag + lags - 1): the lag rows of [1 d y]' against the regressors.
@@ -83,6 +89,8 @@ Eigen::MatrixXd lag_sums(const Eigen::VectorXd& v, const OutputInstants& in,
   return out;
 }
 
+}  // namespace
+
 // Lagged (interpolated) regressors of x at the given rows (lag columns only). Only for the dense
 // fallback of lag_products (instants that are not periodic).
 Eigen::MatrixXd lag_regressors(const Eigen::VectorXd& x, const OutputInstants& in,
@@ -100,6 +108,8 @@ Eigen::MatrixXd lag_regressors(const Eigen::VectorXd& x, const OutputInstants& i
   }
   return phi;
 }
+
+namespace {
 
 // Periodic instants: rows r and r + K are P ticks apart with the same fraction, for every r. The
 // rows then fall into K classes (r mod K), each an on-grid stride-P sampling of the signal
@@ -303,9 +313,10 @@ LagProducts lag_products(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
   return out;
 }
 
+}  // namespace
+
 // Z' Phi and Z' y of the full design [lags, 1, d]: the lag block from lag_products, the constant
 // and drift rows and columns and the right-hand side from lag_sums.
-
 CorrelationSystem correlation_system(const Eigen::VectorXd& z, const Eigen::VectorXd& x,
                                      const OutputInstants& in,
                                      const std::vector<Eigen::Index>& rows,
@@ -342,6 +353,8 @@ CorrelationSystem correlation_system(const Eigen::VectorXd& z, const Eigen::Vect
   return s;
 }
 
+namespace {
+
 // RMS of y - Phi theta over the rows, with the FIR part evaluated window by window.
 double residual_rms(const Eigen::VectorXd& x, const OutputInstants& in,
                     const std::vector<Eigen::Index>& rows, const LeastSquaresOptions& o,
@@ -360,6 +373,8 @@ double residual_rms(const Eigen::VectorXd& x, const OutputInstants& in,
   }
   return std::sqrt(sum / static_cast<double>(rows.size()));
 }
+
+}  // namespace
 
 MarkovFit unpack(const Eigen::VectorXd& theta, const LeastSquaresOptions& o,
                  const Eigen::VectorXd& x, const OutputInstants& in,
