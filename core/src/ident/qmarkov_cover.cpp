@@ -4,12 +4,11 @@
 #include <cmath>
 #include <limits>
 #include <string>
-#include <vector>
 
-#include <Eigen/Eigenvalues>
 #include <Eigen/SVD>
 
 #include "vvt/error.hpp"
+#include "vvt/linalg/symmetric_top_eigen.hpp"
 
 namespace vvt::ident {
 
@@ -85,125 +84,6 @@ CoverResult q_markov_cover(const Eigen::VectorXd& h, const Eigen::VectorXd& r,
   return q_markov_cover_from_data_matrix(h, cover_data_matrix(h, r, o.q, o.w), o);
 }
 
-namespace {
-
-// (T - sigma I) v = b for the symmetric tridiagonal T = (d, e): Gaussian elimination with partial
-// pivoting (LAPACK dgttrf/dgttrs); a zero pivot is replaced by eps ||T|| as in inverse iteration.
-Eigen::VectorXd solve_shifted_tridiagonal(const Eigen::VectorXd& d, const Eigen::VectorXd& e,
-                                          double sigma, double tiny, Eigen::VectorXd b) {
-  const Eigen::Index n = d.size();
-  Eigen::VectorXd dd = d.array() - sigma, du = e, dl = e, du2 = Eigen::VectorXd::Zero(n);
-  std::vector<bool> swapped(static_cast<size_t>(n), false);
-  for (Eigen::Index i = 0; i + 1 < n; ++i) {
-    if (std::abs(dd(i)) >= std::abs(dl(i))) {
-      if (dd(i) == 0.0) dd(i) = tiny;
-      const double fact = dl(i) / dd(i);
-      dl(i) = fact;
-      dd(i + 1) -= fact * du(i);
-    } else {
-      const double fact = dd(i) / dl(i);
-      dd(i) = dl(i);
-      dl(i) = fact;
-      const double temp = du(i);
-      du(i) = dd(i + 1);
-      dd(i + 1) = temp - fact * dd(i + 1);
-      if (i + 2 < n) {
-        du2(i) = du(i + 1);
-        du(i + 1) = -fact * du(i + 1);
-      }
-      swapped[static_cast<size_t>(i)] = true;
-    }
-  }
-  if (dd(n - 1) == 0.0) dd(n - 1) = tiny;
-  for (Eigen::Index i = 0; i + 1 < n; ++i) {
-    if (swapped[static_cast<size_t>(i)]) {
-      const double temp = b(i);
-      b(i) = b(i + 1);
-      b(i + 1) = temp - dl(i) * b(i);
-    } else {
-      b(i + 1) -= dl(i) * b(i);
-    }
-  }
-  b(n - 1) /= dd(n - 1);
-  if (n > 1) b(n - 2) = (b(n - 2) - du(n - 2) * b(n - 1)) / dd(n - 2);
-  for (Eigen::Index i = n - 3; i >= 0; --i) {
-    b(i) = (b(i) - du(i) * b(i + 1) - du2(i) * b(i + 2)) / dd(i);
-  }
-  return b;
-}
-
-// All eigenvalues of the symmetric dq (descending), then on request the eigenvectors of the
-// largest few: one Householder tridiagonalisation, eigenvalues by Eigen's tridiagonal QR without
-// vectors (the same values as SelfAdjointEigenSolver), vectors by inverse iteration on the
-// tridiagonal form (re-orthogonalised within clusters, as LAPACK dstein) back-transformed by the
-// Householder reflectors. O(q^3) with a small constant instead of the full decomposition's
-// accumulation of all q eigenvectors. Each vector's sign is fixed so that its first nonnegligible
-// component is positive (the realization's C).
-class TopEigen {
- public:
-  explicit TopEigen(const Eigen::MatrixXd& dq) {
-    // Scaled as SelfAdjointEigenSolver::compute does, so the eigenvalues are the same.
-    scale_ = dq.cwiseAbs().maxCoeff();
-    if (scale_ == 0.0) scale_ = 1.0;
-    tri_.compute(dq / scale_);
-    d_ = tri_.diagonal();
-    e_ = tri_.subDiagonal();
-    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eig;
-    eig.computeFromTridiagonal(d_, e_, Eigen::EigenvaluesOnly);
-    if (eig.info() != Eigen::Success) {
-      throw NumericalError("q-Markov Cover: eigendecomposition failed");
-    }
-    scaled_values_ = eig.eigenvalues().reverse();
-    values = scaled_values_ * scale_;
-  }
-
-  Eigen::VectorXd values;  // descending
-
-  // Unit eigenvectors of values(0 .. count-1), q x count.
-  Eigen::MatrixXd vectors(Eigen::Index count) const {
-    const Eigen::Index q = d_.size();
-    const double norm = std::max(d_.cwiseAbs().maxCoeff() + 2.0 * e_.cwiseAbs().maxCoeff(), 1e-300);
-    const double eps = std::numeric_limits<double>::epsilon();
-    const double cluster = 1e-3 * norm;
-    Eigen::MatrixXd v(q, count);
-    for (Eigen::Index k = 0; k < count; ++k) {
-      const double sigma = scaled_values_(k);
-      // Start vector with no special alignment to any eigenvector (deterministic).
-      Eigen::VectorXd x(q);
-      for (Eigen::Index i = 0; i < q; ++i) {
-        x(i) = 1.0 + 0.5 * std::sin(1.7 * static_cast<double>(i) + 0.3 * static_cast<double>(k));
-      }
-      for (int it = 0; it < 3; ++it) {
-        x = solve_shifted_tridiagonal(d_, e_, sigma, eps * norm, x);
-        for (Eigen::Index j = 0; j < k; ++j) {
-          if (std::abs(scaled_values_(j) - sigma) < cluster) x -= v.col(j).dot(x) * v.col(j);
-        }
-        const double nx = x.norm();
-        if (!(nx > 0.0) || !std::isfinite(nx)) {
-          throw NumericalError("q-Markov Cover: eigenvector iteration failed");
-        }
-        x /= nx;
-      }
-      v.col(k) = x;
-    }
-    Eigen::MatrixXd out = tri_.matrixQ() * v;
-    for (Eigen::Index k = 0; k < count; ++k) {
-      Eigen::Index lead = 0;
-      const double big = out.col(k).cwiseAbs().maxCoeff();
-      while (std::abs(out(lead, k)) < 1e-6 * big) ++lead;
-      if (out(lead, k) < 0.0) out.col(k) = -out.col(k);
-    }
-    return out;
-  }
-
- private:
-  Eigen::Tridiagonalization<Eigen::MatrixXd> tri_;
-  Eigen::VectorXd d_, e_, scaled_values_;
-  double scale_ = 1.0;
-};
-
-}  // namespace
-
 CoverResult q_markov_cover_from_data_matrix(const Eigen::VectorXd& h, const Eigen::MatrixXd& dq,
                                             const CoverOptions& o) {
   const int q = o.q;
@@ -213,8 +93,8 @@ CoverResult q_markov_cover_from_data_matrix(const Eigen::VectorXd& h, const Eige
   }
   if (!h.allFinite() || !dq.allFinite()) throw DataError("q-Markov Cover: non-finite parameters");
   CoverResult result;
-  const TopEigen eig(dq);
-  result.eigenvalues = eig.values;
+  const linalg::SymmetricTopEigen eig(dq);
+  result.eigenvalues = eig.values();
   result.suggestion = suggest_order(result.eigenvalues, std::min(o.max_auto_order, q - 1));
   const int n = o.order > 0 ? o.order : result.suggestion.order;
   if (n < 1) {
