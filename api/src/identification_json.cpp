@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "vvt/api/model_json.hpp"
 
@@ -18,6 +19,18 @@ nlohmann::json residual_test_to_json(const ident::ResidualTest& t) {
           {"passed", t.passed},
           {"max_abs_correlation", finite_or_null(t.max_abs_correlation)},
           {"correlation_band", finite_or_null(t.correlation_band)}};
+}
+
+nlohmann::json unresolved_modes_to_json(const std::vector<ident::UnresolvedMode>& modes) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const auto& m : modes) {
+    out.push_back({{"kind", ident::to_string(m.kind)},
+                   {"pole", {finite_or_null(m.real_rad_s), finite_or_null(m.imag_rad_s)}},
+                   {"frequency_hz", finite_or_null(m.frequency_hz)},
+                   {"damping", finite_or_null(m.damping)},
+                   {"alias_hz", finite_or_null(m.alias_hz)}});
+  }
+  return out;
 }
 
 }  // namespace
@@ -50,6 +63,8 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
                       {"eigenvalue_gap_ratio", finite_or_null(d.eigenvalue_gap_ratio)},
                       {"pole_radius", finite_or_null(d.pole_radius)},
                       {"closed_loop_pole_radius", finite_or_null(d.closed_loop_pole_radius)},
+                      {"measurement_nyquist_hz", finite_or_null(d.measurement_nyquist_hz)},
+                      {"unresolved_modes", unresolved_modes_to_json(d.unresolved_modes)},
                       {"residual_samples", d.residual_samples},
                       {"whiteness", residual_test_to_json(d.whiteness)},
                       {"cross_correlation", residual_test_to_json(d.cross_correlation)}};

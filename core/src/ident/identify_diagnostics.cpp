@@ -1,15 +1,21 @@
 // identify()'s last stage: how well the final model explains the measured phase, and the residual
 // tests a system-identification user expects.
 #include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include "identify_stages.hpp"
+#include "vvt/error.hpp"
 #include "vvt/loop/proportional_loop.hpp"
 #include "vvt/lti/analysis.hpp"
 #include "vvt/lti/simulate.hpp"
 
-namespace vvt::ident::identify_stages {
+namespace vvt::ident {
+namespace identify_stages {
 
 namespace {
 
@@ -46,6 +52,24 @@ Eigen::VectorXd exact_loop_output_at(const lti::StateSpace& plant, double kp,
   return out;
 }
 
+std::string describe(const UnresolvedMode& m, double T, double nyquist_hz) {
+  std::ostringstream s;
+  if (m.kind == UnresolvedMode::Kind::sub_tick) {
+    s << "plant pole " << m.real_rad_s;
+    if (m.imag_rad_s != 0.0) s << " +- " << m.imag_rad_s << "i";
+    s << " rad/s decays within " << 1.0 / std::hypot(m.real_rad_s, m.imag_rad_s)
+      << " s, a fraction of the control period " << T
+      << " s: the data cannot determine it; lower the order";
+  } else {
+    s << "plant mode at " << m.frequency_hz << " Hz (damping " << m.damping
+      << ") is above the measurement Nyquist frequency " << nyquist_hz
+      << " Hz: the cam-phase samples see it only as its alias at " << m.alias_hz
+      << " Hz, where a periodic disturbance (the engine cycle) looks the same; lower the order, "
+         "or model the disturbance with covariance data";
+  }
+  return s.str();
+}
+
 void residual_tests(const IdentifyOptions& o, const Plan& plan, const Eigen::VectorXd& residual,
                     const Eigen::VectorXi& row_ticks, IdentificationResult& result) {
   IdentifyDiagnostics& dg = result.diagnostics;
@@ -77,6 +101,14 @@ void diagnose(const MultirateRecord& record, const IdentifyOptions& o, const Pla
   dg.eigenvalue_gap_ratio = result.fit.eigenvalue_gap_ratio;
   dg.pole_radius = lti::spectral_bound(result.open_loop_full);
   dg.closed_loop_pole_radius = lti::spectral_bound(result.closed_loop);
+  const double measurement_period_s = plan.ratio * plan.period_s;
+  dg.measurement_nyquist_hz = 0.5 / measurement_period_s;
+  dg.unresolved_modes =
+      unresolved_modes(result.open_loop_continuous, plan.period_s, measurement_period_s);
+  for (const UnresolvedMode& m : dg.unresolved_modes) {
+    result.warnings.push_back({IdentifyWarningCode::unresolved_mode,
+                               describe(m, plan.period_s, dg.measurement_nyquist_hz)});
+  }
   const std::vector<Eigen::Index> rows = steady_rows(plan);
   if (rows.size() < 2) return;
   // The closed-loop model driven by the excitation at the output instants after the transient,
@@ -96,4 +128,35 @@ void diagnose(const MultirateRecord& record, const IdentifyOptions& o, const Pla
   residual_tests(o, plan, measured - predicted, row_ticks, result);
 }
 
-}  // namespace vvt::ident::identify_stages
+}  // namespace identify_stages
+
+std::vector<UnresolvedMode> unresolved_modes(const lti::StateSpace& plant, double T,
+                                             double measurement_period_s) {
+  if (!(T > 0.0) || !(measurement_period_s > 0.0)) {
+    throw InvalidArgument("unresolved modes: the control and measurement periods must be positive");
+  }
+  if (plant.is_discrete()) throw InvalidArgument("unresolved modes: the plant must be continuous");
+  std::vector<UnresolvedMode> out;
+  const double nyquist_hz = 0.5 / measurement_period_s;
+  const double rate_hz = 1.0 / measurement_period_s;
+  for (const std::complex<double>& p : lti::poles(plant)) {
+    if (p.imag() < 0.0) continue;  // one per pair
+    UnresolvedMode m;
+    m.real_rad_s = p.real();
+    m.imag_rad_s = p.imag();
+    m.frequency_hz = p.imag() / (2.0 * std::numbers::pi);
+    m.damping = std::abs(p) > 0.0 ? -p.real() / std::abs(p) : 1.0;
+    if (std::abs(p) * T > kSubTickPoleDecay) {
+      m.kind = UnresolvedMode::Kind::sub_tick;
+    } else if (p.imag() > 0.0 && m.frequency_hz > nyquist_hz && m.damping < kAliasedModeDamping) {
+      m.kind = UnresolvedMode::Kind::aliased;
+      m.alias_hz = std::abs(m.frequency_hz - rate_hz * std::round(m.frequency_hz / rate_hz));
+    } else {
+      continue;
+    }
+    out.push_back(m);
+  }
+  return out;
+}
+
+}  // namespace vvt::ident

@@ -37,8 +37,14 @@ const char* to_string(IdentifyWarningCode code) {
       return "residual_correlated_with_excitation";
     case IdentifyWarningCode::refinement_failed:
       return "refinement_failed";
+    case IdentifyWarningCode::unresolved_mode:
+      return "unresolved_mode";
   }
   return "unknown";
+}
+
+const char* to_string(UnresolvedMode::Kind kind) {
+  return kind == UnresolvedMode::Kind::aliased ? "aliased" : "sub_tick";
 }
 
 IdentifyCovariance identify_covariance_from_string(const std::string& text) {

@@ -113,6 +113,41 @@ TEST(ClosedLoopAcceptance, AutomaticOrderIsThePhasersSecond) {
   }
 }
 
+// Too high an order on the simulated phaser (issue 14): with Markov covariances a 4th order at
+// 1500 rpm puts a lightly damped pair near 87.5 Hz, above the 25 Hz measurement Nyquist frequency
+// and aliased onto the engine cycle's 12.5 Hz (the refinement, not run here to keep the test
+// short, drives its damping to ~2e-7). Reported as an unresolved mode; the automatic order's
+// model has none.
+TEST(ClosedLoopAcceptance, AnOrderTooHighIsReportedAsAnUnresolvedMode) {
+  ExperimentPlan plan;
+  plan.kind = PrbsIdPlan{};
+  const auto result = run_at(plan, 1500.0, 40.0, 3);
+  ident::IdentifyOptions options;
+  options.kp = 0.1;
+  const auto automatic = ident::identify(result.record, options);
+  EXPECT_TRUE(automatic.diagnostics.unresolved_modes.empty());
+  for (const auto& w : automatic.warnings) {
+    EXPECT_NE(w.code, ident::IdentifyWarningCode::unresolved_mode) << w.message;
+  }
+  options.order = 4;
+  options.refine = ident::IdentifyRefinement::none;
+  const auto too_high = ident::identify(result.record, options);
+  const auto& dg = too_high.diagnostics;
+  EXPECT_NEAR(dg.measurement_nyquist_hz, 25.0, 0.01);
+  ASSERT_FALSE(dg.unresolved_modes.empty());
+  bool warned = false;
+  for (const auto& w : too_high.warnings)
+    warned |= w.code == ident::IdentifyWarningCode::unresolved_mode;
+  EXPECT_TRUE(warned);
+  const auto& m = dg.unresolved_modes.front();
+  EXPECT_EQ(m.kind, ident::UnresolvedMode::Kind::aliased);
+  EXPECT_GT(m.frequency_hz, dg.measurement_nyquist_hz);
+  EXPECT_LT(m.damping, ident::kAliasedModeDamping);
+  EXPECT_NEAR(m.alias_hz, 1500.0 / 120.0, 0.5);  // the engine-cycle frequency
+  std::printf("order 4 at 1500 rpm: unresolved mode %.2f Hz, damping %.3g, alias %.2f Hz\n",
+              m.frequency_hz, m.damping, m.alias_hz);
+}
+
 // The paper's 4th-order models carry the engine-cycle mode at rpm/120 Hz (Fig. 13). With output
 // covariances from the data (covariance=data: the residual's cam-torque resonance enters the
 // q-Markov data matrix) the identified 4th-order model must carry it too, within 10 %.

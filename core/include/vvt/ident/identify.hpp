@@ -108,6 +108,11 @@ enum class IdentifyWarningCode {
   // The output-error refinement did not converge or was refused (refinement.reason): the model
   // returned is the q-Markov Cover's, unrefined.
   refinement_failed,
+  // The plant has a mode the data cannot determine (IdentifyDiagnostics::unresolved_modes): a
+  // lightly damped pair above the measurement Nyquist frequency, which the cam-phase samples see
+  // only as its alias, where a periodic disturbance (the engine cycle) looks the same; or a pole
+  // that decays within a fraction of the control period. Typically the order is too high.
+  unresolved_mode,
 };
 const char* to_string(IdentifyWarningCode code);
 
@@ -128,6 +133,35 @@ struct FitMetrics {
   std::string estimator_solver;  // "normal-equations" | "qr" | "lu"
 };
 
+// A pole (or pole pair) of the final continuous plant that the data cannot determine.
+struct UnresolvedMode {
+  enum class Kind {
+    // A pair with damping below kAliasedModeDamping whose frequency is above the measurement
+    // Nyquist frequency.
+    aliased,
+    // A pole with |p| T > kSubTickPoleDecay: it decays within a fraction of the control period.
+    sub_tick,
+  };
+  Kind kind = Kind::aliased;
+  double real_rad_s = 0.0;  // the pole p (the upper one of a pair)
+  double imag_rad_s = 0.0;
+  double frequency_hz = 0.0;  // |Im p| / 2 pi
+  double damping = 1.0;       // -Re p / |p|
+  double alias_hz = 0.0;      // aliased: where the measurements see it (0 .. Nyquist)
+};
+const char* to_string(UnresolvedMode::Kind kind);
+
+// A pair damped less than this above the measurement Nyquist frequency is an alias (the paper's
+// plants are damped well above it; an order too high puts an almost undamped pair there).
+inline constexpr double kAliasedModeDamping = 0.1;
+// A pole p with |p| T above this decays by e^-10 within one control period.
+inline constexpr double kSubTickPoleDecay = 10.0;
+
+// The poles of a continuous plant that neither the control period T nor the measurement period
+// resolves, one entry per pair (the upper pole). InvalidArgument for non-positive periods.
+std::vector<UnresolvedMode> unresolved_modes(const lti::StateSpace& continuous_plant,
+                                             double control_period_s, double measurement_period_s);
+
 // Typed diagnostics of a result (the validation a system-identification user expects).
 struct IdentifyDiagnostics {
   double confidence = 0.99;           // of the residual tests
@@ -135,7 +169,9 @@ struct IdentifyDiagnostics {
   std::string estimator_solver;       // = fit.estimator_solver
   double eigenvalue_gap_ratio = 0.0;  // lambda_n / lambda_n+1 of the data matrix (0: n = all)
   double pole_radius = 0.0;           // max |pole| of the realized discrete model (before removal)
-  double closed_loop_pole_radius = 0.0;  // max |pole| of the discrete closed loop r -> y
+  double closed_loop_pole_radius = 0.0;          // max |pole| of the discrete closed loop r -> y
+  double measurement_nyquist_hz = 0.0;           // half the mean rate of the measurements of y
+  std::vector<UnresolvedMode> unresolved_modes;  // of the final continuous plant
   // Residual: measured y minus the closed-loop model's output driven by the excitation, at the
   // measurement instants after the transient (residual_tests.hpp).
   int residual_samples = 0;
