@@ -90,6 +90,16 @@ void estimate_markov(const MultirateRecord& record, const IdentifyOptions& o, co
   }
 }
 
+void set_model_markov(const lti::StateSpace& map, IdentificationResult& result) {
+  const Eigen::VectorXd& h = result.markov;
+  const auto mp = lti::markov_parameters(map, static_cast<int>(h.size()));
+  result.model_markov.resize(static_cast<Eigen::Index>(mp.size()));
+  for (size_t i = 0; i < mp.size(); ++i) {
+    result.model_markov(static_cast<Eigen::Index>(i)) = mp[i](0, 0);
+  }
+  result.fit.markov_nrmse = (result.model_markov - h).norm() / std::max(h.norm(), 1e-300);
+}
+
 std::optional<std::string> realize(const MultirateRecord& record, const IdentifyOptions& o,
                                    const Plan& plan, IdentificationResult& result) {
   const double T = plan.period_s;
@@ -128,12 +138,7 @@ std::optional<std::string> realize(const MultirateRecord& record, const Identify
     const lti::StateSpace k = lti::static_gain(Eigen::MatrixXd::Constant(1, 1, o.kp), T);
     result.closed_loop = lti::unity_feedback_loop(k, realized.model);
   }
-  const auto mp = lti::markov_parameters(realized.model, static_cast<int>(h.size()));
-  result.model_markov.resize(static_cast<Eigen::Index>(mp.size()));
-  for (size_t i = 0; i < mp.size(); ++i) {
-    result.model_markov(static_cast<Eigen::Index>(i)) = mp[i](0, 0);
-  }
-  result.fit.markov_nrmse = (result.model_markov - h).norm() / std::max(h.norm(), 1e-300);
+  set_model_markov(realized.model, result);
   if (!lti::is_stable(result.open_loop_full)) {
     throw NumericalError("identified open-loop plant is unstable (max |pole| " +
                          std::to_string(lti::spectral_bound(result.open_loop_full)) +

@@ -108,6 +108,10 @@ std::optional<lti::StateSpace> refine(const MultirateRecord& record, const Ident
   result.open_loop = lti::c2d(refined, plan.period_s);
   if (!o.remove_mode_hz) result.open_loop_full = result.open_loop;
   result.closed_loop = lti::unity_feedback_loop(k, result.open_loop);
+  // model_markov describes the model returned: the refined plant's (direct; with a removed mode
+  // open_loop_full stays the cover's) or its time-invariant closed loop's (indirect).
+  set_model_markov(
+      o.method == IdentifyMethod::indirect ? result.closed_loop : result.open_loop_full, result);
   result.output_offset = f.output_offset;
   result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
   if (o.uncertainty) result.uncertainty = uncertainty_of(f, o.uncertainty_level);

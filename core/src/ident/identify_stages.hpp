@@ -47,6 +47,10 @@ void estimate_markov(const MultirateRecord& record, const IdentifyOptions& optio
 std::optional<std::string> realize(const MultirateRecord& record, const IdentifyOptions& options,
                                    const Plan& plan, IdentificationResult& result);
 
+// result.model_markov and fit.markov_nrmse from `map`, the model of the estimated map (indirect:
+// the closed loop r -> y, direct: the plant u -> y).
+void set_model_markov(const lti::StateSpace& map, IdentificationResult& result);
+
 // The closed-loop output-error refinement (options.refine == oe) of the realized continuous
 // plant, and its uncertainty if asked: on convergence the plant in result is replaced and its
 // continuous realization returned; otherwise a warning (or, if the plant had no ZOH equivalent,

@@ -14,6 +14,7 @@
 #include "vvt/ident/identify.hpp"
 #include "vvt/ident/output_error_refinement.hpp"
 #include "vvt/lti/analysis.hpp"
+#include "vvt/lti/simulate.hpp"
 
 namespace vvt::ident {
 namespace oe_refinement {
@@ -125,6 +126,28 @@ TEST(OutputErrorRefinement, AFailedFitIsAWarningAndTheCoversModel) {
   bad.refine = IdentifyRefinement::none;
   bad.uncertainty = true;
   EXPECT_THROW(identify(ex.record, bad), InvalidArgument);
+}
+
+// model_markov and markov_nrmse describe the model returned: after a refinement they are the
+// refined plant's (direct) or its closed loop's (indirect), not the cover's.
+TEST(OutputErrorRefinement, TheModelsMarkovParametersAreTheRefinedModels) {
+  const lti::StateSpace truth = lti::to_state_space(test::range_plant(3).tf);
+  const SyntheticExperiment ex = simulate_prbs_experiment(truth, test::range_experiment(4, 5));
+  for (IdentifyMethod method : {IdentifyMethod::direct, IdentifyMethod::indirect}) {
+    SCOPED_TRACE(to_string(method));
+    const IdentificationResult cover = identify_order2(ex, IdentifyRefinement::none, method);
+    const IdentificationResult r = identify_order2(ex, IdentifyRefinement::oe, method);
+    ASSERT_TRUE(r.refinement && r.refinement->applied);
+    const lti::StateSpace& map = method == IdentifyMethod::direct ? r.open_loop : r.closed_loop;
+    const auto mp = lti::markov_parameters(map, static_cast<int>(r.markov.size()));
+    ASSERT_EQ(r.model_markov.size(), static_cast<Eigen::Index>(mp.size()));
+    for (size_t i = 0; i < mp.size(); ++i) {
+      EXPECT_EQ(r.model_markov(static_cast<Eigen::Index>(i)), mp[i](0, 0)) << i;
+    }
+    EXPECT_NEAR(r.fit.markov_nrmse, (r.model_markov - r.markov).norm() / r.markov.norm(), 1e-15);
+    EXPECT_EQ(r.markov, cover.markov);  // the estimate itself is the same
+    EXPECT_GT((r.model_markov - cover.model_markov).norm(), 0.0);
+  }
 }
 
 // A data-covariance model that keeps its resonance is not refined (the mode is the residual's,

@@ -211,11 +211,14 @@ struct IdentificationResult {
   lti::StateSpace open_loop_continuous;  // ZOH d2c of open_loop
   lti::TransferFunction open_loop_tf;    // continuous transfer function
   lti::StateSpace open_loop_full;  // discrete, before resonance removal (== open_loop if none)
-  lti::StateSpace closed_loop;     // discrete r -> y (indirect: realized; direct: formed)
-  Eigen::VectorXd markov;          // estimated fast-rate Markov parameters h_0 ... h_{L-1}
-  Eigen::VectorXd model_markov;    // the realized model's h_0 ... h_{L-1} (same map as markov)
-  Eigen::VectorXd eigenvalues;     // of the data matrix D_q, descending (order selection)
-  int order = 0;                   // realized order (before resonance removal)
+  // Discrete r -> y, time-invariant: the loop measured every tick (the bench's multirate loop is
+  // periodic; the residual diagnostics simulate that exactly). Indirect: realized, direct or
+  // refined: formed from open_loop and kp.
+  lti::StateSpace closed_loop;
+  Eigen::VectorXd markov;        // estimated fast-rate Markov parameters h_0 ... h_{L-1}
+  Eigen::VectorXd model_markov;  // the returned model's h_0 ... h_{L-1} (same map as markov)
+  Eigen::VectorXd eigenvalues;   // of the data matrix D_q, descending (order selection)
+  int order = 0;                 // realized order (before resonance removal)
   int q = 0;
   double output_offset = 0.0;  // estimated y operating point (deg)
   std::optional<double> removed_mode_hz;
