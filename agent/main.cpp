@@ -68,9 +68,7 @@ RunningBench make_bench(boost::asio::io_context& io, const AgentOptions& options
   b.loop = std::make_unique<BenchLoop>(*b.driver, loop_options);
   b.slot = std::make_unique<BenchSlot>(*b.loop);
   LinkOptions link_options;
-  link_options.host = options.host;
-  link_options.port = options.port;
-  link_options.path = options.path;
+  link_options.servers = options.servers;
   link_options.token = options.token;
   link_options.bench = options.bench;
   link_options.driver = options.driver;
@@ -109,6 +107,15 @@ std::vector<AgentOptions> fleet_from(const AgentOptions& base, const std::string
   return out;
 }
 
+std::string server_list(const std::vector<ServerUrl>& servers) {
+  std::string out;
+  for (const auto& s : servers) {
+    if (!out.empty()) out += ", then ";
+    out += s.text();
+  }
+  return out;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -117,6 +124,10 @@ int main(int argc, char** argv) {
   std::string fleet_file;
   try {
     std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.size() == 1 && (args[0] == "--help" || args[0] == "-h")) {
+      std::cout << agent_usage();
+      return 0;
+    }
     for (std::size_t i = 0; i + 1 < args.size(); ++i) {
       if (args[i] == "--fleet-file") {
         fleet_file = args[i + 1];
@@ -163,9 +174,8 @@ int main(int argc, char** argv) {
     for (auto& b : running) b.link->start();
     std::cerr << "vvt-agent: " << running.size() << " bench(es), first '" << benches[0].bench
               << "' (" << options.driver << ", " << running[0].driver->operating_point().rpm
-              << " rpm, x" << options.speed << ") on " << schedulers.size()
-              << " loop thread(s) -> ws://" << options.host << ":" << options.port << options.path
-              << "\n";
+              << " rpm, x" << options.speed << ") on " << schedulers.size() << " loop thread(s) -> "
+              << server_list(options.servers) << "\n";
     io.run();
     for (auto& s : schedulers) s->stop();
     return 0;

@@ -38,13 +38,18 @@ double number(const std::map<std::string, std::string>& values, const std::strin
 }  // namespace
 
 std::string agent_usage() {
-  return "usage: vvt-agent --server ws://HOST:PORT (--token T | --token-file F) --bench NAME\n"
+  return "usage: vvt-agent --server ws://HOST:PORT[/PATH][,ws://...] (--token T | --token-file F)\n"
+         "                 --bench NAME\n"
          "                 [--driver sim | --driver udp --udp-target HOST:PORT\n"
          "                  | --driver replay --replay FILE.csv [--replay-loop]]\n"
          "                 [--rpm 1500] [--oil-psi 60] [--oil-temp 90] [--seed 1] [--u0 2.5]\n"
          "                 [--realtime | --accelerated X] [--fleet-file FILE [--fleet-threads K]]\n"
          "                 [--spool DIR [--spool-after N]]\n"
-         "  every flag may also be given as VVT_AGENT_<FLAG> (e.g. VVT_AGENT_TOKEN)\n";
+         "  --server: the server replicas, comma-separated or the flag repeated (or both); the\n"
+         "    agent connects to the first and, when the link is lost or a connect fails, moves on\n"
+         "    to the next (round robin), backing off only after a full pass over the list\n"
+         "  every flag may also be given as VVT_AGENT_<FLAG> (e.g. VVT_AGENT_TOKEN; a list in\n"
+         "  VVT_AGENT_SERVER is comma-separated)\n";
 }
 
 AgentOptions parse_agent_options(const std::vector<std::string>& args) {
@@ -60,6 +65,7 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
   if (const char* v = std::getenv("VVT_AGENT_REPLAY_LOOP")) replay_loop = std::string(v) == "1";
   bool accelerated_flag = false;
   bool replay_on_command_line = false;
+  std::vector<std::string> server_args;  // every --server on the command line
   for (std::size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
     if (a.rfind("--", 0) != 0) throw UsageError("unexpected argument '" + a + "'");
@@ -84,26 +90,21 @@ AgentOptions parse_agent_options(const std::vector<std::string>& args) {
       if (i + 1 >= args.size()) throw UsageError("--" + flag + " needs a value");
       inline_value = args[++i];
     }
+    if (flag == "server") server_args.push_back(*inline_value);
     values[flag] = *inline_value;
     if (flag == "accelerated") accelerated_flag = true;
     if (flag == "replay") replay_on_command_line = true;
   }
 
   AgentOptions o;
-  if (!values.count("server")) throw UsageError("--server ws://HOST:PORT is required");
-  std::string url = values["server"];
-  if (url.rfind("ws://", 0) != 0)
-    throw UsageError("--server must start with ws://, got '" + url + "'");
-  url = url.substr(5);
-  const auto slash = url.find('/');
-  o.path = slash == std::string::npos ? "/api/v1/agents/connect" : url.substr(slash);
-  const std::string authority = url.substr(0, slash);
-  const auto colon = authority.rfind(':');
-  if (colon == std::string::npos || colon == 0 || colon + 1 == authority.size()) {
-    throw UsageError("--server needs HOST:PORT, got '" + authority + "'");
+  // On the command line every --server counts (in order); otherwise VVT_AGENT_SERVER's list.
+  if (server_args.empty() && values.count("server")) server_args.push_back(values["server"]);
+  if (server_args.empty()) throw UsageError("--server ws://HOST:PORT is required");
+  try {
+    o.servers = parse_server_list(server_args);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--server: ") + e.what());
   }
-  o.host = authority.substr(0, colon);
-  o.port = authority.substr(colon + 1);
   if (values.count("token-file")) {
     // A secret mounted as a file keeps the token off `ps` and out of the environment.
     std::ifstream in(values["token-file"], std::ios::binary);

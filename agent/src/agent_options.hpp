@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "server_url.hpp"
 #include "vvt/sim/phaser_parameters.hpp"
 
 namespace vvt::agent {
@@ -18,7 +19,8 @@ class UsageError : public std::runtime_error {
 };
 
 struct AgentOptions {
-  std::string host, port, path;  // from --server ws://HOST:PORT[/PATH]
+  // --server ws://HOST:PORT[/PATH][,...] (or repeated): the replicas, tried in this order.
+  std::vector<ServerUrl> servers;
   std::string token;
   std::string bench;
   std::string driver = "sim";          // sim | udp | replay

@@ -12,7 +12,6 @@ namespace websocket = beast::websocket;
 namespace aa = api::agent;
 
 namespace {
-constexpr std::chrono::milliseconds kMaxBackoff{5000};
 constexpr std::size_t kMaxLiveTicks = 400;  // per frame and flush: 2 s of loop time
 }  // namespace
 
@@ -26,7 +25,8 @@ ServerLink::ServerLink(asio::io_context& io, LinkOptions options, BenchSlot& slo
       outbox_(options_.spool_dir ? Outbox(*options_.spool_dir, options_.spool_after) : Outbox()),
       flush_timer_(io),
       status_timer_(io),
-      reconnect_timer_(io) {}
+      reconnect_timer_(io),
+      rotation_(options_.servers.size()) {}
 
 void ServerLink::start() {
   connect();
@@ -43,7 +43,7 @@ void ServerLink::connect() {
   write_queue_.clear();
   buffer_.clear();
   ws_ = std::make_shared<Ws>(io_);
-  resolver_.async_resolve(options_.host, options_.port,
+  resolver_.async_resolve(server().host, server().port,
                           [this, g = generation_](beast::error_code ec, auto results) {
                             if (g == generation_) on_resolve(ec, results);
                           });
@@ -72,7 +72,7 @@ void ServerLink::on_connect(beast::error_code ec) {
     req.set(beast::http::field::user_agent, "vvt-agent");
   }));
   ws_->read_message_max(aa::kMaxFrameBytes);
-  ws_->async_handshake(options_.host + ":" + options_.port, options_.path,
+  ws_->async_handshake(server().host + ":" + server().port, server().path,
                        [this, g = generation_, keep = ws_](beast::error_code hec) {
                          if (g == generation_) on_handshake(hec);
                        });
@@ -119,11 +119,13 @@ void ServerLink::handle(const std::string& text) {
     return;
   }
   if (auto* w = std::get_if<aa::Welcome>(&message)) {
+    // Per connection: this server's last stored seq, wherever the previous link went.
     outbox_.rebase(w->last_seq);
     welcomed_ = true;
-    backoff_ = std::chrono::milliseconds(200);
-    std::cerr << "vvt-agent: connected as bench " << w->bench_id << ", resuming after seq "
-              << w->last_seq << " (" << outbox_.unacked() << " to resend)\n";
+    rotation_.welcomed();
+    std::cerr << "vvt-agent: connected as bench " << w->bench_id << " to " << server().text()
+              << ", resuming after seq " << w->last_seq << " (" << outbox_.unacked()
+              << " to resend)\n";
     pump();
   } else if (auto* a = std::get_if<aa::Ack>(&message)) {
     outbox_.ack(a->seq);
@@ -197,6 +199,12 @@ void ServerLink::fail(const std::string& what, beast::error_code ec) {
     std::cerr << "vvt-agent: link lost (" << what << ": " << ec.message() << "), "
               << outbox_.unacked() << " messages kept for resending\n";
   }
+  const std::string from = server().text();
+  const auto next = rotation_.failed(welcomed_);
+  if (options_.servers.size() > 1) {
+    std::cerr << "vvt-agent: " << from << " " << (welcomed_ ? "lost" : "failed") << " (" << what
+              << ": " << ec.message() << "), switching to " << server().text() << "\n";
+  }
   ++generation_;  // callbacks of the old connection are ignored from now on
   open_ = welcomed_ = writing_ = false;
   write_queue_.clear();
@@ -205,14 +213,13 @@ void ServerLink::fail(const std::string& what, beast::error_code ec) {
     beast::error_code ignored;
     beast::get_lowest_layer(*ws_).socket().close(ignored);
   }
-  schedule_reconnect();
+  schedule_reconnect(next.delay);
 }
 
-void ServerLink::schedule_reconnect() {
+void ServerLink::schedule_reconnect(std::chrono::milliseconds nominal) {
   std::uniform_real_distribution<double> jitter(0.75, 1.25);
   const auto delay = std::chrono::milliseconds(
-      static_cast<std::int64_t>(static_cast<double>(backoff_.count()) * jitter(random_)));
-  backoff_ = std::min(kMaxBackoff, backoff_ * 2);
+      static_cast<std::int64_t>(static_cast<double>(nominal.count()) * jitter(random_)));
   reconnect_timer_.expires_after(delay);
   reconnect_timer_.async_wait([this](beast::error_code ec) {
     if (!ec && !stopping_) connect();
@@ -259,6 +266,12 @@ void ServerLink::on_status_timer() {
   if (welcomed_) {
     aa::Status s = slot_.status();
     s.unacked_batches = static_cast<std::int64_t>(outbox_.unacked());
+    // Only an agent given several replicas says which one it is on: a single-server agent's
+    // status stays what servers that predate the fields accept.
+    if (options_.servers.size() > 1) {
+      s.server_url = server().text();
+      s.failovers = rotation_.failovers();
+    }
     send(aa::encode(aa::AgentMessage{s}));
   }
   status_timer_.expires_after(options_.status_interval);

@@ -3,7 +3,9 @@
 // hello, follows the server's commands by posting them to the bench's BenchSlot, and sends what
 // the loop produced (through the Outbox) every 50 ms and a status every second. Heartbeats are
 // WebSocket pings (Beast's keep-alive: a ping after 1 s of silence, the link closed after 2 s). On
-// any error it reconnects with exponential backoff (0.2 s doubling to 5 s) and +-25 % jitter. It
+// any error it moves on to the next of the server replicas (ServerRotation: round robin, backoff
+// 0.2 s doubling to 5 s per pass over the list) with +-25 % jitter. Whichever replica it reaches,
+// the welcome's last_seq says what that server stored, and the outbox resends what follows. It
 // reaches the control loop only through the slot, whichever scheduler ticks it.
 
 #include <boost/asio/io_context.hpp>
@@ -20,13 +22,13 @@
 
 #include "bench_slot.hpp"
 #include "outbox.hpp"
+#include "server_rotation.hpp"
+#include "server_url.hpp"
 
 namespace vvt::agent {
 
 struct LinkOptions {
-  std::string host = "127.0.0.1";
-  std::string port = "8080";
-  std::string path = "/api/v1/agents/connect";
+  std::vector<ServerUrl> servers = {ServerUrl{"127.0.0.1", "8080"}};  // replicas, in order
   std::string token;
   std::string bench;
   std::string driver = "sim";
@@ -50,6 +52,8 @@ class ServerLink {
   bool connected() const { return welcomed_; }
   const Outbox& outbox() const { return outbox_; }
   std::int64_t connects() const { return connects_; }
+  const ServerUrl& server() const { return options_.servers[rotation_.current()]; }
+  std::int64_t failovers() const { return rotation_.failovers(); }
 
  private:
   using Ws = boost::beast::websocket::stream<boost::beast::tcp_stream>;
@@ -65,7 +69,7 @@ class ServerLink {
   void write_next();
   void on_write(boost::beast::error_code ec, std::size_t);
   void fail(const std::string& what, boost::beast::error_code ec);
-  void schedule_reconnect();
+  void schedule_reconnect(std::chrono::milliseconds nominal);
   void on_flush_timer();
   void on_status_timer();
   void pump();  // loop output -> outbox -> link
@@ -85,7 +89,7 @@ class ServerLink {
   std::uint64_t generation_ = 0;  // of the current connection attempt
   Outbox outbox_;
   boost::asio::steady_timer flush_timer_, status_timer_, reconnect_timer_;
-  std::chrono::milliseconds backoff_{200};
+  ServerRotation rotation_;
   std::mt19937 random_{std::random_device{}()};
   std::int64_t connects_ = 0;
 };

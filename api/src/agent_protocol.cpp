@@ -192,16 +192,19 @@ json to_json(const Samples& m) {
           {"y_time", m.y_time},         {"y", m.y}};
 }
 json to_json(const Status& m) {
-  return {{"type", "status"},
-          {"activity", m.activity},
-          {"experiment_id", optional_id(m.experiment_id)},
-          {"progress", m.progress},
-          {"controller", m.controller},
-          {"controller_version", m.controller_version},
-          {"operating_point", operating_point_to_json(m.operating_point)},
-          {"loop", stats_to_json(m.loop)},
-          {"unacked_batches", m.unacked_batches},
-          {"realtime_priority", m.realtime_priority}};
+  json j = {{"type", "status"},
+            {"activity", m.activity},
+            {"experiment_id", optional_id(m.experiment_id)},
+            {"progress", m.progress},
+            {"controller", m.controller},
+            {"controller_version", m.controller_version},
+            {"operating_point", operating_point_to_json(m.operating_point)},
+            {"loop", stats_to_json(m.loop)},
+            {"unacked_batches", m.unacked_batches},
+            {"realtime_priority", m.realtime_priority}};
+  if (m.server_url) j["server_url"] = *m.server_url;
+  if (m.failovers) j["failovers"] = *m.failovers;
+  return j;
 }
 json to_json(const Fault& m) {
   return {{"type", "fault"},
@@ -380,6 +383,10 @@ AgentMessage decode_agent_message(std::string_view text) {
     m.loop = stats_from_json(in.required("loop"), "loop");
     m.unacked_batches = in.integer("unacked_batches");
     m.realtime_priority = in.optional_bool("realtime_priority", false);
+    if (const json* url = in.find("server_url")) {
+      m.server_url = Fields::as_string(*url, "server_url", 300);
+    }
+    m.failovers = in.optional_integer("failovers");
     out = std::move(m);
   } else if (type == "fault") {
     Fault m;

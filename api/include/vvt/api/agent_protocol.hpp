@@ -106,6 +106,10 @@ struct Status {
   LoopStats loop;
   std::int64_t unacked_batches = 0;
   bool realtime_priority = false;  // SCHED_FIFO and mlockall took effect
+  // From an agent given several server replicas only: the one it is connected to, and how many
+  // times it was welcomed by another replica than the one before.
+  std::optional<std::string> server_url;
+  std::optional<std::int64_t> failovers;
 };
 
 struct Fault {
