@@ -16,7 +16,10 @@ info:
     with `error {code: seq_gap}`.
     Heartbeats are WebSocket pings, both ways, every second; a side that hears nothing for 2 s
     closes the link. The agent reconnects with exponential backoff and jitter; a lost link never
-    stops its 5 ms control loop.
+    stops its 5 ms control loop. An agent may be given several server replicas (vvt-agent
+    --server A,B,...): it moves on to the next one when its link is lost or a connect fails, and
+    on each connection follows that server's welcome (its last applied seq), so the replicas must
+    share their storage.
 
     Close codes: 1000 normal, 1001 going away, 1002 protocol error (after an error message),
     1003 binary frame, 1008 policy (hello not first, hello twice), 1009 frame too big,
@@ -180,6 +183,8 @@ components:
           loop: {$ref: '#/components/schemas/LoopStats'}
           unacked_batches: {type: integer}
           realtime_priority: {type: boolean}
+          server_url: {type: string, maxLength: 300, description: "Only from an agent given several server replicas: the one it is connected to"}
+          failovers: {type: integer, minimum: 0, description: "Only from an agent given several server replicas: how many times it was welcomed by another replica than the one before"}
     fault:
       payload:
         type: object

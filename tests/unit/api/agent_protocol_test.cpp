@@ -159,6 +159,32 @@ TEST(AgentProtocol, ChecksumDoesNotDependOnBatching) {
   EXPECT_NE(swapped.hex(), straight.hex());
 }
 
+// A single-server agent's status has no link fields (what servers before them accept); an agent
+// with several replicas names the one it is on and its failovers, and both survive the decoder.
+TEST(AgentProtocol, StatusCarriesTheServerReplicaOnlyWhenGiven) {
+  Status plain;
+  const std::string text = encode(AgentMessage{plain});
+  EXPECT_EQ(text.find("server_url"), std::string::npos) << text;
+  EXPECT_EQ(text.find("failovers"), std::string::npos) << text;
+  const auto back = std::get<Status>(decode_agent_message(text));
+  EXPECT_FALSE(back.server_url);
+  EXPECT_FALSE(back.failovers);
+
+  Status linked;
+  linked.server_url = "ws://b:8080/api/v1/agents/connect";
+  linked.failovers = 3;
+  const auto again = std::get<Status>(decode_agent_message(encode(AgentMessage{linked})));
+  EXPECT_EQ(again.server_url, linked.server_url);
+  EXPECT_EQ(again.failovers, 3);
+
+  auto j = nlohmann::json::parse(encode(AgentMessage{linked}));
+  j["failovers"] = -1;
+  EXPECT_THROW(decode_agent_message(j.dump()), ProtocolError);
+  j["failovers"] = 1;
+  j["server_url"] = 5;
+  EXPECT_THROW(decode_agent_message(j.dump()), ProtocolError);
+}
+
 // The messages listed under each operation of api/asyncapi.yaml.
 std::set<std::string> documented(const std::string& operation) {
   std::ifstream in(VVT_SOURCE_DIR + "/api/asyncapi.yaml");
