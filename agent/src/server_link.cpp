@@ -200,11 +200,8 @@ void ServerLink::fail(const std::string& what, beast::error_code ec) {
               << outbox_.unacked() << " messages kept for resending\n";
   }
   const std::string from = server().text();
-  const auto next = rotation_.failed(welcomed_);
-  if (options_.servers.size() > 1) {
-    std::cerr << "vvt-agent: " << from << " " << (welcomed_ ? "lost" : "failed") << " (" << what
-              << ": " << ec.message() << "), switching to " << server().text() << "\n";
-  }
+  const bool was_up = welcomed_;
+  const auto next = rotation_.failed(was_up);
   ++generation_;  // callbacks of the old connection are ignored from now on
   open_ = welcomed_ = writing_ = false;
   write_queue_.clear();
@@ -213,10 +210,15 @@ void ServerLink::fail(const std::string& what, beast::error_code ec) {
     beast::error_code ignored;
     beast::get_lowest_layer(*ws_).socket().close(ignored);
   }
-  schedule_reconnect(next.delay);
+  const auto delay = schedule_reconnect(next.delay);
+  if (options_.servers.size() > 1) {
+    std::cerr << "vvt-agent: " << from << " " << (was_up ? "lost" : "failed") << " (" << what
+              << ": " << ec.message() << "), switching to " << server().text() << " in "
+              << delay.count() << " ms\n";
+  }
 }
 
-void ServerLink::schedule_reconnect(std::chrono::milliseconds nominal) {
+std::chrono::milliseconds ServerLink::schedule_reconnect(std::chrono::milliseconds nominal) {
   std::uniform_real_distribution<double> jitter(0.75, 1.25);
   const auto delay = std::chrono::milliseconds(
       static_cast<std::int64_t>(static_cast<double>(nominal.count()) * jitter(random_)));
@@ -224,6 +226,7 @@ void ServerLink::schedule_reconnect(std::chrono::milliseconds nominal) {
   reconnect_timer_.async_wait([this](beast::error_code ec) {
     if (!ec && !stopping_) connect();
   });
+  return delay;
 }
 
 void ServerLink::pump() {

@@ -69,7 +69,7 @@ class ServerLink {
   void write_next();
   void on_write(boost::beast::error_code ec, std::size_t);
   void fail(const std::string& what, boost::beast::error_code ec);
-  void schedule_reconnect(std::chrono::milliseconds nominal);
+  std::chrono::milliseconds schedule_reconnect(std::chrono::milliseconds nominal);  // jittered
   void on_flush_timer();
   void on_status_timer();
   void pump();  // loop output -> outbox -> link
