@@ -33,6 +33,15 @@ nlohmann::json unresolved_modes_to_json(const std::vector<ident::UnresolvedMode>
   return out;
 }
 
+nlohmann::json accuracy_to_json(const std::optional<ident::PredictedAccuracy>& a) {
+  if (!a) return nullptr;
+  return {{"level", a->level},
+          {"f_lo_hz", a->f_lo_hz},
+          {"f_hi_hz", a->f_hi_hz},
+          {"max_relative_half_width", finite_or_null(a->max_relative_half_width)},
+          {"at_hz", finite_or_null(a->at_hz)}};
+}
+
 }  // namespace
 
 nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
@@ -65,6 +74,7 @@ nlohmann::json identification_to_json(const ident::IdentificationResult& r) {
                       {"closed_loop_pole_radius", finite_or_null(d.closed_loop_pole_radius)},
                       {"measurement_nyquist_hz", finite_or_null(d.measurement_nyquist_hz)},
                       {"unresolved_modes", unresolved_modes_to_json(d.unresolved_modes)},
+                      {"accuracy", accuracy_to_json(d.accuracy)},
                       {"residual_samples", d.residual_samples},
                       {"whiteness", residual_test_to_json(d.whiteness)},
                       {"cross_correlation", residual_test_to_json(d.cross_correlation)}};

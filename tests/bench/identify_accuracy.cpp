@@ -1,8 +1,12 @@
 // Issue 14's accuracy target, measured: the max relative frequency-response error over 0.1-5 Hz
 // of the identified plant on the seeded plant set (tests/support/phaser_plant_set.hpp), every
 // plant at every rate ratio 2-8, q-Markov Cover only and with the output-error refinement, and the
-// refinement's cost. Prints one line per cell and the distributions.
+// refinement's cost. Prints one line per cell and the distributions. With each refined cell also
+// what the data allow: diagnostics.accuracy, the 95 % band's relative half-width over 0.1-5 Hz
+// that the fit's own covariance predicts; a cell whose band is wider than 3 % cannot be held to
+// 3 % by an estimator of that efficiency, only by more data (PERIODS).
 //   ./identify_accuracy [PLANTS=21] [METHOD=direct|indirect] [AR ORDER=20] [AR PASSES=2]
+//                       [PERIODS=1]
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -31,7 +35,9 @@ int main(int argc, char** argv) {
   const int plants = argc > 1 ? std::atoi(argv[1]) : test::kRangePlants;
   const auto method =
       argc > 2 ? ident::identify_method_from_string(argv[2]) : ident::IdentifyMethod::direct;
-  std::vector<double> before, after, iterations;
+  const int periods = argc > 5 ? std::atoi(argv[5]) : 1;
+  std::vector<double> before, after, iterations, widths;
+  int missed = 0, missed_wide = 0, narrow = 0, narrow_missed = 0;
   double cpu_total = 0.0;
   int mag_in = 0, phase_in = 0, band_points = 0;
   int cells = 0;
@@ -39,8 +45,10 @@ int main(int argc, char** argv) {
     const test::RangePlant p = test::range_plant(i);
     const lti::StateSpace truth = lti::to_state_space(p.tf);
     for (int ratio = 2; ratio <= 8; ++ratio) {
-      const auto ex = ident::simulate_prbs_experiment(
-          truth, test::range_experiment(ratio, test::range_seed(i, ratio)));
+      ident::SyntheticExperimentOptions so =
+          test::range_experiment(ratio, test::range_seed(i, ratio));
+      so.prbs.periods = periods;
+      const auto ex = ident::simulate_prbs_experiment(truth, so);
       ident::IdentifyOptions o;
       o.method = method;
       o.order = 2;
@@ -63,13 +71,25 @@ int main(int argc, char** argv) {
         cpu_total += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
         ++cells;
         e1 = test::max_relative_error_band(r.open_loop_continuous, truth);
+        const double width =
+            r.diagnostics.accuracy ? r.diagnostics.accuracy->max_relative_half_width : -1.0;
         if (r.uncertainty) {
           const test::BandCoverage c = test::band_coverage(r.uncertainty->bode, truth);
           mag_in += c.magnitude_inside;
           phase_in += c.phase_inside;
           band_points += c.points;
-          char cov[64];
-          std::snprintf(cov, sizeof cov, " band %d/%d", c.magnitude_inside, c.phase_inside);
+          widths.push_back(width);
+          if (e1 > 0.03) {
+            ++missed;
+            if (width > 0.03) ++missed_wide;
+          }
+          if (width <= 0.03) {
+            ++narrow;
+            if (e1 > 0.03) ++narrow_missed;
+          }
+          char cov[96];
+          std::snprintf(cov, sizeof cov, " band %d/%d half-width %.2f %%", c.magnitude_inside,
+                        c.phase_inside, 100 * width);
           band_note = cov;
         }
         if (r.refinement) {
@@ -90,6 +110,7 @@ int main(int argc, char** argv) {
                   100 * e1, (note + band_note).c_str());
     }
   }
+  std::printf("PRBS periods %d\n", periods);
   print_distribution("q-Markov Cover", before);
   print_distribution("with oe refinement", after);
   std::sort(iterations.begin(), iterations.end());
@@ -100,5 +121,12 @@ int main(int argc, char** argv) {
   if (band_points > 0)
     std::printf("95 %% band coverage (0.1-20 Hz, %d points): magnitude %.1f %%, phase %.1f %%\n",
                 band_points, 100.0 * mag_in / band_points, 100.0 * phase_in / band_points);
+  if (!widths.empty()) {
+    print_distribution("95 % band half-width", widths);
+    std::printf(
+        "cells over 3 %%: %d, of them with a band wider than 3 %%: %d; cells whose band is "
+        "within 3 %%: %d, of them over 3 %%: %d\n",
+        missed, missed_wide, narrow, narrow_missed);
+  }
   return 0;
 }

@@ -30,7 +30,8 @@ void check_options(const IdentifyOptions& o) {
         "uncertainty needs the refined plant: with covariance data, remove the resonance "
         "(remove_mode_hz)");
   }
-  if (o.uncertainty && !(o.uncertainty_level > 0.0 && o.uncertainty_level < 1.0)) {
+  // Also the level of diagnostics.accuracy, with or without the band.
+  if (!(o.uncertainty_level > 0.0 && o.uncertainty_level < 1.0)) {
     throw InvalidArgument("uncertainty level must be in (0, 1)");
   }
   if (!(o.impulse_length_s > 0.0) || !std::isfinite(o.impulse_length_s) || o.markov_per_rate < 1) {

@@ -1,6 +1,7 @@
 // identify()'s refinement stage: the closed-loop output-error fit of the realized plant and the
 // uncertainty of the refined one.
 #include <cmath>
+#include <numbers>
 #include <string>
 #include <vector>
 
@@ -49,6 +50,28 @@ RefinementReport report_of(const OutputErrorFit& f) {
   rep.cost_reduction = f.cost_reduction();
   rep.jacobian_condition = f.jacobian_condition;
   return rep;
+}
+
+PredictedAccuracy accuracy_of(const OutputErrorFit& f, double level) {
+  PredictedAccuracy a;
+  a.level = level;
+  const int points = 40;
+  std::vector<double> f_hz;
+  for (int i = 0; i < points; ++i) {
+    f_hz.push_back(a.f_lo_hz *
+                   std::pow(a.f_hi_hz / a.f_lo_hz, static_cast<double>(i) / (points - 1)));
+  }
+  const FrequencyBand b = frequency_response_band(f, f_hz, level);
+  for (std::size_t i = 0; i < b.f_hz.size(); ++i) {
+    const double dm = 0.5 * (b.mag_hi[i] - b.mag_lo[i]) / b.mag[i];
+    const double dp = 0.5 * (b.phase_hi_deg[i] - b.phase_lo_deg[i]) * std::numbers::pi / 180.0;
+    const double w = std::hypot(dm, dp);
+    if (w > a.max_relative_half_width) {
+      a.max_relative_half_width = w;
+      a.at_hz = b.f_hz[i];
+    }
+  }
+  return a;
 }
 
 IdentifyUncertainty uncertainty_of(const OutputErrorFit& f, double level) {
@@ -114,6 +137,7 @@ std::optional<lti::StateSpace> refine(const MultirateRecord& record, const Ident
       o.method == IdentifyMethod::indirect ? result.closed_loop : result.open_loop_full, result);
   result.output_offset = f.output_offset;
   result.fit.max_pole_magnitude = lti::spectral_bound(result.open_loop);
+  result.diagnostics.accuracy = accuracy_of(f, o.uncertainty_level);
   if (o.uncertainty) result.uncertainty = uncertainty_of(f, o.uncertainty_level);
   return refined;
 }

@@ -150,6 +150,35 @@ TEST(OutputErrorRefinement, TheModelsMarkovParametersAreTheRefinedModels) {
   }
 }
 
+// diagnostics.accuracy is the fit's own prediction of its error: zero on noise-free data, and
+// proportional to the noise's standard deviation (the covariance scales with its variance), with
+// the experiment otherwise the same; absent when no refinement was applied.
+TEST(OutputErrorRefinement, ThePredictedAccuracyScalesWithTheNoise) {
+  const lti::StateSpace truth = lti::to_state_space(test::range_plant(1).tf);
+  auto accuracy_at = [&](double noise) {
+    SyntheticExperimentOptions so = test::range_experiment(4, 21);
+    so.quantization_deg = 0.0;
+    so.noise_std_deg = noise;
+    const IdentificationResult r =
+        identify_order2(simulate_prbs_experiment(truth, so), IdentifyRefinement::oe);
+    EXPECT_TRUE(r.refinement && r.refinement->applied);
+    EXPECT_TRUE(r.diagnostics.accuracy.has_value());
+    if (!r.diagnostics.accuracy) return -1.0;
+    EXPECT_EQ(r.diagnostics.accuracy->level, 0.95);
+    EXPECT_GE(r.diagnostics.accuracy->at_hz, 0.1);
+    EXPECT_LE(r.diagnostics.accuracy->at_hz, 5.0 + 1e-12);
+    return r.diagnostics.accuracy->max_relative_half_width;
+  };
+  EXPECT_LT(accuracy_at(0.0), 1e-6);
+  const double a1 = accuracy_at(0.3), a2 = accuracy_at(0.6);
+  std::printf("[oe] predicted accuracy: noise 0.3 deg %.3f %%, 0.6 deg %.3f %% (ratio %.3f)\n",
+              100 * a1, 100 * a2, a2 / a1);
+  EXPECT_GT(a1, 0.0);
+  EXPECT_NEAR(a2 / a1, 2.0, 0.3);
+  const SyntheticExperiment ex = simulate_prbs_experiment(truth, test::range_experiment(4, 21));
+  EXPECT_FALSE(identify_order2(ex, IdentifyRefinement::none).diagnostics.accuracy.has_value());
+}
+
 // A data-covariance model that keeps its resonance is not refined (the mode is the residual's,
 // which r does not excite): said in the report, not warned, and the model is the cover's.
 TEST(OutputErrorRefinement, ADataCovarianceModelKeepsItsResonanceUnrefined) {

@@ -84,7 +84,7 @@ struct IdentifyOptions {
   // Frequency-response and parameter uncertainty of the refined model (IdentificationResult::
   // uncertainty); needs refine = oe.
   bool uncertainty = false;
-  double uncertainty_level = 0.95;
+  double uncertainty_level = 0.95;  // also diagnostics.accuracy's
 };
 
 // Something the caller should know about a result that was returned: a code a program can act on
@@ -162,6 +162,20 @@ inline constexpr double kSubTickPoleDecay = 10.0;
 std::vector<UnresolvedMode> unresolved_modes(const lti::StateSpace& continuous_plant,
                                              double control_period_s, double measurement_period_s);
 
+// How accurate the refined model is predicted to be, from the fit's parameter covariance: the
+// band's relative half-width sqrt((d|G| / |G|)^2 + dphase^2) at `level`, the largest over 40
+// log-spaced frequencies in f_lo_hz .. f_hi_hz (the band the accuracy target is stated on). The
+// variance falls as 1 / record length: a record (this / target)^2 times as long is predicted to
+// reach a target. On the seeded plant set every cell over 3 % had this above 3 %, and every cell
+// with it within 3 % met 3 % (tests/bench/RESULTS.md).
+struct PredictedAccuracy {
+  double level = 0.95;
+  double f_lo_hz = 0.1;
+  double f_hi_hz = 5.0;
+  double max_relative_half_width = 0.0;
+  double at_hz = 0.0;  // where the largest is
+};
+
 // Typed diagnostics of a result (the validation a system-identification user expects).
 struct IdentifyDiagnostics {
   double confidence = 0.99;           // of the residual tests
@@ -172,6 +186,7 @@ struct IdentifyDiagnostics {
   double closed_loop_pole_radius = 0.0;          // max |pole| of the discrete closed loop r -> y
   double measurement_nyquist_hz = 0.0;           // half the mean rate of the measurements of y
   std::vector<UnresolvedMode> unresolved_modes;  // of the final continuous plant
+  std::optional<PredictedAccuracy> accuracy;     // set when the refinement was applied
   // Residual: measured y minus the closed-loop model's output driven by the excitation, at the
   // measurement instants after the transient (residual_tests.hpp).
   int residual_samples = 0;
