@@ -74,14 +74,11 @@ configure_file(${CMAKE_CURRENT_BINARY_DIR}/generated/test_hooks.hpp.new
                ${CMAKE_CURRENT_BINARY_DIR}/generated/test_hooks.hpp COPYONLY)
 target_include_directories(vvt_server_lib PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 
-add_executable(vvt-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
-target_link_libraries(vvt-server PRIVATE vvt_server_lib vvt_warnings)
 
 # ---------------------------------------------------------------------------------------------
-# The PostgreSQL backend (issue 16), being built: libpq, its migrations (migrations/postgresql/,
-# embedded like the SQLite ones, each a twin of the SQLite migration with the same version and
-# name) and, as they come, its repositories. Not linked into vvt-server until every repository
-# has its PostgreSQL implementation; until then only its tests link it.
+# The PostgreSQL backend (issue 16): libpq, its migrations (migrations/postgresql/, embedded like
+# the SQLite ones, each a twin of the SQLite migration with the same version and name) and its
+# repositories. vvt-server links it and chooses the backend from --db.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(VVT_LIBPQ REQUIRED IMPORTED_TARGET libpq)
 vvt_embed_migrations(${PROJECT_SOURCE_DIR}/migrations/postgresql vvt_pg_migrations vvt_pg_migration_names)
@@ -103,6 +100,9 @@ add_library(vvt_server_pg STATIC ${vvt_server_pg_sources}
 # libpq's headers stay private: pg_connection.hpp declares its handles itself.
 target_link_libraries(vvt_server_pg PUBLIC vvt_server_lib PRIVATE PkgConfig::VVT_LIBPQ vvt_warnings)
 vvt_unity(vvt_server_pg)
+
+add_executable(vvt-server ${CMAKE_CURRENT_SOURCE_DIR}/main.cpp)
+target_link_libraries(vvt-server PRIVATE vvt_server_pg vvt_server_lib vvt_warnings)
 
 # A small synchronous HTTP client (vvtctl online verbs, tests, benchmarks).
 file(GLOB vvt_http_client_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/client/*.cpp)

@@ -1,4 +1,5 @@
-// vvt-server: the design server (REST API over SQLite, job runner, static dashboard).
+// vvt-server: the design server (REST API over SQLite or PostgreSQL, job runner, static
+// dashboard).
 
 #include <cstdlib>
 #include <iostream>
@@ -11,6 +12,7 @@
 #include "http_listener.hpp"
 #include "log.hpp"
 #include "migrations.hpp"
+#include "pg/pg_storage.hpp"
 
 int main(int argc, char** argv) {
   using namespace vvt::server;
@@ -28,18 +30,18 @@ int main(int argc, char** argv) {
   }
   configure_log(config.log_level, config.log_format);
   try {
-    Application app(config);
+    Application app(config, pg::open_storage);
     HttpListener listener(app, config);
     app.start_workers();
     // Scripts and tests read this line to learn the port (with --port 0).
     std::cout << "vvt-server listening on " << config.bind << ":" << listener.port()
-              << " (database " << config.db << ", schema version " << app.store().schema_version()
-              << ")" << std::endl;
+              << " (database " << app.storage().where() << ", schema version "
+              << app.repos().status.schema_version() << ")" << std::endl;
     log_event(LogLevel::info, "started",
               {{"bind", config.bind},
                {"port", listener.port()},
-               {"database", config.db},
-               {"schema_version", app.store().schema_version()},
+               {"database", app.storage().where()},
+               {"schema_version", app.repos().status.schema_version()},
                {"version", server_version()}});
     listener.run(config.io_threads, [&app, &config] {
       log_event(LogLevel::info, "shutting_down", {{"drain_timeout_s", config.drain_timeout_s}});

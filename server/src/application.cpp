@@ -3,7 +3,6 @@
 #include <chrono>
 
 #include "app_context.hpp"
-#include "database.hpp"
 #include "idempotency.hpp"
 #include "job_kinds.hpp"
 #include "log.hpp"
@@ -13,10 +12,9 @@
 
 namespace vvt::server {
 
-Application::Application(const ServerConfig& config)
+Application::Application(const ServerConfig& config, const StorageOpener& open_storage)
     : config_(config),
-      store_(config.db),
-      repositories_(store_, config.test_crash_before_idempotent_commit),
+      storage_(open_storage(config)),
       auth_(repos().tokens, config.admin_token),
       jobs_(repos().jobs, metrics_,
             {config.workers, config.job_time_limit_s, config.test_hold_ms, config.replica_id,
@@ -91,29 +89,17 @@ void Application::resolve(const Request& head, Admission& a) {
 }
 
 Response Application::error_response(const Request& request) {
+  // The storage's own errors first, whichever backend threw them.
+  try {
+    throw;
+  } catch (const std::exception& e) {
+    if (const auto failure = storage_->classify(e)) return storage_error(*failure, e, request);
+  } catch (...) {
+  }
   try {
     throw;
   } catch (const Problem& p) {
     return problem_response(p, request);
-  } catch (const DbError& e) {
-    if (e.is_busy()) {
-      // Another process holds the database file's lock; nothing was written.
-      Problem p(503, "database-busy", "Service Unavailable",
-                "the database is locked by another connection; retry shortly");
-      p.headers.emplace_back("Retry-After", "1");
-      return problem_response(p, request);
-    }
-    if (e.is_constraint()) {
-      return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
-                              request);
-    }
-    log_event(LogLevel::error, "database_error",
-              {{"request_id", request.id},
-               {"method", request.method},
-               {"path", request.path},
-               {"error", e.what()}});
-    return problem_response(Problem(500, "internal", "Internal server error", "database error"),
-                            request);
   } catch (const api::JsonError& e) {
     return problem_response(unprocessable(e.what()), request);
   } catch (const vvt::InvalidArgument& e) {
@@ -135,6 +121,40 @@ Response Application::error_response(const Request& request) {
     return problem_response(Problem(500, "internal", "Internal server error", "unexpected error"),
                             request);
   }
+}
+
+Response Application::storage_error(StorageFailure failure, const std::exception& e,
+                                    const Request& request) {
+  switch (failure) {
+    case StorageFailure::busy: {
+      // Another connection holds the lock (SQLite: another process on the file) or the
+      // transaction lost a conflict (PostgreSQL); nothing was written.
+      Problem p(503, "database-busy", "Service Unavailable",
+                "the database is locked by another connection; retry shortly");
+      p.headers.emplace_back("Retry-After", "1");
+      return problem_response(p, request);
+    }
+    case StorageFailure::unavailable: {
+      log_event(LogLevel::error, "database_unavailable",
+                {{"request_id", request.id}, {"path", request.path}, {"error", e.what()}});
+      Problem p(503, "database-unavailable", "Service Unavailable",
+                "the database cannot be reached; retry shortly");
+      p.headers.emplace_back("Retry-After", "1");
+      return problem_response(p, request);
+    }
+    case StorageFailure::conflict:
+      return problem_response(conflict(std::string("conflicts with stored data: ") + e.what()),
+                              request);
+    case StorageFailure::error:
+      break;
+  }
+  log_event(LogLevel::error, "database_error",
+            {{"request_id", request.id},
+             {"method", request.method},
+             {"path", request.path},
+             {"error", e.what()}});
+  return problem_response(Problem(500, "internal", "Internal server error", "database error"),
+                          request);
 }
 
 Admission Application::admit(const Request& head) {

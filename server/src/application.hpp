@@ -1,5 +1,6 @@
 #pragma once
-// The whole server behind one call: Request in, Response out. Owns the store, authentication,
+// The whole server behind one call: Request in, Response out. Owns the storage (SQLite or
+// PostgreSQL, storage_backend.hpp), authentication,
 // metrics, job runner, router and static files. The socket listener only moves bytes; tests call
 // handle() directly.
 
@@ -21,8 +22,8 @@
 #include "repositories.hpp"
 #include "router.hpp"
 #include "static_files.hpp"
+#include "storage_backend.hpp"
 #include "storage_writer.hpp"
-#include "store.hpp"
 #include "stream_hub.hpp"
 
 namespace vvt::server {
@@ -45,7 +46,9 @@ struct Admission {
 class Application {
  public:
   // Opens and migrates the database (MigrationError on a newer one), marks interrupted jobs failed.
-  explicit Application(const ServerConfig& config);
+  // open_storage chooses the backend; the default opens config.db as a SQLite file.
+  explicit Application(const ServerConfig& config,
+                       const StorageOpener& open_storage = open_sqlite_storage);
   ~Application();
 
   void start_workers();
@@ -76,12 +79,12 @@ class Application {
   }
 
   const Router& router() const { return router_; }
-  Store& store() { return store_; }
+  StorageBackend& storage() { return *storage_; }
   JobRunner& jobs() { return jobs_; }
   AgentHub& hub() { return hub_; }
   StreamHub& streams() { return streams_; }
   AgentServices agent_services() { return {hub_, streams_, repos().agents, writer_}; }
-  Repositories& repos() { return repositories_.get(); }
+  Repositories& repos() { return storage_->repos(); }
   const ServerConfig& config() const { return config_; }
 
  private:
@@ -89,16 +92,16 @@ class Application {
   // as the header got.
   void resolve(const Request& head, Admission& a);
   Response error_response(const Request& request);  // from the exception being handled
+  Response storage_error(StorageFailure failure, const std::exception& e, const Request& request);
   // Echoes the request id (header and problem body), records the metrics and writes the log line.
   void finish(const Request& request, const std::string& route_label, const std::string& principal,
               std::chrono::steady_clock::time_point started, Response& response);
 
   ServerConfig config_;
-  Store store_;
+  std::unique_ptr<StorageBackend> storage_;
   AgentHub hub_;
   StreamHub streams_;
-  SqliteRepositories repositories_;
-  StorageWriter writer_;  // after the store: stopped (its queue run) before the store closes
+  StorageWriter writer_;  // after the storage: stopped (its queue run) before the storage closes
   Auth auth_;
   Metrics metrics_;
   JobRunner jobs_;

@@ -42,13 +42,6 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.port = static_cast<int>(parse_int(value, what, 0, 65535));
   } else if (key == "db") {
     if (value.empty()) throw ConfigError(what + ": empty path");
-    // Without this, SQLite would take the URL for a file name ("unable to open database file").
-    // The value is not echoed: a URL may carry a password.
-    if (value.starts_with("postgresql://") || value.starts_with("postgres://")) {
-      throw ConfigError(what +
-                        ": the PostgreSQL backend is not complete yet (issue 16: its repositories "
-                        "are still being written); give the path of a SQLite file");
-    }
     c.db = value;
   } else if (key == "web-root") {
     c.web_root = value;
@@ -160,7 +153,8 @@ ServerConfig parse_config(const std::vector<std::string>& args,
 }
 
 std::string config_usage() {
-  return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE] [--web-root DIR] [--workers N]\n"
+  return "usage: vvt-server [--bind ADDR] [--port N] [--db FILE|postgresql://USER@HOST:PORT/DB]\n"
+         "                  [--web-root DIR] [--workers N]\n"
          "                  [--io-threads N] [--admin-token T | --admin-token-file F]\n"
          "                  [--max-body-mb M]\n"
          "                  [--max-connections N] [--max-connections-per-client N]\n"

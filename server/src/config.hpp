@@ -54,6 +54,12 @@ struct ServerConfig {
   bool test_crash_before_idempotent_commit = false;
 };
 
+// A postgresql:// (or postgres://) URL selects the PostgreSQL backend; anything else in --db is
+// the path of a SQLite file.
+inline bool is_postgresql_url(const std::string& db) {
+  return db.starts_with("postgresql://") || db.starts_with("postgres://");
+}
+
 class ConfigError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;

@@ -73,7 +73,9 @@ TEST_F(ServerTest, RevokedTokensStopWorking) {
 
 TEST_F(ServerTest, TokensAreStoredHashed) {
   const std::string secret = token_for("viewer");
-  app_->store().write([&](Database& db) {
+  // At the SQL level, so the SQLite file itself (these tests run on SQLite).
+  ASSERT_NE(app_->storage().sqlite_store(), nullptr);
+  app_->storage().sqlite_store()->write([&](Database& db) {
     auto s = db.prepare("SELECT hash FROM tokens");
     while (s->step()) {
       EXPECT_EQ(s->text(0).size(), 64u);

@@ -31,22 +31,20 @@ TEST(Config, FlagsOverrideEnvironmentOverrideDefaults) {
   EXPECT_EQ(c.bind, "127.0.0.1");
 }
 
-TEST(Config, APostgresqlUrlIsRefusedUntilThatBackendIsComplete) {
+TEST(Config, APostgresqlUrlSelectsThatBackendAndAPathSqlite) {
   g_env.clear();
   for (const char* url : {"postgresql://vvt:secret@db:5432/vvt", "postgres://vvt@db/vvt"}) {
-    try {
-      parse_config({"--db", url}, fake_getenv);
-      FAIL() << url << " was accepted (SQLite would take it for a file name)";
-    } catch (const ConfigError& e) {
-      const std::string what = e.what();
-      EXPECT_NE(what.find("the PostgreSQL backend is not complete yet"), std::string::npos) << what;
-      EXPECT_EQ(what.find("secret"), std::string::npos) << "the password echoed: " << what;
-    }
+    const auto c = parse_config({"--db", url}, fake_getenv);
+    EXPECT_EQ(c.db, url);
+    EXPECT_TRUE(is_postgresql_url(c.db)) << url;
   }
   g_env = {{"VVT_DB", "postgresql://vvt@db/vvt"}};
-  EXPECT_THROW(parse_config({}, fake_getenv), ConfigError);
+  EXPECT_TRUE(is_postgresql_url(parse_config({}, fake_getenv).db));
   g_env.clear();
-  EXPECT_EQ(parse_config({"--db", "var/postgresql.db"}, fake_getenv).db, "var/postgresql.db");
+  const auto file = parse_config({"--db", "var/postgresql.db"}, fake_getenv);
+  EXPECT_EQ(file.db, "var/postgresql.db");
+  EXPECT_FALSE(is_postgresql_url(file.db));
+  EXPECT_FALSE(is_postgresql_url("postgresql.db"));
 }
 
 TEST(Config, AdminTokenFromAFileKeepsItOffTheCommandLine) {

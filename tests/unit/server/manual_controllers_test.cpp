@@ -22,15 +22,20 @@ const json kPlant = {{"domain", "discrete"}, {"ts", 0.005},  {"a", {{0.9}}},
 
 class ManualControllerTest : public ServerTest {
  protected:
-  // Everything stored in the controllers table, to compare before and after a rejected request.
+  // Everything stored in the controllers table (read through the repository), to compare before
+  // and after a rejected request.
   std::string controllers_content() {
-    return app_->store().write([](Database& db) {
-      auto s = db.prepare(
-          "SELECT COUNT(*) || ':' || COALESCE(group_concat(id || '|' || name || '|' || body, ';'), "
-          "'') FROM controllers");
-      s->step();
-      return s->text(0);
-    });
+    const auto page = app_->repos().controllers.list(std::nullopt, 1000, 0);
+    std::string out = std::to_string(page.total) + ":";
+    for (const auto& c : page.items) {
+      out += std::to_string(c.id);
+      out += '|';
+      out += c.name;
+      out += '|';
+      out += c.body;
+      out += ';';
+    }
+    return out;
   }
 
   // Posts a bad request and checks the problem, its field and that nothing was written.
