@@ -9,8 +9,8 @@
 #   - The root file systems are cached as tarballs under $VVT_ROOTFS_CACHE (/var/cache/vvtlab), so
 #     a second run on the same machine only imports them; a cache older than
 #     $VVT_ROOTFS_MAX_AGE_DAYS (30) is made again (security updates).
-#   - The rootfs gets the runtime's shared libraries (libsqlite3-0, libssl3) and jq (the provision
-#     script) with --include=, so that the Dockerfile's runtime stage needs no apt and no network
+#   - The rootfs gets the runtime's shared libraries (libsqlite3-0, libpq5, libssl3) and jq (the
+#     provision script) with --include=, so that the Dockerfile's runtime stage needs no apt and no network
 #     (with a registry's slim image it apt-gets them).
 #   - Packages come from $suite main, i.e. the latest point release. VVT_BASE_UPGRADE=1 also
 #     applies bookworm-updates and bookworm-security (apt-get upgrade in the rootfs): recommended
@@ -26,7 +26,7 @@ security=${VVT_DEBIAN_SECURITY_MIRROR:-http://deb.debian.org/debian-security}
 max_age_days=${VVT_ROOTFS_MAX_AGE_DAYS:-30}
 upgrade=${VVT_BASE_UPGRADE:-0}
 suite=bookworm
-include=libsqlite3-0,libssl3,jq
+include=libsqlite3-0,libpq5,libssl3,jq
 docker=$(if [[ -x /usr/bin/docker ]]; then echo /usr/bin/docker; else command -v docker || true; fi)
 log() { echo "base-images: $*" >&2; }
 

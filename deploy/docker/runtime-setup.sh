@@ -7,7 +7,7 @@ uid=${1:-10001}
 # The base images made by deploy/docker/base-images.sh carry these already (no apt, no network);
 # a registry's debian:bookworm-slim does not, so then they are installed.
 missing=""
-for p in libsqlite3-0 libssl3 jq; do
+for p in libsqlite3-0 libpq5 libssl3 jq; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'ok installed' || missing="$missing $p"
 done
 if [ -n "$missing" ]; then

@@ -5,6 +5,7 @@
 #include <atomic>
 #include <cstdint>
 #include <string>
+#include <string_view>
 
 namespace vvt::server {
 
@@ -32,7 +33,11 @@ bool DbError::is_unique_violation() const {
   return code_ == SQLITE_CONSTRAINT_UNIQUE || code_ == SQLITE_CONSTRAINT_PRIMARYKEY;
 }
 bool DbError::is_foreign_key_violation() const {
-  return code_ == SQLITE_CONSTRAINT_FOREIGNKEY;
+  // ON DELETE RESTRICT is run as a trigger action: SQLite reports it as SQLITE_CONSTRAINT_TRIGGER
+  // with the foreign key's message, not as SQLITE_CONSTRAINT_FOREIGNKEY.
+  return code_ == SQLITE_CONSTRAINT_FOREIGNKEY ||
+         (code_ == SQLITE_CONSTRAINT_TRIGGER &&
+          std::string_view(what()).find("FOREIGN KEY constraint failed") != std::string_view::npos);
 }
 bool DbError::is_busy() const {
   return (code_ & 0xff) == SQLITE_BUSY || (code_ & 0xff) == SQLITE_LOCKED;
