@@ -95,8 +95,10 @@ file(GLOB integration_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/inte
 if(integration_sources)
   find_package(SQLite3 REQUIRED)
   add_executable(test_integration ${integration_sources})
+  # vvt_test_postgres: the tests that run a server on PostgreSQL (test_database.hpp).
   target_link_libraries(test_integration PRIVATE vvt_http_client vvt_api SQLite::SQLite3 GTest::gtest
-                                                 GTest::gtest_main vvt_warnings vvt_test_support)
+                                                 GTest::gtest_main vvt_warnings vvt_test_support
+                                                 vvt_test_postgres)
   vvt_unity(test_integration)
   add_dependencies(test_integration vvt-server vvtctl vvt-agent vvt-bench-peer)
   target_compile_definitions(test_integration PRIVATE VVT_SERVER_PATH_REL="${rel_server}"

@@ -1,6 +1,7 @@
 // The whole loop on a real server: import the example CSV -> identify job -> model in a family ->
 // design job (dual-input OCC) -> controller -> analyze job -> metrics; each result equal to the
-// offline vvtctl command on the same input (same code path, so equal to the last bit).
+// offline vvtctl command on the same input (same code path, so equal to the last bit). On both
+// storage backends (test_database.hpp).
 
 #include <gtest/gtest.h>
 
@@ -9,6 +10,7 @@
 
 #include "experiment_fixture.hpp"
 #include "server_process.hpp"
+#include "test_database.hpp"
 #include "test_paths.hpp"
 
 namespace vvt::integration {
@@ -33,10 +35,18 @@ json run_vvtctl_json(const std::string& args) {
   return j;
 }
 
-TEST(Pipeline, ImportIdentifyDesignAnalyzeMatchesOfflineVvtctl) {
+class Pipeline : public ::testing::TestWithParam<DbBackend> {};
+
+TEST_P(Pipeline, ImportIdentifyDesignAnalyzeMatchesOfflineVvtctl) {
   if (!std::filesystem::exists(kExampleCsvPath)) GTEST_SKIP() << "missing " << kExampleCsvPath;
   const auto dir = temp_dir();
-  ServerProcess server((dir / "pipeline.db").string(), {}, {"--workers", "2"});
+  std::string why_not;
+  const auto db = test_database(GetParam(), dir, "pipeline", &why_not);
+  if (db.empty()) {
+    std::filesystem::remove_all(dir);
+    GTEST_SKIP() << "PostgreSQL not available: " << why_not;
+  }
+  ServerProcess server(db, {}, {"--workers", "2"});
   auto c = server.client();
 
   // Import.
@@ -124,9 +134,15 @@ TEST(Pipeline, ImportIdentifyDesignAnalyzeMatchesOfflineVvtctl) {
   std::filesystem::remove_all(dir);
 }
 
-TEST(Pipeline, VvtctlOnlineVerbsDriveTheServer) {
+TEST_P(Pipeline, VvtctlOnlineVerbsDriveTheServer) {
   const auto dir = temp_dir();
-  ServerProcess server((dir / "cli.db").string());
+  std::string why_not;
+  const auto db = test_database(GetParam(), dir, "cli", &why_not);
+  if (db.empty()) {
+    std::filesystem::remove_all(dir);
+    GTEST_SKIP() << "PostgreSQL not available: " << why_not;
+  }
+  ServerProcess server(db);
   const std::string online = std::string(VVTCTL_PATH) + " ";
   const std::string flags = " --server " + server.url() + " --token " + kAdminToken;
   const std::string csv_file = (dir / "e.csv").string();
@@ -165,6 +181,10 @@ TEST(Pipeline, VvtctlOnlineVerbsDriveTheServer) {
   EXPECT_EQ(server.terminate(), 0);
   std::filesystem::remove_all(dir);
 }
+
+INSTANTIATE_TEST_SUITE_P(Backends, Pipeline,
+                         ::testing::Values(DbBackend::sqlite, DbBackend::postgresql),
+                         db_backend_name);
 
 }  // namespace
 }  // namespace vvt::integration

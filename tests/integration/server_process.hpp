@@ -100,6 +100,7 @@ class ServerProcess {
       throw std::runtime_error("vvt-server did not start: '" + line + "'");
     }
     port_ = std::stoi(m[1]);
+    start_line_ = line;
   }
   ~ServerProcess() {
     if (pid_ > 0) kill_now();
@@ -109,6 +110,7 @@ class ServerProcess {
   ServerProcess& operator=(const ServerProcess&) = delete;
 
   int port() const { return port_; }
+  const std::string& start_line() const { return start_line_; }  // "vvt-server listening on ..."
   pid_t pid() const { return pid_; }
   std::string url() const { return "http://127.0.0.1:" + std::to_string(port_); }
   client::HttpClient client(const std::string& token = kAdminToken) const {
@@ -152,6 +154,7 @@ class ServerProcess {
   pid_t pid_ = -1;
   int stdout_fd_ = -1;
   int port_ = 0;
+  std::string start_line_;
 };
 
 // Every row of every table, in a stable order, as text: equal dumps mean equal content.

@@ -256,6 +256,15 @@ std::string PostgresServer::create_database() {
   return url(name);
 }
 
+void PostgresServer::exec(const std::string& database_url, const std::string& sql) {
+  if (run_pg_tool(
+          {bindir_ + "/psql", "-X", "-q", "-v", "ON_ERROR_STOP=1", "-d", database_url, "-c", sql},
+          dir_ + "/tools.log") != 0) {
+    throw std::runtime_error("postgres test server: psql failed:\n" +
+                             read_tail(dir_ + "/tools.log"));
+  }
+}
+
 std::chrono::milliseconds PostgresServer::stop() {
   if (!running_) return std::chrono::milliseconds{0};
   running_ = false;

@@ -33,6 +33,8 @@ class PostgresServer {
   std::string url(const std::string& database = "postgres") const;
   // A new empty database with a name unique in this server; returns its URL.
   std::string create_database();
+  // Runs SQL (psql) on the database at url, a URL of this server; std::runtime_error if it fails.
+  void exec(const std::string& url, const std::string& sql);
   std::chrono::milliseconds start_time() const { return start_time_; }
   // Stops the server (pg_ctl stop -m fast) and returns how long that took; idempotent.
   std::chrono::milliseconds stop();
