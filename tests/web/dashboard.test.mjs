@@ -308,6 +308,9 @@ test('identification with the 95 % band from the UI: the refinement and the band
   close(await page.textContent('#refinement-initial-cost'), m.refinement.initial_cost, 'initial cost');
   close(await page.textContent('#refinement-final-cost'), m.refinement.final_cost, 'final cost');
   assert.ok(m.refinement.final_cost < m.refinement.initial_cost, 'the refinement lowered its cost');
+  assert.ok(m.diagnostics.accuracy, 'the REST model has its predicted accuracy');
+  assert.equal(Number(await page.$eval('#model-accuracy', (e) => e.dataset.value)), m.diagnostics.accuracy.max_relative_half_width);
+  close((await page.textContent('#model-accuracy')).match(/± ([\d.e+-]+) %/)[1], 100 * m.diagnostics.accuracy.max_relative_half_width, 'predicted accuracy shown');
   await page.waitForSelector('#plot-uncertainty-mag[data-points]');
   const band = await page.$eval('#model-uncertainty', (e) => ({ level: Number(e.dataset.level), method: e.dataset.method }));
   assert.deepEqual(band, { level: m.uncertainty.level, method: m.uncertainty.method });

@@ -84,6 +84,13 @@ export async function model(view, ctx) {
         `${m.refinement.status}${m.refinement.applied ? '' : ' (not applied)'}, ${fmt(m.refinement.iterations)} iterations, cost `,
         h('span', { id: 'refinement-initial-cost' }, fmt(m.refinement.initial_cost)), ' → ', h('span', { id: 'refinement-final-cost' }, fmt(m.refinement.final_cost)),
         m.refinement.reason ? `: ${m.refinement.reason}` : '')] : null,
+      m.diagnostics?.accuracy ? ['predicted accuracy', h('span', { id: 'model-accuracy', 'data-value': m.diagnostics.accuracy.max_relative_half_width },
+        `± ${fmt(100 * m.diagnostics.accuracy.max_relative_half_width)} % (${fmt(100 * m.diagnostics.accuracy.level)} %, worst at ${fmt(m.diagnostics.accuracy.at_hz)} Hz, `
+        + `${fmt(m.diagnostics.accuracy.f_lo_hz)}–${fmt(m.diagnostics.accuracy.f_hi_hz)} Hz)`)] : null,
+      m.diagnostics?.unresolved_modes?.length ? ['unresolved modes', h('span', { id: 'model-unresolved', class: 'warn' },
+        m.diagnostics.unresolved_modes.map((u) => u.kind === 'aliased'
+          ? `${fmt(u.frequency_hz)} Hz (damping ${fmt(u.damping)}), seen as ${fmt(u.alias_hz)} Hz`
+          : `pole ${fmt(u.pole[0])} rad/s, faster than a tick`).join('; '))] : null,
       ct ? ['G(s)', h('span', { class: 'mono', id: 'tf-continuous' }, `(${poly(ct.num, 's')}) / (${poly(ct.den, 's')})`)] : null,
       dt ? [`G(z), Ts ${fmt(m.ts)} s`, h('span', { class: 'mono', id: 'tf-discrete' }, `(${poly(dt.num, 'z')}) / (${poly(dt.den, 'z')})`)] : null,
       m.residual_resonance !== undefined ? ['residual resonance', m.residual_resonance ?
