@@ -193,11 +193,29 @@ TEST_F(Listener, WebSocketsHoldTheirConnectionSlotUntilTheyClose) {
     return raw_http(server.port(),
                     "GET /api/v1/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
   };
+  // A probe's own connection holds a slot until the server has seen it close, which can be just
+  // after its answer arrived: a refused upgrade is retried, as the real agent and browser do.
+  auto upgrade = [&](const std::string& token, const std::string& target) {
+    std::unique_ptr<RawAgentSocket> socket;
+    EXPECT_TRUE(wait_until(
+        [&] {
+          try {
+            socket = std::make_unique<RawAgentSocket>(server.port(), token, target);
+            return true;
+          } catch (const std::exception&) {
+            return false;
+          }
+        },
+        std::chrono::seconds(10)));
+    return socket;
+  };
   // The HTTP client's connection has closed once a request gets through again.
   ASSERT_TRUE(wait_until([&] { return health().status == 200; }, std::chrono::seconds(10)));
-  auto first = std::make_unique<RawAgentSocket>(server.port(), "", tickets[0]);
+  auto first = upgrade("", tickets[0]);
+  ASSERT_TRUE(first);
   first->send_text(R"({"type":"subscribe","benches":[1]})");
-  auto second = std::make_unique<RawAgentSocket>(server.port(), "", tickets[1]);
+  auto second = upgrade("", tickets[1]);
+  ASSERT_TRUE(second);
   second->send_text(R"({"type":"subscribe","benches":[1]})");
   ASSERT_EQ(first->receive_type("bench_status").value("type", ""), "bench_status");
   ASSERT_EQ(second->receive_type("bench_status").value("type", ""), "bench_status");
@@ -207,7 +225,9 @@ TEST_F(Listener, WebSocketsHoldTheirConnectionSlotUntilTheyClose) {
   // A stream that closes gives its slot back; an agent's link then takes it and holds it.
   first.reset();
   ASSERT_TRUE(wait_until([&] { return health().status == 200; }, std::chrono::seconds(10)));
-  RawAgentSocket agent(server.port(), agent_token);
+  const auto link = upgrade(agent_token, "/api/v1/agents/connect");
+  ASSERT_TRUE(link);
+  RawAgentSocket& agent = *link;
   agent.send_text(nlohmann::json{
       {"type", "hello"},
       {"bench", "gate"},
