@@ -166,7 +166,32 @@ class SqliteJobRepository final : public JobRepository {
       auto s = db.prepare("SELECT kind, request FROM jobs WHERE id = ?");
       s->bind(1, id);
       if (!s->step()) return std::nullopt;
-      ClaimedJob out{s->text(0), json::parse(s->text(1))};
+      ClaimedJob out{s->text(0), json::parse(s->text(1)), id};
+      tx.commit();
+      return out;
+    });
+  }
+
+  std::optional<ClaimedJob> claim_next(const std::string& replica_id,
+                                       std::int64_t lease_expires_at) override {
+    // Idle workers poll: a read first keeps them off the single write lock while nothing is
+    // queued (most of the time).
+    const bool any = store_.read([](Database& db) {
+      auto s = db.prepare("SELECT EXISTS(SELECT 1 FROM jobs WHERE status = 'queued')");
+      s->step();
+      return s->int64(0) != 0;
+    });
+    if (!any) return std::nullopt;
+    // The writer is serialised: the select and the update are one claim.
+    return store_.write([&](Database& db) -> std::optional<ClaimedJob> {
+      Transaction tx(db);
+      std::int64_t id = 0;
+      {
+        auto s = db.prepare("SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1");
+        if (!s->step()) return std::nullopt;
+        id = s->int64(0);
+      }
+      auto out = claim(id, replica_id, lease_expires_at);  // nests as a savepoint
       tx.commit();
       return out;
     });

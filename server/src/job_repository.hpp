@@ -35,6 +35,7 @@ struct JobRecord {
 struct ClaimedJob {
   std::string kind;
   nlohmann::json request;
+  std::int64_t id = 0;
 };
 
 class JobRepository {
@@ -64,6 +65,10 @@ class JobRepository {
   // queued -> running with a lease; nullopt when it is no longer queued (cancelled meanwhile).
   virtual std::optional<ClaimedJob> claim(std::int64_t id, const std::string& replica_id,
                                           std::int64_t lease_expires_at) = 0;
+  // The oldest queued job -> running with a lease, atomically: of replicas (or threads) calling
+  // at once each gets a different job and none waits for another's claim. nullopt: none queued.
+  virtual std::optional<ClaimedJob> claim_next(const std::string& replica_id,
+                                               std::int64_t lease_expires_at) = 0;
   virtual void set_progress(std::int64_t id, double progress) = 0;
   enum class Finish { succeeded, cancelled, lease_lost };
   // In one transaction: unless the lease was lost or a cancel was requested, runs commit (which

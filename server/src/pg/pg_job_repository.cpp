@@ -136,7 +136,22 @@ class PgJobRepository final : public JobRepository {
           "jobs.kind, jobs.request",
           now_iso8601(), replica_id, lease_expires_at, id);
       if (r.rows() == 0) return std::nullopt;  // cancelled while queued, or another replica's
-      return ClaimedJob{r.text(0, 0), json::parse(r.text(0, 1))};
+      return ClaimedJob{r.text(0, 0), json::parse(r.text(0, 1)), id};
+    });
+  }
+
+  std::optional<ClaimedJob> claim_next(const std::string& replica_id,
+                                       std::int64_t lease_expires_at) override {
+    return pool_.transaction([&](PgConnection& c) -> std::optional<ClaimedJob> {
+      // Rows other replicas are claiming are skipped: each gets the oldest one nobody holds.
+      auto r = c.query_with(
+          "WITH j AS (SELECT id FROM jobs WHERE status = 'queued' ORDER BY id LIMIT 1 FOR UPDATE "
+          "SKIP LOCKED) UPDATE jobs SET status = 'running', started_at = $1, progress = 0.05, "
+          "lease_owner = $2, lease_expires_at = $3 FROM j WHERE jobs.id = j.id RETURNING "
+          "jobs.kind, jobs.request, jobs.id",
+          now_iso8601(), replica_id, lease_expires_at);
+      if (r.rows() == 0) return std::nullopt;
+      return ClaimedJob{r.text(0, 0), json::parse(r.text(0, 1)), r.int64(0, 2)};
     });
   }
 

@@ -6,7 +6,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -173,6 +175,60 @@ TEST_P(JobRepositoryTest, HeartbeatRenewsItsLeasesAndFailsExpiredOnes) {
   EXPECT_EQ(jobs_->heartbeat("other", 200, 10), 1) << "alive stopped renewing";
 }
 
+TEST_P(JobRepositoryTest, ClaimNextTakesTheOldestQueuedAndSkipsCancelledAndRunning) {
+  const auto a = submit(), b = submit(), c = submit(), d = submit();
+  ASSERT_TRUE(jobs_->claim(a.id, "r0", 1000));
+  jobs_->cancel(b.id);
+  auto first = jobs_->claim_next("r1", 1000);
+  ASSERT_TRUE(first);
+  EXPECT_EQ(first->id, c.id);
+  EXPECT_EQ(first->kind, "identify");
+  EXPECT_EQ(first->request.at("n"), 1);
+  const auto running = *jobs_->get(c.id);
+  EXPECT_EQ(running.status, "running");
+  EXPECT_TRUE(running.started_at);
+  auto second = jobs_->claim_next("r2", 1000);
+  ASSERT_TRUE(second);
+  EXPECT_EQ(second->id, d.id);
+  EXPECT_FALSE(jobs_->claim_next("r1", 1000)) << "nothing is queued";
+  EXPECT_EQ(jobs_->get(b.id)->status, "cancelled");
+  // The lease is the claimer's: another replica's finish is refused, a heartbeat past it fails it.
+  EXPECT_EQ(jobs_->finish(d.id, "r1", [] { return json::object(); }),
+            JobRepository::Finish::lease_lost);
+  EXPECT_EQ(jobs_->heartbeat("r9", 1001, 10), 3) << "a, c and d expired at 1000";
+}
+
+TEST_P(JobRepositoryTest, ThreadsClaimingNextAtOnceGetEveryJobExactlyOnce) {
+  constexpr int kThreads = 4, kJobs = 50;
+  std::vector<std::int64_t> ids;
+  for (int i = 0; i < kJobs; ++i) ids.push_back(submit().id);
+  std::vector<std::vector<std::int64_t>> got(kThreads);
+  std::atomic<int> ready{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kThreads; ++i) {
+    threads.emplace_back([&, i] {
+      std::string replica_id = std::to_string(i);
+      replica_id.insert(0, 1, 'r');
+      ready.fetch_add(1);
+      while (ready.load() < kThreads) std::this_thread::yield();
+      while (auto job = jobs_->claim_next(replica_id, 1000)) got[i].push_back(job->id);
+    });
+  }
+  for (auto& t : threads) t.join();
+  std::vector<std::int64_t> all;
+  int threads_with_jobs = 0;
+  for (const auto& g : got) {
+    // Each thread's claims come in id order (the oldest first).
+    EXPECT_TRUE(std::is_sorted(g.begin(), g.end()));
+    threads_with_jobs += g.empty() ? 0 : 1;
+    all.insert(all.end(), g.begin(), g.end());
+  }
+  std::sort(all.begin(), all.end());
+  EXPECT_EQ(all, ids) << "every job claimed exactly once";
+  EXPECT_GT(threads_with_jobs, 1) << "the claims were not concurrent";
+  EXPECT_EQ(jobs_->list(std::string("running"), std::nullopt, 100, 0).total, kJobs);
+}
+
 INSTANTIATE_TEST_SUITE_P(Backends, JobRepositoryTest,
                          ::testing::Values(Backend::sqlite, Backend::postgresql), backend_name);
 
@@ -233,6 +289,31 @@ TEST(PgJobRepository, ReplicasClaimingOneJobAtOnceGetItOnce) {
   for (int w : wins) total += w;
   EXPECT_EQ(total, kJobs) << "every job claimed exactly once";
   EXPECT_EQ(replicas[1]->list(std::string("running"), std::nullopt, 100, 0).total, kJobs);
+}
+
+TEST(PgJobRepository, ClaimNextSkipsAJobAnotherReplicaIsClaimingWithoutWaiting) {
+  std::string why_not;
+  const std::string url = fresh_pg_database(&why_not);
+  if (url.empty()) GTEST_SKIP() << "PostgreSQL not available: " << why_not;
+  pg::PgPool pool(url, 2);
+  const auto jobs = pg::make_pg_job_repository(pool);
+  const auto a = jobs->create(json{{"kind", "analyze"}}, std::nullopt);
+  const auto b = jobs->create(json{{"kind", "analyze"}}, std::nullopt);
+  // Another replica's claim in progress: its transaction holds the oldest job's row lock.
+  pg::PgConnection other(url);
+  other.query("BEGIN");
+  other.query_with("SELECT id FROM jobs WHERE id = $1 FOR UPDATE", a.id);
+  const auto started = std::chrono::steady_clock::now();
+  const auto next = jobs->claim_next("r1", 1000);
+  const auto waited = std::chrono::steady_clock::now() - started;
+  ASSERT_TRUE(next);
+  EXPECT_EQ(next->id, b.id) << "the locked job was not skipped";
+  EXPECT_LT(waited, std::chrono::seconds(1)) << "waited for the other replica's lock";
+  EXPECT_FALSE(jobs->claim_next("r1", 1000)) << "a is still locked";
+  other.query("ROLLBACK");
+  const auto after = jobs->claim_next("r1", 1000);
+  ASSERT_TRUE(after);
+  EXPECT_EQ(after->id, a.id);
 }
 
 }  // namespace
