@@ -18,7 +18,7 @@ Application::Application(const ServerConfig& config, const StorageOpener& open_s
       auth_(repos().tokens, config.admin_token),
       jobs_(repos().jobs, metrics_,
             {config.workers, config.job_time_limit_s, config.test_hold_ms, config.replica_id,
-             config.job_lease_s}),
+             config.job_lease_s, config.job_poll_ms}),
       static_files_(config.web_root) {
   context_ = std::unique_ptr<AppContext>(
       new AppContext{config_, repos(), auth_, metrics_, jobs_, hub_, streams_});

@@ -66,8 +66,14 @@ Principal Auth::authenticate(const std::string& header) {
   }
   {
     std::lock_guard lock(mutex_);
-    if (auto it = cache_.find(hash); it != cache_.end()) return it->second;
+    const auto it = cache_.find(hash);
+    if (it != cache_.end() &&
+        std::chrono::steady_clock::now() - it->second.verified_at < kTokenCacheTtl) {
+      return it->second.principal;
+    }
   }
+  // Aged from before the lookup: a revocation committed during it counts.
+  const auto looked_up = std::chrono::steady_clock::now();
   std::optional<Principal> principal;
   if (const auto token = tokens_.active_by_hash(hash)) {
     principal = Principal{role_from_name(token->role), token->id, token->name};
@@ -75,7 +81,7 @@ Principal Auth::authenticate(const std::string& header) {
   if (!principal || principal->role == Role::none) throw unauthorized("unknown or revoked token");
   std::lock_guard lock(mutex_);
   if (cache_.size() > 10000) cache_.clear();  // bounded: unknown growth never exhausts memory
-  cache_[hash] = *principal;
+  cache_[hash] = Cached{*principal, looked_up};
   return *principal;
 }
 

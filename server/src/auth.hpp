@@ -1,8 +1,10 @@
 #pragma once
 // Bearer-token authentication. Secrets are random 256-bit values shown once at creation; only their
 // SHA-256 is stored. The bootstrap admin token (--admin-token) is compared by hash, never stored.
-// Verified tokens are cached in memory; revocation clears the cache.
+// Verified tokens are cached in memory for kTokenCacheTtl: a revocation clears this replica's cache
+// at once and reaches the others' (sharing the database) when their entry is re-validated.
 
+#include <chrono>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -16,6 +18,9 @@ namespace vvt::server {
 std::string sha256_hex(const std::string& data);
 // "vvt_" followed by 64 hex digits of cryptographic randomness.
 std::string generate_token_secret();
+
+// Below 1 s, so that a token revoked through one replica is refused by every replica within 1 s.
+inline constexpr std::chrono::milliseconds kTokenCacheTtl{500};
 
 class Auth {
  public:
@@ -33,7 +38,11 @@ class Auth {
   TokenRepository& tokens_;
   std::string admin_hash_;  // empty: no bootstrap token
   std::mutex mutex_;
-  std::unordered_map<std::string, Principal> cache_;  // hash -> principal
+  struct Cached {
+    Principal principal;
+    std::chrono::steady_clock::time_point verified_at;
+  };
+  std::unordered_map<std::string, Cached> cache_;  // hash -> principal
 };
 
 }  // namespace vvt::server

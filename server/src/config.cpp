@@ -81,6 +81,8 @@ void apply(ServerConfig& c, const std::string& key, const std::string& value,
     c.replica_id = value;
   } else if (key == "job-lease-s") {
     c.job_lease_s = static_cast<int>(parse_int(value, what, 2, 3600));
+  } else if (key == "job-poll-ms") {
+    c.job_poll_ms = static_cast<int>(parse_int(value, what, 10, 60000));
   } else if (key == "log-level") {
     try {
       c.log_level = parse_log_level(value);
@@ -122,6 +124,7 @@ ServerConfig parse_config(const std::vector<std::string>& args,
       {"VVT_LOG_LEVEL", "log-level"},
       {"VVT_REPLICA_ID", "replica-id"},
       {"VVT_JOB_LEASE_S", "job-lease-s"},
+      {"VVT_JOB_POLL_MS", "job-poll-ms"},
       {"VVT_LOG_FORMAT", "log-format"}};
   for (const auto& [variable, key] : kEnv) {
     if (const char* v = getenv_fn(variable.c_str())) apply(c, key, v, variable);
@@ -161,14 +164,14 @@ std::string config_usage() {
          "                  [--deploy-min-gain-margin-db 6] [--deploy-min-phase-margin-deg 30]\n"
          "                  [--job-time-limit-s 600] [--drain-timeout-s 20]\n"
          "                  [--log-level debug|info|warn|error|off] [--log-format text|json]\n"
-         "                  [--replica-id default] [--job-lease-s 30]\n"
+         "                  [--replica-id default] [--job-lease-s 30] [--job-poll-ms 500]\n"
          "Each flag may also come from the environment: VVT_BIND, VVT_PORT, VVT_DB, VVT_WEB_ROOT,\n"
          "VVT_WORKERS, VVT_IO_THREADS, VVT_ADMIN_TOKEN, VVT_ADMIN_TOKEN_FILE, VVT_MAX_BODY_MB, "
          "VVT_MAX_CONNECTIONS,\n"
          "VVT_MAX_CONNECTIONS_PER_CLIENT, VVT_DEPLOY_MIN_GAIN_MARGIN_DB, "
          "VVT_DEPLOY_MIN_PHASE_MARGIN_DEG,\n"
          "VVT_JOB_TIME_LIMIT_S, VVT_DRAIN_TIMEOUT_S, VVT_LOG_LEVEL, VVT_LOG_FORMAT,\n"
-         "VVT_REPLICA_ID, VVT_JOB_LEASE_S (flags win).\n"
+         "VVT_REPLICA_ID, VVT_JOB_LEASE_S, VVT_JOB_POLL_MS (flags win).\n"
          "The log goes to stderr, one line per request (with its X-Request-Id), job and error.\n";
 }
 

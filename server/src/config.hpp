@@ -41,6 +41,9 @@ struct ServerConfig {
   // long a running job's lease lasts without a heartbeat before another replica fails it.
   std::string replica_id = "default";
   int job_lease_s = 30;
+  // How often an idle job worker asks the database for a queued job (one submitted to another
+  // replica); a submit to this replica wakes a worker at once.
+  int job_poll_ms = 500;
   // stderr: one line per request, job start and end, failed authentication and error.
   LogLevel log_level = LogLevel::info;
   LogFormat log_format = LogFormat::text;

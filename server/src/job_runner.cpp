@@ -1,5 +1,6 @@
 #include "job_runner.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <exception>
 #include <tuple>
@@ -58,11 +59,10 @@ void JobRunner::set_executor(const std::string& kind, JobExecutor executor) {
 }
 
 void JobRunner::recover() {
-  // Ours were interrupted: this replica is only starting.
-  const std::vector<std::int64_t> queued = jobs_.recover(options_.replica_id);
+  // Ours were interrupted: this replica is only starting. The queued ones (the ids recover
+  // returns) are claimed from the database by the workers once they start.
+  jobs_.recover(options_.replica_id);
   heartbeat();  // other replicas' jobs whose lease has run out
-  std::lock_guard lock(mutex_);
-  for (auto id : queued) queue_.push_back(id);
 }
 
 int JobRunner::heartbeat() {
@@ -101,7 +101,7 @@ void JobRunner::stop(std::chrono::milliseconds drain) {
     std::unique_lock lock(mutex_);
     stopping_ = true;
     wake_.notify_all();
-    const auto drained = [&] { return running_.load() == 0; };
+    const auto drained = [&] { return busy_ == 0; };
     const bool forever = drain == std::chrono::milliseconds::max();
     if (!forever && !idle_.wait_for(lock, drain, drained)) {
       shutdown_reason_ = "the server shut down while the job was running (after a drain of " +
@@ -125,8 +125,10 @@ void JobRunner::stop(std::chrono::milliseconds drain) {
 void JobRunner::enqueue(std::int64_t job_id) {
   {
     std::lock_guard lock(mutex_);
-    queue_.push_back(job_id);
+    // More wakeups than workers would only be empty claims.
+    wakeups_ = std::min(wakeups_ + 1, options_.workers);
   }
+  log_event(LogLevel::debug, "job_submitted", {{"job_id", job_id}});
   wake_.notify_one();
 }
 
@@ -139,46 +141,59 @@ bool JobRunner::cancel(std::int64_t job_id) {
 }
 
 int JobRunner::queued() const {
-  std::lock_guard lock(mutex_);
-  return static_cast<int>(queue_.size());
+  try {
+    return static_cast<int>(jobs_.list(std::string("queued"), std::nullopt, 0, 0).total);
+  } catch (const std::exception&) {
+    return 0;  // /health reports the database itself
+  }
 }
 
 void JobRunner::worker_loop() {
   // Numerics must not delay the HTTP threads (see thread_priority.cpp for the choice).
   worker_nice_ = lower_current_thread_priority();
+  bool found = true;  // at start, claim at once: jobs may have been left queued
+  bool failing = false;
   while (true) {
-    std::int64_t id = 0;
     {
       std::unique_lock lock(mutex_);
-      wake_.wait(lock, [&] { return stopping_ || !queue_.empty(); });
+      if (!found) {
+        wake_.wait_for(lock, std::chrono::milliseconds(options_.poll_ms),
+                       [&] { return stopping_ || wakeups_ > 0; });
+      }
       if (stopping_) return;
-      id = queue_.front();
-      queue_.pop_front();
-      ++running_;  // under the lock, so that a drain sees the job from here on
+      if (wakeups_ > 0) --wakeups_;
+      ++busy_;  // under the lock, so that a drain sees the claim from here on
     }
     try {
-      run_job(id);
-    } catch (const std::exception&) {
-      // run_job records failures itself; reaching here means the store failed too.
+      found = run_next();
+      failing = false;
+    } catch (const std::exception& e) {
+      // run_next records a job's failures itself; here the store failed. Logged once per streak:
+      // an unreachable database would otherwise log every poll.
+      if (!failing) log_event(LogLevel::error, "job_claim_failed", {{"error", e.what()}});
+      failing = true;
+      found = false;
     }
     {
       std::lock_guard lock(mutex_);
-      --running_;
+      --busy_;
     }
     idle_.notify_all();
   }
 }
 
-void JobRunner::run_job(std::int64_t job_id) {
+bool JobRunner::run_next() {
   const auto started = std::chrono::steady_clock::now();
+  const auto claimed = jobs_.claim_next(options_.replica_id, now_unix_s() + options_.lease_s);
+  if (!claimed) return false;
+  const std::int64_t job_id = claimed->id;
   JobInput input;
   input.id = job_id;
-  // Registered before the claim: a cancel that sees the job running in the database must find
-  // its control here (registered after, a cancel in between was only honoured at the end).
   auto control = std::make_shared<JobControl>();
   {
     std::lock_guard lock(mutex_);
     active_[job_id] = control;
+    ++running_;
     if (!shutdown_reason_.empty()) control->stop(StopReason::shutdown, shutdown_reason_);
   }
   // However the job ends (even when the store fails below), it leaves active_.
@@ -188,10 +203,17 @@ void JobRunner::run_job(std::int64_t job_id) {
     ~Unregister() {
       std::lock_guard lock(runner.mutex_);
       runner.active_.erase(id);
+      --runner.running_;
     }
   } unregister{*this, job_id};
-  const auto claimed = jobs_.claim(job_id, options_.replica_id, now_unix_s() + options_.lease_s);
-  if (!claimed) return;  // cancelled while queued
+  // A cancel recorded between the claim and the registration above found no control here; one
+  // recorded later finds it. The finish checks the request again in any case.
+  try {
+    if (const auto job = jobs_.get(job_id); job && job->cancel_requested) {
+      control->stop(StopReason::cancelled, "cancelled on request");
+    }
+  } catch (const std::exception&) {
+  }
   input.kind = claimed->kind;
   input.request = claimed->request;
   log_event(LogLevel::info, "job_started", {{"job_id", job_id}, {"kind", input.kind}});
@@ -250,6 +272,7 @@ void JobRunner::run_job(std::int64_t job_id) {
              {"status", outcome},
              {"duration_s", seconds},
              {"error", error_text}});
+  return true;
 }
 
 }  // namespace vvt::server

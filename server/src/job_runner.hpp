@@ -4,15 +4,16 @@
 // (rows it creates) and its final status are written in one transaction, so a crash leaves either
 // both or neither. A running job holds a lease (its replica and an expiry) that a heartbeat renews:
 // at start a replica marks failed (re-runnable) the jobs it owned itself, which a crash
-// interrupted, and, then and periodically, any replica's jobs whose lease ran out; queued jobs are
-// picked up again. A job whose lease was lost does not commit. A running job can be stopped from
+// interrupted, and, then and periodically, any replica's jobs whose lease ran out. The queue is the
+// database's: an idle worker claims the oldest queued job (claim_next), whichever replica it was
+// submitted to, polling every poll_ms and woken at once by a submit to its own replica. A job
+// whose lease was lost does not commit. A running job can be stopped from
 // outside (cancel, its time limit, the end of a shutdown's drain) through its JobControl.
 
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -56,6 +57,8 @@ struct JobRunnerOptions {
   int test_hold_ms = 0;  // test hook: a running job first waits this long (cancellable)
   std::string replica_id = "default";  // this server among those sharing the database
   int lease_s = 30;                    // renewed every lease_s / 3
+  // How often an idle worker looks for a job submitted to another replica (or left queued).
+  int poll_ms = 500;
 };
 
 // Loads its inputs (briefly), computes (no lock held), and returns the commit. Throws on
@@ -69,8 +72,8 @@ class JobRunner {
 
   void set_executor(const std::string& kind, JobExecutor executor);
 
-  // At start, before start(): marks this replica's interrupted jobs and expired leases failed and
-  // queues the queued jobs.
+  // At start, before start(): marks this replica's interrupted jobs and expired leases failed
+  // (never another live replica's); the queued ones are claimed once the workers start.
   void recover();
   // Renews this replica's leases and fails the running jobs whose lease has expired (the heartbeat
   // thread's work, also callable from tests). Returns how many jobs it failed.
@@ -84,7 +87,10 @@ class JobRunner {
   // request in the database). False when it is not running in this process.
   bool cancel(std::int64_t job_id);
 
+  // A job was submitted here: wakes an idle worker, which claims the oldest queued job (this one
+  // or an older one; the id only names it in the log).
   void enqueue(std::int64_t job_id);
+  // Queued jobs in the database (all replicas'); 0 when the database does not answer.
   int queued() const;
   int running() const { return running_.load(); }
   // The nice value the workers run at (after lowering their priority at start; for tests).
@@ -93,7 +99,8 @@ class JobRunner {
  private:
   void worker_loop();
   void heartbeat_loop();
-  void run_job(std::int64_t job_id);
+  // Claims the next job and runs it; false when none was queued.
+  bool run_next();
 
   JobRepository& jobs_;
   Metrics& metrics_;
@@ -105,8 +112,9 @@ class JobRunner {
   std::condition_variable wake_heartbeat_;
   std::map<std::int64_t, std::shared_ptr<JobControl>> active_;
   std::string shutdown_reason_;  // set when a drain ran out: jobs still starting stop at once
-  std::deque<std::int64_t> queue_;
+  int wakeups_ = 0;              // submits not yet answered by a claim
   bool stopping_ = false;
+  int busy_ = 0;  // workers claiming or running (under mutex_; the drain waits for 0)
   std::atomic<int> running_{0};
   std::atomic<int> worker_nice_{0};
   std::vector<std::thread> workers_;
