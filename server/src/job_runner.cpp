@@ -68,6 +68,17 @@ void JobRunner::recover() {
 int JobRunner::heartbeat() {
   const int failed = jobs_.heartbeat(options_.replica_id, now_unix_s(), options_.lease_s);
   if (failed > 0) log_event(LogLevel::warn, "job_leases_expired", {{"jobs", failed}});
+  // A cancel sent through another replica reaches this one only through the database.
+  std::vector<std::pair<std::int64_t, std::shared_ptr<JobControl>>> running;
+  {
+    std::lock_guard lock(mutex_);
+    running.assign(active_.begin(), active_.end());
+  }
+  for (const auto& [id, control] : running) {
+    if (const auto job = jobs_.get(id); job && job->cancel_requested) {
+      control->stop(StopReason::cancelled, "cancelled on request");
+    }
+  }
   return failed;
 }
 

@@ -75,8 +75,9 @@ class JobRunner {
   // At start, before start(): marks this replica's interrupted jobs and expired leases failed
   // (never another live replica's); the queued ones are claimed once the workers start.
   void recover();
-  // Renews this replica's leases and fails the running jobs whose lease has expired (the heartbeat
-  // thread's work, also callable from tests). Returns how many jobs it failed.
+  // Renews this replica's leases, fails the running jobs whose lease has expired and stops its own
+  // jobs whose cancel was requested through another replica (the heartbeat thread's work, also
+  // callable from tests). Returns how many jobs it failed.
   int heartbeat();
   void start();
   // Stops taking jobs and lets running ones finish for up to `drain`; those still running then

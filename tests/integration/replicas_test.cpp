@@ -162,6 +162,26 @@ TEST_F(Replicas, AKilledReplicasJobIsFailedByTheOtherWithinTheLeaseAndItsQueueRu
   EXPECT_EQ(b->terminate(), 0);
 }
 
+TEST_F(Replicas, AJobCancelledThroughTheOtherReplicaStopsWithinAHeartbeat) {
+  const auto experiment_id = import_experiment();
+  // Leases of 3 s: a beat every second.
+  auto a = replica("a", {"--job-lease-s", "3"}, {{"VVT_TEST_HOLD_MS", "60000"}});
+  auto ca = a->client();
+  const auto id = submit(ca, experiment_id);
+  ASSERT_EQ(wait_while(ca, id, "queued", std::chrono::seconds(30))["status"], "running");
+  auto b = replica("b", {"--job-lease-s", "3"});
+  auto cb = b->client();
+  const auto t0 = ReplicaClock::now();
+  ASSERT_EQ(cb.request("POST", "/api/v1/jobs/" + std::to_string(id) + "/cancel").status, 200);
+  const json job = wait_while(cb, id, "running", std::chrono::seconds(30));
+  const double seconds = std::chrono::duration<double>(ReplicaClock::now() - t0).count();
+  std::cout << "a stopped the job cancelled through b after " << seconds << " s\n";
+  EXPECT_EQ(job["status"], "cancelled") << job.dump();
+  EXPECT_LT(seconds, 2.0) << "not stopped by a's next beat (1 s)";
+  EXPECT_EQ(a->terminate(), 0);
+  EXPECT_EQ(b->terminate(), 0);
+}
+
 TEST_F(Replicas, ATokenRevokedThroughOneIsRefusedByTheOtherWithin1s) {
   auto a = replica("a");
   auto b = replica("b");
