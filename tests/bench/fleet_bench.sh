@@ -8,8 +8,12 @@
 # sampled every 50 ms meanwhile), the benches' loop jitter as reported in their status (the
 # lateness of each bench's own tick start: p99 median over the benches, worst p99, max) and
 # overruns, the write-ahead log's peak size and the server's checkpoints, the experiments' wall time against their bench time (whether the fleet kept real time),
-# and the load average before and after.
-# Usage: [FLEET_THREADS=K] tests/bench/fleet_bench.sh [N=200] [DURATION=60] [BUILD=build/release]
+# and the load average before and after. FLEET_DB=postgresql runs the server on a private
+# PostgreSQL 15 (initdb in the work folder, default settings, loopback, as the postgres user when
+# root) instead of SQLite, and adds the PostgreSQL processes' CPU; FLEET_PG_OPTS adds server
+# settings (e.g. "-c synchronous_commit=off").
+# Usage: [FLEET_THREADS=K] [FLEET_DB=sqlite|postgresql] tests/bench/fleet_bench.sh [N=200]
+#        [DURATION=60] [BUILD=build/release]
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 n=${1:-200}
@@ -18,14 +22,38 @@ build=${3:-build/release}
 work=$(mktemp -d)
 token=fleet-bench-admin-token-0123456789
 # FLEET_KEEP=1 keeps the server's and agent's logs and the database (the folder is printed).
-trap 'kill $(jobs -p) 2>/dev/null || true; if [ -n "${FLEET_KEEP:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi' EXIT
+pgbin=/usr/lib/postgresql/15/bin
+as_pg=()
+if [ "$(id -u)" = 0 ]; then as_pg=(runuser -u postgres --); fi
+stop_pg() { if [ -d "$work/pg" ]; then "${as_pg[@]}" "$pgbin/pg_ctl" -D "$work/pg" -m fast stop >/dev/null 2>&1 || true; fi; }
+trap 'kill $(jobs -p) 2>/dev/null || true; stop_pg; if [ -n "${FLEET_KEEP:-}" ]; then echo "kept $work"; else rm -rf "$work"; fi' EXIT
 load0=$(cut -d' ' -f1-3 /proc/loadavg)
 fleet_threads=()
 if [ -n "${FLEET_THREADS:-}" ]; then fleet_threads=(--fleet-threads "$FLEET_THREADS"); fi
 
+db="$work/v.db"
+if [ "${FLEET_DB:-sqlite}" = postgresql ]; then
+  chmod 755 "$work"
+  mkdir "$work/pg"
+  if [ "$(id -u)" = 0 ]; then chown postgres "$work/pg"; fi
+  "${as_pg[@]}" "$pgbin/initdb" -D "$work/pg" -A trust -U postgres >"$work/initdb.log"
+  pgport=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
+  "${as_pg[@]}" "$pgbin/pg_ctl" -D "$work/pg" -l "$work/pg/log" -w \
+    -o "-p $pgport -k $work/pg -c listen_addresses=127.0.0.1 ${FLEET_PG_OPTS:-}" start >/dev/null
+  "${as_pg[@]}" "$pgbin/createdb" -h 127.0.0.1 -p "$pgport" -U postgres vvt
+  db="postgresql://postgres@127.0.0.1:$pgport/vvt"
+fi
+pg_ticks() {  # CPU ticks of the PostgreSQL processes (0 on SQLite)
+  local t=0
+  for p in $(pgrep -u postgres 2>/dev/null || true); do
+    t=$((t + $(awk '{print $14+$15}' "/proc/$p/stat" 2>/dev/null || echo 0)))
+  done
+  echo "$t"
+}
+
 # All benches connect from 127.0.0.1: the per-client cap (256) and, beyond ~1000 benches, the total
 # cap (1024) of the default configuration would refuse them; the caps are raised to fit N.
-"$build/server/vvt-server" --port 0 --db "$work/v.db" --admin-token "$token" \
+"$build/server/vvt-server" --port 0 --db "$db" --admin-token "$token" \
   --max-connections $((n + 64)) --max-connections-per-client $((n + 64)) >"$work/server.log" 2>&1 &
 server_pid=$!
 for _ in $(seq 100); do grep -q listening "$work/server.log" && break; sleep 0.1; done
@@ -81,6 +109,7 @@ else:
     sys.exit("not every bench connected")
 PY
 ticks0=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
+pg_ticks0=$(pg_ticks)
 agent_ticks0=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t0=$(date +%s.%N)
 plan="{\"plan\":{\"kind\":\"prbs_id\",\"prbs_order\":13,\"settle_s\":0.5,\"duration_s\":$duration},\"seed\":1}"
@@ -120,7 +149,7 @@ print(f"REST GET /benches/1 during the run: {len(lat)} requests, p50 {1000*lat[l
 print(f"server peak RSS {rss/1024:.0f} MiB, peak WAL {wal_peak/2**20:.1f} MiB")
 r = urllib.request.Request(api.replace("/api/v1", "") + "/metrics", headers={"Authorization": "Bearer " + token})
 metrics = urllib.request.urlopen(r).read().decode()
-print("server checkpoints: " + ", ".join(l for l in metrics.splitlines() if l.startswith("vvt_database_checkpoint")))
+print("server checkpoints: " + ", ".join(l for l in metrics.splitlines() if l.startswith(("vvt_database_checkpoint", "vvt_database_size"))))
 # Did the fleet keep real time? An experiment lasts settle + record = DURATION + 0.5 s of bench
 # time; its wall time (started_at to finished_at, as the server stored them) is longer when the
 # benches miss deadlines.
@@ -135,11 +164,15 @@ print(f"agent loop jitter: p99 median over benches {sorted(p99s)[len(p99s)//2]:.
       f"worst p99 {max(p99s):.0f} us, max {max(maxs):.0f} us; overruns {sum(l['overruns'] for l in loops)} "
       f"in {sum(l['ticks'] for l in loops)} ticks; exec mean {sum(l['exec_mean_us'] for l in loops)/len(loops):.1f} us")
 PY
-echo "server SQLite at the end: db $(du -h "$work/v.db" | cut -f1), WAL $(du -h "$work/v.db-wal" | cut -f1)"
+if [ -e "$work/v.db" ]; then
+  echo "server SQLite at the end: db $(du -h "$work/v.db" | cut -f1), WAL $(du -h "$work/v.db-wal" | cut -f1)"
+fi
 ticks1=$(awk '{print $14+$15}' "/proc/$server_pid/stat")
+pg_ticks1=$(pg_ticks)
 agent_ticks1=$(awk '{print $14+$15}' "/proc/$agent_pid/stat")
 t1=$(date +%s.%N)
 hz=$(getconf CLK_TCK)
-python3 -c "print(f'server CPU {100*($ticks1-$ticks0)/$hz/($t1-$t0):.0f} %, agent CPU {100*($agent_ticks1-$agent_ticks0)/$hz/($t1-$t0):.0f} % of one core over {$t1-$t0:.0f} s')"
+echo "storage: ${FLEET_DB:-sqlite}"
+python3 -c "print(f'server CPU {100*($ticks1-$ticks0)/$hz/($t1-$t0):.0f} %, PostgreSQL processes CPU {100*($pg_ticks1-$pg_ticks0)/$hz/($t1-$t0):.0f} %, agent CPU {100*($agent_ticks1-$agent_ticks0)/$hz/($t1-$t0):.0f} % of one core over {$t1-$t0:.0f} s')"
 grep -o 'on [0-9]* loop thread(s)' "$work/agent.log" | head -1 | sed 's/^/agent: benches /'
 echo "machine: $(nproc) cores, load average before $load0, after $(cut -d' ' -f1-3 /proc/loadavg)"
