@@ -1,5 +1,8 @@
 #include "agent_repository.hpp"
 
+#include <string>
+#include <utility>
+
 #include "clock.hpp"
 #include "experiment_repository.hpp"
 #include "routes_common.hpp"
@@ -410,32 +413,12 @@ class SqliteAgentRepository final : public AgentRepository {
                     "experiment_id: experiment " + std::to_string(d.experiment_id) +
                         " is not running on this bench");
     }
-    std::string status = d.status;
-    std::string error = d.reason;
-    // What was stored must be what the agent recorded, sample for sample.
     ident::MultirateRecord record;
     load_samples(db, d.experiment_id, record);
-    aa::SampleChecksum checksum;
-    for (Eigen::Index k = 0; k < record.r.size(); ++k) checksum.add_tick(record.r(k), record.u(k));
-    for (Eigen::Index k = 0; k < record.y.size(); ++k) {
-      checksum.add_measurement(record.y_time(k), record.y(k));
-    }
-    if (exp->ticks != d.tick_count || exp->measurements != d.measurement_count ||
-        checksum.hex() != d.checksum) {
-      status = "failed";
-      error = "stored samples differ from the agent's: " + std::to_string(exp->ticks) + " ticks, " +
-              std::to_string(exp->measurements) + " measurements, checksum " + checksum.hex() +
-              " stored; " + std::to_string(d.tick_count) + ", " +
-              std::to_string(d.measurement_count) + ", " + d.checksum + " recorded";
-    } else if (status == "complete") {
-      try {
-        record.input_period_s = exp->input_period_s;
-        ident::validate(record);
-      } catch (const std::exception& e) {
-        status = "failed";
-        error = std::string("the recorded data is not a valid experiment: ") + e.what();
-      }
-    }
+    const ExperimentEnd end =
+        experiment_end(d, std::move(record), exp->ticks, exp->measurements, exp->input_period_s);
+    const std::string& status = end.status;
+    const std::string& error = end.error;
     db.prepare(
           "UPDATE experiments SET status = ?, error = ?, agent_checksum = ?, finished_at = ? "
           "WHERE id = ?")
@@ -452,6 +435,35 @@ class SqliteAgentRepository final : public AgentRepository {
 };
 
 }  // namespace
+
+ExperimentEnd experiment_end(const aa::ExperimentDone& d, ident::MultirateRecord record,
+                             std::int64_t stored_ticks, std::int64_t stored_measurements,
+                             double input_period_s) {
+  ExperimentEnd end{d.status, d.reason};
+  // What was stored must be what the agent recorded, sample for sample.
+  aa::SampleChecksum checksum;
+  for (Eigen::Index k = 0; k < record.r.size(); ++k) checksum.add_tick(record.r(k), record.u(k));
+  for (Eigen::Index k = 0; k < record.y.size(); ++k) {
+    checksum.add_measurement(record.y_time(k), record.y(k));
+  }
+  if (stored_ticks != d.tick_count || stored_measurements != d.measurement_count ||
+      checksum.hex() != d.checksum) {
+    end.status = "failed";
+    end.error = "stored samples differ from the agent's: " + std::to_string(stored_ticks) +
+                " ticks, " + std::to_string(stored_measurements) + " measurements, checksum " +
+                checksum.hex() + " stored; " + std::to_string(d.tick_count) + ", " +
+                std::to_string(d.measurement_count) + ", " + d.checksum + " recorded";
+  } else if (end.status == "complete") {
+    try {
+      record.input_period_s = input_period_s;
+      ident::validate(record);
+    } catch (const std::exception& e) {
+      end.status = "failed";
+      end.error = std::string("the recorded data is not a valid experiment: ") + e.what();
+    }
+  }
+  return end;
+}
 
 std::unique_ptr<AgentRepository> make_sqlite_agent_repository(Store& store) {
   return std::make_unique<SqliteAgentRepository>(store);

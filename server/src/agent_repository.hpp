@@ -14,6 +14,7 @@
 
 #include "store.hpp"
 #include "vvt/api/agent_protocol.hpp"
+#include "vvt/ident/multirate_record.hpp"
 
 namespace vvt::server {
 
@@ -76,6 +77,17 @@ class AgentRepository {
                                      std::int64_t offset) = 0;
   virtual std::optional<std::int64_t> active_deployment(std::int64_t bench_id) = 0;
 };
+
+// How an experiment that an agent reports done ends, in every backend: the agent's status and
+// reason, unless the stored samples (`record`, and the stored counts) differ from what it recorded
+// (failed, saying how) or a complete record is not a valid experiment (failed, saying why).
+struct ExperimentEnd {
+  std::string status;
+  std::string error;  // empty: none
+};
+ExperimentEnd experiment_end(const api::agent::ExperimentDone& done, ident::MultirateRecord record,
+                             std::int64_t stored_ticks, std::int64_t stored_measurements,
+                             double input_period_s);
 
 std::unique_ptr<AgentRepository> make_sqlite_agent_repository(Store& store);
 

@@ -10,9 +10,15 @@ namespace vvt::server {
 
 using nlohmann::json;
 
-namespace {
+std::string stored_response_text(const Response& response) {
+  json headers = json::array();
+  for (const auto& [name, value] : response.headers) headers.push_back({name, value});
+  return json{
+      {"content_type", response.content_type}, {"headers", headers}, {"body", response.body}}
+      .dump();
+}
 
-Response response_from_json(int status, const std::string& text) {
+Response response_from_stored(int status, const std::string& text) {
   const json j = json::parse(text);
   Response r;
   r.status = status;
@@ -21,6 +27,8 @@ Response response_from_json(int status, const std::string& text) {
   r.body = j.at("body").get<std::string>();
   return r;
 }
+
+namespace {
 
 class SqliteIdempotencyRepository final : public IdempotencyRepository {
  public:
@@ -53,7 +61,7 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
           out.claim = Claim::in_flight;
         } else {
           out.claim = Claim::replay;
-          out.response = response_from_json(static_cast<int>(s->int64(1)), s->text(2));
+          out.response = response_from_stored(static_cast<int>(s->int64(1)), s->text(2));
         }
       } else {
         db.prepare(
@@ -73,14 +81,11 @@ class SqliteIdempotencyRepository final : public IdempotencyRepository {
 
   void complete(const std::string& scope, const std::string& key,
                 const Response& response) override {
-    json headers = json::array();
-    for (const auto& [name, value] : response.headers) headers.push_back({name, value});
-    const json stored = {
-        {"content_type", response.content_type}, {"headers", headers}, {"body", response.body}};
+    const std::string stored = stored_response_text(response);
     store_.write([&](Database& db) {
       db.prepare("UPDATE idempotency_keys SET status = ?, response = ? WHERE scope = ? AND key = ?")
           ->bind(1, static_cast<std::int64_t>(response.status))
-          .bind(2, stored.dump())
+          .bind(2, stored)
           .bind(3, scope)
           .bind(4, key)
           .run();

@@ -44,6 +44,11 @@ class IdempotencyRepository {
 
 // crash_before_commit: test hook (VVT_TEST_CRASH_BEFORE_IDEMPOTENT_COMMIT) that ends the process
 // where a crash between creating a resource and storing its answer would happen.
+// A kept response as every backend stores it (its status in a column of its own): JSON text of
+// the content type, headers and body.
+std::string stored_response_text(const Response& response);
+Response response_from_stored(int status, const std::string& text);
+
 std::unique_ptr<IdempotencyRepository> make_sqlite_idempotency_repository(
     Store& store, bool crash_before_commit = false);
 

@@ -91,17 +91,25 @@ TEST_F(AgentFailoverTest, DeadReplicasAreSkippedWithoutABackoffEach) {
   const double took = seconds_after(started);
   std::cout << "[ measured ] connected past 4 dead replicas " << took
             << " s after the agent started\n";
-  EXPECT_LT(took, 1.5) << agent_log("skipper");
-  // Each switch is logged with the URL it goes to, in the list's order.
+  // The wall time includes the agent process's start, which a loaded machine stretches (over the
+  // former 1.5 s bound beside a parallel build); the delays the agent logged are the exact check.
+  EXPECT_LT(took, 5.0) << agent_log("skipper");
+  // Each switch is logged with the URL it goes to, in the list's order, and without a wait: a
+  // backoff per replica would log 200, 400, 800 ms (jittered).
   const std::string log = agent_log("skipper");
   std::size_t at = 0;
-  for (std::size_t i = 1; i < dead.size(); ++i) {
-    const auto next = log.find("switching to " + agent_url(dead[i]) + "/", at);
-    ASSERT_NE(next, std::string::npos) << "no switch to dead replica " << i << "\n" << log;
+  auto switched_at_once = [&](const std::string& url) {
+    const auto next = log.find("switching to " + url + "/", at);
+    if (next == std::string::npos) return false;
     at = next;
+    const auto line_end = log.find('\n', next);
+    return log.substr(next, line_end - next).find(" in 0 ms") != std::string::npos;
+  };
+  for (std::size_t i = 1; i < dead.size(); ++i) {
+    EXPECT_TRUE(switched_at_once(agent_url(dead[i]))) << "switch to dead replica " << i << "\n"
+                                                      << log;
   }
-  EXPECT_NE(log.find("switching to " + agent_url(server_->port()) + "/", at), std::string::npos)
-      << log;
+  EXPECT_TRUE(switched_at_once(agent_url(server_->port()))) << log;
   EXPECT_NE(log.find("connected as bench " + std::to_string(b.id) + " to " +
                      agent_url(server_->port()) + "/api/v1/agents/connect"),
             std::string::npos)

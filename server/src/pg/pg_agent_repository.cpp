@@ -1,5 +1,8 @@
 #include "pg/pg_agent_repository.hpp"
 
+#include <string>
+#include <utility>
+
 #include "clock.hpp"
 #include "pg/pg_sample_chunks.hpp"
 #include "routes_common.hpp"
@@ -119,32 +122,12 @@ void pg_finish_experiment(PgConnection& c, std::int64_t bench_id, const pa::Expe
                           ApplyOutcome& out) {
   const auto exp = pg_running(c, bench_id, d.experiment_id);
   if (!exp) return pg_reject(out, "not_running", pg_not_running(d.experiment_id));
-  std::string status = d.status;
-  std::string error = d.reason;
-  // What was stored must be what the agent recorded, sample for sample.
   ident::MultirateRecord record;
   pg_load_samples(c, d.experiment_id, record);
-  pa::SampleChecksum checksum;
-  for (Eigen::Index k = 0; k < record.r.size(); ++k) checksum.add_tick(record.r(k), record.u(k));
-  for (Eigen::Index k = 0; k < record.y.size(); ++k) {
-    checksum.add_measurement(record.y_time(k), record.y(k));
-  }
-  if (exp->ticks != d.tick_count || exp->measurements != d.measurement_count ||
-      checksum.hex() != d.checksum) {
-    status = "failed";
-    error = "stored samples differ from the agent's: " + std::to_string(exp->ticks) + " ticks, " +
-            std::to_string(exp->measurements) + " measurements, checksum " + checksum.hex() +
-            " stored; " + std::to_string(d.tick_count) + ", " +
-            std::to_string(d.measurement_count) + ", " + d.checksum + " recorded";
-  } else if (status == "complete") {
-    try {
-      record.input_period_s = exp->input_period_s;
-      ident::validate(record);
-    } catch (const std::exception& e) {
-      status = "failed";
-      error = std::string("the recorded data is not a valid experiment: ") + e.what();
-    }
-  }
+  const ExperimentEnd end =
+      experiment_end(d, std::move(record), exp->ticks, exp->measurements, exp->input_period_s);
+  const std::string& status = end.status;
+  const std::string& error = end.error;
   c.query_with(
       "UPDATE experiments SET status = $1, error = $2, agent_checksum = $3, finished_at = $4 "
       "WHERE id = $5",

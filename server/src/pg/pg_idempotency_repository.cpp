@@ -8,16 +8,6 @@ namespace vvt::server::pg {
 
 namespace {
 
-Response pg_stored_response(int status, const std::string& text) {
-  const nlohmann::json j = nlohmann::json::parse(text);
-  Response r;
-  r.status = status;
-  r.content_type = j.at("content_type").get<std::string>();
-  for (const auto& h : j.at("headers")) r.headers.emplace_back(h.at(0), h.at(1));
-  r.body = j.at("body").get<std::string>();
-  return r;
-}
-
 class PgIdempotencyRepository final : public IdempotencyRepository {
  public:
   PgIdempotencyRepository(PgPool& pool, bool crash_before_commit)
@@ -59,7 +49,7 @@ class PgIdempotencyRepository final : public IdempotencyRepository {
         out.claim = Claim::in_flight;
       } else {
         out.claim = Claim::replay;
-        out.response = pg_stored_response(static_cast<int>(r.int64(0, 1)), r.text(0, 2));
+        out.response = response_from_stored(static_cast<int>(r.int64(0, 1)), r.text(0, 2));
       }
       return out;
     });
@@ -67,14 +57,11 @@ class PgIdempotencyRepository final : public IdempotencyRepository {
 
   void complete(const std::string& scope, const std::string& key,
                 const Response& response) override {
-    nlohmann::json headers = nlohmann::json::array();
-    for (const auto& [name, value] : response.headers) headers.push_back({name, value});
-    const nlohmann::json stored = {
-        {"content_type", response.content_type}, {"headers", headers}, {"body", response.body}};
+    const std::string stored = stored_response_text(response);
     pool_.transaction([&](PgConnection& c) {
       c.query_with(
           "UPDATE idempotency_keys SET status = $1, response = $2 WHERE scope = $3 AND key = $4",
-          response.status, stored.dump(), scope, key);
+          response.status, stored, scope, key);
     });
   }
 
