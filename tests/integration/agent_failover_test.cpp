@@ -110,10 +110,12 @@ TEST_F(AgentFailoverTest, DeadReplicasAreSkippedWithoutABackoffEach) {
                                                       << log;
   }
   EXPECT_TRUE(switched_at_once(agent_url(server_->port()))) << log;
-  EXPECT_NE(log.find("connected as bench " + std::to_string(b.id) + " to " +
-                     agent_url(server_->port()) + "/api/v1/agents/connect"),
-            std::string::npos)
-      << log;
+  // The agent logs its welcome just after the server shows the bench connected: wait for it.
+  const std::string welcome = "connected as bench " + std::to_string(b.id) + " to " +
+                              agent_url(server_->port()) + "/api/v1/agents/connect";
+  EXPECT_TRUE(wait_until([&] { return agent_log("skipper").find(welcome) != std::string::npos; },
+                         std::chrono::seconds(10)))
+      << agent_log("skipper");
   // The status names the replica it reached; reaching the first one is no failover.
   json live;
   ASSERT_TRUE(wait_until([&] {
