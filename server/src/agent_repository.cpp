@@ -58,16 +58,7 @@ class SqliteAgentRepository final : public AgentRepository {
       auto last = db.prepare("SELECT last_seq FROM benches WHERE id = ?");
       last->bind(1, bench_id);
       if (!last->step()) throw InvalidArgument("bench " + std::to_string(bench_id) + " is gone");
-      const std::int64_t applied = last->int64(0);
-      if (seq <= applied) {
-        out.kind = ApplyOutcome::Kind::duplicate;
-        return out;
-      }
-      if (seq != applied + 1) {
-        out.kind = ApplyOutcome::Kind::gap;
-        out.expected_seq = applied + 1;
-        return out;
-      }
+      if (auto refused = out_of_sequence(seq, last->int64(0))) return *refused;
       if (const auto* s = std::get_if<aa::Samples>(&message)) {
         append_samples(db, bench_id, *s, out);
       } else if (const auto* f = std::get_if<aa::Fault>(&message)) {
@@ -435,6 +426,19 @@ class SqliteAgentRepository final : public AgentRepository {
 };
 
 }  // namespace
+
+std::optional<ApplyOutcome> out_of_sequence(std::int64_t seq, std::int64_t applied) {
+  ApplyOutcome out;
+  if (seq <= applied) {
+    out.kind = ApplyOutcome::Kind::duplicate;
+  } else if (seq != applied + 1) {
+    out.kind = ApplyOutcome::Kind::gap;
+    out.expected_seq = applied + 1;
+  } else {
+    return std::nullopt;
+  }
+  return out;
+}
 
 ExperimentEnd experiment_end(const aa::ExperimentDone& d, ident::MultirateRecord record,
                              std::int64_t stored_ticks, std::int64_t stored_measurements,

@@ -78,6 +78,11 @@ class AgentRepository {
   virtual std::optional<std::int64_t> active_deployment(std::int64_t bench_id) = 0;
 };
 
+// The sequence rule of the agents' messages, in every backend: a message numbered seq after the
+// bench's last applied one is applied if it is the next (nullopt), a duplicate if already
+// applied, a gap otherwise (with the expected seq).
+std::optional<ApplyOutcome> out_of_sequence(std::int64_t seq, std::int64_t applied);
+
 // How an experiment that an agent reports done ends, in every backend: the agent's status and
 // reason, unless the stored samples (`record`, and the stored counts) differ from what it recorded
 // (failed, saying how) or a complete record is not a valid experiment (failed, saying why).

@@ -52,16 +52,20 @@ RefinementReport report_of(const OutputErrorFit& f) {
   return rep;
 }
 
+// count points from lo to hi (Hz), log-spaced, both ends included.
+std::vector<double> log_spaced_hz(double lo, double hi, int count) {
+  std::vector<double> f_hz;
+  for (int i = 0; i < count; ++i) {
+    f_hz.push_back(lo * std::pow(hi / lo, static_cast<double>(i) / (count - 1)));
+  }
+  return f_hz;
+}
+
 PredictedAccuracy accuracy_of(const OutputErrorFit& f, double level) {
   PredictedAccuracy a;
   a.level = level;
-  const int points = 40;
-  std::vector<double> f_hz;
-  for (int i = 0; i < points; ++i) {
-    f_hz.push_back(a.f_lo_hz *
-                   std::pow(a.f_hi_hz / a.f_lo_hz, static_cast<double>(i) / (points - 1)));
-  }
-  const FrequencyBand b = frequency_response_band(f, f_hz, level);
+  const FrequencyBand b =
+      frequency_response_band(f, log_spaced_hz(a.f_lo_hz, a.f_hi_hz, 40), level);
   for (std::size_t i = 0; i < b.f_hz.size(); ++i) {
     const double dm = 0.5 * (b.mag_hi[i] - b.mag_lo[i]) / b.mag[i];
     const double dp = 0.5 * (b.phase_hi_deg[i] - b.phase_lo_deg[i]) * std::numbers::pi / 180.0;
@@ -78,12 +82,8 @@ IdentifyUncertainty uncertainty_of(const OutputErrorFit& f, double level) {
   IdentifyUncertainty un;
   un.level = level;
   un.method = "delta";
-  std::vector<double> f_hz;
-  for (int i = 0; i < kUncertaintyPoints; ++i) {
-    f_hz.push_back(kUncertaintyLowHz * std::pow(kUncertaintyHighHz / kUncertaintyLowHz,
-                                                static_cast<double>(i) / (kUncertaintyPoints - 1)));
-  }
-  un.bode = frequency_response_band(f, f_hz, level);
+  un.bode = frequency_response_band(
+      f, log_spaced_hz(kUncertaintyLowHz, kUncertaintyHighHz, kUncertaintyPoints), level);
   un.parameter_names = f.parameter_names;
   un.parameters = f.parameters;
   un.parameter_covariance = f.covariance;

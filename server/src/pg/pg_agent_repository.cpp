@@ -170,16 +170,7 @@ class PgAgentRepository final : public AgentRepository {
       // a resent message waits for the first to commit, then finds it applied (duplicate).
       auto last = c.query_with("SELECT last_seq FROM benches WHERE id = $1 FOR UPDATE", bench_id);
       if (last.rows() == 0) throw InvalidArgument("bench " + std::to_string(bench_id) + " is gone");
-      const std::int64_t applied = last.int64(0, 0);
-      if (seq <= applied) {
-        out.kind = ApplyOutcome::Kind::duplicate;
-        return out;
-      }
-      if (seq != applied + 1) {
-        out.kind = ApplyOutcome::Kind::gap;
-        out.expected_seq = applied + 1;
-        return out;
-      }
+      if (auto refused = out_of_sequence(seq, last.int64(0, 0))) return *refused;
       if (const auto* s = std::get_if<pa::Samples>(&message)) {
         pg_append_samples(c, bench_id, *s, out);
       } else if (const auto* f = std::get_if<pa::Fault>(&message)) {
